@@ -1,0 +1,40 @@
+# All third-party dependencies, from Debian 12 packages (scripts/setup.sh installs them).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(TBB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc)
+find_package(CURL REQUIRED)
+find_package(Threads REQUIRED)
+
+# cpp-httplib ships no CMake config on Debian 12, only pkg-config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+# LibTorch is optional: the TorchScript PSG backend is built only when it is found.
+set(G2N_HAVE_TORCH OFF)
+if(G2N_WITH_TORCH)
+  find_package(Torch QUIET)
+  if(Torch_FOUND)
+    set(G2N_HAVE_TORCH ON)
+    message(STATUS "graph2nav: LibTorch found, TorchScript backend enabled")
+  else()
+    message(STATUS "graph2nav: LibTorch not found, TorchScript backend disabled")
+  endif()
+endif()
+
+if(G2N_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(G2N_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+if(G2N_PEER_BENCH)
+  # Debian 12: VTK (pulled by PCL) needs MPI::MPI_C to exist before PCL's config runs.
+  find_package(MPI COMPONENTS C REQUIRED)
+  find_package(PCL 1.10 REQUIRED COMPONENTS common filters segmentation search kdtree)
+endif()

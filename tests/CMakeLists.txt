@@ -1,0 +1,23 @@
+# Test support: temp dirs, shared-data lookup, running the CLI.
+add_library(g2n_test_support STATIC support/test_support.cpp)
+target_include_directories(g2n_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(g2n_test_support PUBLIC GTest::gtest g2n_sanitize)
+target_compile_definitions(g2n_test_support PRIVATE
+  G2N_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  G2N_CLI_PATH="$<TARGET_FILE:graph2nav_cli>")
+
+# One binary per module: tests/<module>/*.cpp.
+foreach(module core mapping graph pipeline io perception sim eval planning experiments)
+  g2n_add_test_module(${module} LIBS graph2nav nlohmann_json::nlohmann_json)
+endforeach()
+
+# CLI tests run the built binary.
+file(GLOB cli_test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+if(cli_test_srcs)
+  add_executable(test_cli ${cli_test_srcs})
+  target_link_libraries(test_cli PRIVATE g2n_test_support graph2nav nlohmann_json::nlohmann_json
+                                         GTest::gtest GTest::gtest_main g2n_warnings)
+  add_dependencies(test_cli graph2nav_cli)
+  include(GoogleTest)
+  gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+endif()
