@@ -25,7 +25,8 @@ void ensureParent(const fs::path& path) {
   if (!parent.empty()) {
     std::error_code ec;
     fs::create_directories(parent, ec);
-    if (ec) throw std::runtime_error(parent.string() + ": cannot create directory: " + ec.message());
+    if (ec)
+      throw std::runtime_error(parent.string() + ": cannot create directory: " + ec.message());
   }
 }
 }  // namespace
