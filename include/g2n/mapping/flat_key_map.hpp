@@ -1,0 +1,181 @@
+#pragma once
+// Packed voxel keys and a flat open-addressing hash map keyed by them: the storage under the
+// voxel map and the extractor's voxel -> object index. Linear probing over one array of
+// {key, value} slots (one cache miss per lookup), bucket by multiply-shift so the capacity need
+// not be a power of two (grows by 1.5x, max load 0.8: the load stays in [0.53, 0.8]), deletion by
+// backward shift (no tombstones).
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "g2n/mapping/voxel_key.hpp"
+
+namespace g2n {
+
+// 21 bits per axis, so a packed key fits 63 bits and its integer order is the (x, y, z)
+// lexicographic order of VoxelKey.
+struct PackedVoxelKey {
+  static constexpr std::int32_t kMin = -(1 << 20);
+  static constexpr std::int32_t kMax = (1 << 20) - 1;
+  static constexpr std::uint64_t kEmpty = ~0ULL;
+
+  static bool representable(const VoxelKey& k) {
+    return k.x >= kMin && k.x <= kMax && k.y >= kMin && k.y <= kMax && k.z >= kMin && k.z <= kMax;
+  }
+  static std::uint64_t pack(const VoxelKey& k) {
+    return (static_cast<std::uint64_t>(k.x - kMin) << 42) |
+           (static_cast<std::uint64_t>(k.y - kMin) << 21) | static_cast<std::uint64_t>(k.z - kMin);
+  }
+  static std::uint64_t pack(std::int32_t x, std::int32_t y, std::int32_t z) {
+    return pack(VoxelKey{x, y, z});
+  }
+  static VoxelKey unpack(std::uint64_t p) {
+    constexpr std::uint64_t m = (1ULL << 21) - 1;
+    return VoxelKey{static_cast<std::int32_t>((p >> 42) & m) + kMin,
+                    static_cast<std::int32_t>((p >> 21) & m) + kMin,
+                    static_cast<std::int32_t>(p & m) + kMin};
+  }
+  static std::uint64_t hash(std::uint64_t p) {
+    // splitmix64 finaliser: neighbouring keys land far apart.
+    p ^= p >> 30;
+    p *= 0xbf58476d1ce4e5b9ULL;
+    p ^= p >> 27;
+    p *= 0x94d049bb133111ebULL;
+    p ^= p >> 31;
+    return p;
+  }
+};
+
+template <typename V>
+class FlatKeyMap {
+ public:
+  struct Slot {
+    std::uint64_t key = PackedVoxelKey::kEmpty;
+    V value{};
+  };
+
+  FlatKeyMap() = default;
+
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  std::size_t capacity() const { return slots_.size(); }
+  std::size_t memoryBytes() const { return slots_.capacity() * sizeof(Slot); }
+
+  void clear() {
+    slots_.clear();
+    slots_.shrink_to_fit();
+    size_ = 0;
+  }
+
+  void reserve(std::size_t n) {
+    const std::size_t want = static_cast<std::size_t>(static_cast<double>(n) / kMaxLoad) + 16;
+    if (want > slots_.size()) rehash(want);
+  }
+
+  std::size_t bucketOf(std::uint64_t key) const {
+    // Multiply-shift on the top 32 hash bits (capacities stay below 2^32).
+    return static_cast<std::size_t>(((PackedVoxelKey::hash(key) >> 32) * slots_.size()) >> 32);
+  }
+  void prefetch(std::uint64_t key) const {
+    if (!slots_.empty()) __builtin_prefetch(&slots_[bucketOf(key)]);
+  }
+
+  V* find(std::uint64_t key) {
+    if (size_ == 0) return nullptr;
+    std::size_t i = bucketOf(key);
+    while (true) {
+      Slot& s = slots_[i];
+      if (s.key == key) return &s.value;
+      if (s.key == PackedVoxelKey::kEmpty) return nullptr;
+      if (++i == slots_.size()) i = 0;
+    }
+  }
+  const V* find(std::uint64_t key) const { return const_cast<FlatKeyMap*>(this)->find(key); }
+
+  // Value for key, default-constructed and inserted when missing; second = inserted.
+  std::pair<V*, bool> findOrInsert(std::uint64_t key) {
+    if (static_cast<double>(size_ + 1) > kMaxLoad * static_cast<double>(slots_.size())) {
+      rehash(slots_.empty() ? 64 : slots_.size() + slots_.size() / 2);
+    }
+    std::size_t i = bucketOf(key);
+    while (true) {
+      Slot& s = slots_[i];
+      if (s.key == key) return {&s.value, false};
+      if (s.key == PackedVoxelKey::kEmpty) {
+        s.key = key;
+        s.value = V{};
+        ++size_;
+        return {&s.value, true};
+      }
+      if (++i == slots_.size()) i = 0;
+    }
+  }
+
+  bool erase(std::uint64_t key) {
+    if (size_ == 0) return false;
+    const std::size_t n = slots_.size();
+    std::size_t i = bucketOf(key);
+    while (slots_[i].key != key) {
+      if (slots_[i].key == PackedVoxelKey::kEmpty) return false;
+      if (++i == n) i = 0;
+    }
+    // Backward-shift: pull later entries of the probe run into the hole when their home allows.
+    std::size_t hole = i;
+    std::size_t j = i;
+    while (true) {
+      if (++j == n) j = 0;
+      Slot& s = slots_[j];
+      if (s.key == PackedVoxelKey::kEmpty) break;
+      const std::size_t home = bucketOf(s.key);
+      const std::size_t dist_home_j = (j + n - home) % n;
+      const std::size_t dist_hole_j = (j + n - hole) % n;
+      if (dist_home_j >= dist_hole_j) {
+        slots_[hole] = s;
+        hole = j;
+      }
+    }
+    slots_[hole].key = PackedVoxelKey::kEmpty;
+    slots_[hole].value = V{};
+    --size_;
+    return true;
+  }
+
+  // f(packed key, V&) / f(packed key, const V&) for every entry, in table order.
+  template <typename F>
+  void forEach(F&& f) {
+    for (Slot& s : slots_) {
+      if (s.key != PackedVoxelKey::kEmpty) f(s.key, s.value);
+    }
+  }
+  template <typename F>
+  void forEach(F&& f) const {
+    for (const Slot& s : slots_) {
+      if (s.key != PackedVoxelKey::kEmpty) f(s.key, s.value);
+    }
+  }
+
+ private:
+  static constexpr double kMaxLoad = 0.8;
+
+  void rehash(std::size_t new_capacity) {
+    std::vector<Slot> old;
+    old.swap(slots_);
+    slots_.assign(new_capacity, Slot{});
+    for (const Slot& s : old) {
+      if (s.key == PackedVoxelKey::kEmpty) continue;
+      std::size_t i = bucketOf(s.key);
+      while (slots_[i].key != PackedVoxelKey::kEmpty) {
+        if (++i == slots_.size()) i = 0;
+      }
+      slots_[i] = s;
+    }
+  }
+
+  std::vector<Slot> slots_;
+  std::size_t size_ = 0;
+};
+
+}  // namespace g2n

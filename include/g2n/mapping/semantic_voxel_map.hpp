@@ -1,0 +1,268 @@
+#pragma once
+// The semantic voxel map (DESIGN.md §1, §4): a sparse hash of voxels, each fusing the labels of
+// every observation that fell in it (Bayesian, confusion model - see label_fusion.hpp), plus a
+// per-keyframe contribution log so any keyframe can be taken out again exactly, or moved when a
+// loop closure corrects its pose.
+//
+// Exactness. All per-voxel state is integer sums (fixed-point class weights, keyframe counts,
+// instance-split counts), so integrate / deintegrate commute and undo each other bit-exactly.
+// Each keyframe keeps its labeled points, quantised in the sensor frame to
+// point_quantum_m (int16 per axis + a segment index: 8 bytes a point) - quantised on the first
+// integration as well, so re-integrating with a corrected pose gives exactly what a fresh build
+// with that pose gives. Subsampling is decided at projection time (LabelProjectorConfig).
+//
+// Footprint. One 32-byte slot per occupied voxel in a flat open-addressing table (load 0.53-0.8):
+// the key, up to kInlineLabels class weights held inline (the lowest class ids present, in
+// ascending order, so the layout is canonical whatever the order of integration), a keyframe
+// count and flags. A voxel that has seen more classes keeps the rest in an overflow side table:
+// nothing is evicted, the posterior stays exact. memoryBytes() counts all of it.
+//
+// Instance evidence (for splitting touching same-class instances). When a keyframe's dominant
+// segment in voxel u and in a 26-neighbour v are two different segments of the same thing class,
+// the pair (u, v) gets one "split" count from that keyframe. Counts live in a side table with
+// entries only along instance boundaries, add and subtract like everything else, and the
+// ObjectExtractor cuts the edge u-v when enough keyframes say so (object_extractor.hpp).
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <span>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "g2n/core/keyframe.hpp"
+#include "g2n/core/label_space.hpp"
+#include "g2n/core/transform.hpp"
+#include "g2n/mapping/flat_key_map.hpp"
+#include "g2n/mapping/label_fusion.hpp"
+#include "g2n/mapping/label_projector.hpp"
+#include "g2n/mapping/voxel_key.hpp"
+
+namespace g2n {
+
+struct SemanticVoxelMapConfig {
+  double voxel_size_m = 0.05;  // 5 cm indoors; 0.1-0.2 outdoors
+  double p_correct = 0.7;      // probability that a 2D label is right
+  bool scale_by_score = true;  // weight each observation by its segment's score
+  // Sensor-frame quantisation of the stored points; 0 = voxel_size_m / 16. int16 per axis, so the
+  // stored range is +-32767 quanta (+-102 m at 5 cm); points beyond are dropped and counted.
+  double point_quantum_m = 0.0;
+  // Record instance-split evidence between neighbouring voxels (see above).
+  bool record_instance_evidence = true;
+
+  double pointQuantum() const {
+    return point_quantum_m > 0.0 ? point_quantum_m : voxel_size_m / 16.0;
+  }
+  // Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+struct VoxelLabel {
+  ClassId class_id = kNoClass;     // posterior argmax (ties: lower class id)
+  double probability = 0.0;        // its posterior probability
+  std::uint32_t observations = 0;  // number of keyframes that observed the voxel
+  double weight = 0.0;             // total observation weight (points x score), in observations
+};
+
+// What one integrate() call did.
+struct IntegrationStats {
+  std::size_t points_in = 0;
+  std::size_t points_stored = 0;
+  std::size_t points_out_of_range = 0;  // beyond the int16 quantisation range or the key range
+  std::size_t voxels_touched = 0;
+};
+
+class SemanticVoxelMap;
+
+// The voxels changed since the last clearDirty(): touched by an integration, a de-integration or a
+// pose update, including voxels that were removed (no observations left). Each key appears once.
+class DirtyVoxelSet {
+ public:
+  std::size_t size() const { return keys_.size(); }
+  bool empty() const { return keys_.empty(); }
+  bool contains(const VoxelKey& key) const;
+  std::vector<VoxelKey>::const_iterator begin() const { return keys_.begin(); }
+  std::vector<VoxelKey>::const_iterator end() const { return keys_.end(); }
+  const std::vector<VoxelKey>& keys() const { return keys_; }
+
+ private:
+  friend class SemanticVoxelMap;
+  const SemanticVoxelMap* map_ = nullptr;
+  std::vector<VoxelKey> keys_;
+  std::unordered_set<std::uint64_t> removed_;  // packed keys of dirty voxels no longer present
+};
+
+class SemanticVoxelMap {
+ public:
+  static constexpr int kInlineLabels = 3;
+  static constexpr std::uint16_t kNoSlotClass = 0xFFFF;
+
+  // Per-voxel storage (exposed for the extractor and tests; use the accessors).
+  struct VoxelData {
+    std::uint16_t cls[kInlineLabels] = {kNoSlotClass, kNoSlotClass, kNoSlotClass};
+    std::uint16_t flags = 0;  // kOverflow, kDirty
+    std::uint32_t w[kInlineLabels] = {0, 0, 0};
+    std::uint32_t keyframes = 0;  // number of keyframes that observed it
+    static constexpr std::uint16_t kOverflow = 1;
+    static constexpr std::uint16_t kDirty = 2;
+  };
+  static_assert(sizeof(VoxelData) == 24);
+
+  // Throws std::invalid_argument when the config is invalid or the label space does not fit
+  // (2 <= numClasses() <= 65535).
+  SemanticVoxelMap(const SemanticVoxelMapConfig& config, const LabelSpace& labels);
+
+  const SemanticVoxelMapConfig& config() const { return config_; }
+  const LabelSpace& labels() const { return *labels_; }
+  const LabelFusion& fusion() const { return fusion_; }
+
+  // Adds a keyframe's labeled points (sensor frame) at pose T_world_sensor. Throws
+  // std::invalid_argument, leaving the map unchanged, on a duplicate id, an invalid pose, a point
+  // with an unknown class, a non-finite coordinate or a score outside [0, 1]; std::overflow_error
+  // (map unchanged) if a voxel weight would overflow 32 bits.
+  void integrate(KeyframeId id, const Isometry3& T_world_sensor, const LabeledCloud& cloud);
+  // Removes exactly what integrate(id, ...) added (at the keyframe's current pose). Throws
+  // std::invalid_argument on an unknown id.
+  void deintegrate(KeyframeId id);
+  // Moves keyframes to corrected poses (loop closure): each is taken out at its old pose and put
+  // back at the new one. All-or-nothing: every entry is validated first (known id, valid pose);
+  // on error nothing changes.
+  void applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_world_sensor_new);
+
+  bool contains(KeyframeId id) const { return keyframes_.count(id) != 0; }
+  std::optional<Isometry3> pose(KeyframeId id) const;
+  std::vector<KeyframeId> keyframes() const;  // ascending
+  std::size_t numKeyframes() const { return keyframes_.size(); }
+  std::size_t storedPoints(KeyframeId id) const;  // 0 for unknown ids
+  const IntegrationStats& lastIntegrationStats() const { return last_stats_; }
+
+  std::size_t numVoxels() const { return voxels_.size(); }
+  double voxelSize() const { return config_.voxel_size_m; }
+  VoxelKey keyOf(const Vec3& p_W) const { return voxelKeyOf(p_W, inv_voxel_size_); }
+  Vec3 centerOf(const VoxelKey& key) const { return voxelCenter(key, config_.voxel_size_m); }
+
+  // Posterior argmax + probability; nullopt when the voxel was never observed (or is empty now).
+  std::optional<VoxelLabel> label(const VoxelKey& key) const;
+  // The exact fused state: every observed class with its fixed-point weight, ascending class id.
+  std::vector<ClassWeight> classWeights(const VoxelKey& key) const;
+  // f(const VoxelKey&, const VoxelLabel&) for every occupied voxel, in unspecified order.
+  template <typename F>
+  void forEachVoxel(F&& f) const {
+    voxels_.forEach([&](std::uint64_t packed, const VoxelData& d) {
+      f(PackedVoxelKey::unpack(packed), labelOf(packed, d));
+    });
+  }
+
+  // Number of keyframes whose instance evidence separates voxels a and b (26-neighbours).
+  std::uint32_t splitEvidence(const VoxelKey& a, const VoxelKey& b) const;
+  // f(const VoxelKey& a, const VoxelKey& b, std::uint32_t count) for every recorded pair (a < b).
+  template <typename F>
+  void forEachSplitEdge(F&& f) const {
+    for (const auto& [edge, count] : split_edges_) {
+      f(PackedVoxelKey::unpack(edge.a), PackedVoxelKey::unpack(edge.b), count);
+    }
+  }
+  std::size_t numSplitEdges() const { return split_edges_.size(); }
+
+  // Keyframes that contributed to at least one of `voxels` (sorted ascending by VoxelKey order),
+  // ascending by id. Uses each keyframe's voxel footprint (AABB filter, then exact lookups).
+  std::vector<KeyframeId> keyframesObserving(std::span<const VoxelKey> voxels) const;
+
+  const DirtyVoxelSet& dirtyVoxels() const { return dirty_; }
+  void clearDirty();
+  // Marks every occupied voxel dirty (e.g. to force a full incremental pass).
+  void markAllDirty();
+
+  // Everything the map holds: voxel table + overflow + split evidence + keyframe logs.
+  std::size_t memoryBytes() const;
+  // Voxel state only (table including its empty slots, overflow labels): the per-voxel figure.
+  std::size_t voxelMemoryBytes() const;
+  // Keyframe logs only (stored points, segment tables, voxel footprints).
+  std::size_t keyframeMemoryBytes() const;
+
+  // Raw access for the extractor.
+  const FlatKeyMap<VoxelData>& voxelTable() const { return voxels_; }
+  VoxelLabel labelOf(std::uint64_t packed, const VoxelData& d) const;
+
+ private:
+  struct StoredPoint {
+    std::int16_t x, y, z;
+    std::uint16_t segment;  // index into KeyframeLog::segments
+  };
+  struct StoredSegment {
+    SegmentId id = kVoidSegment;
+    ClassId class_id = kNoClass;
+    std::uint32_t weight = 0;
+    bool is_thing = false;
+  };
+  struct KeyframeLog {
+    Isometry3 T_world_sensor = Isometry3::Identity();
+    std::vector<StoredSegment> segments;
+    std::vector<StoredPoint> points;
+    // Voxels touched at the current pose (packed), sorted lazily for keyframesObserving().
+    mutable std::vector<std::uint64_t> voxels;
+    mutable bool voxels_sorted = false;
+    VoxelKey voxel_min, voxel_max;
+  };
+  struct EdgeKey {
+    std::uint64_t a, b;
+    friend bool operator==(const EdgeKey&, const EdgeKey&) = default;
+  };
+  struct EdgeKeyHash {
+    std::size_t operator()(const EdgeKey& e) const noexcept {
+      return static_cast<std::size_t>(PackedVoxelKey::hash(e.a) ^ (PackedVoxelKey::hash(e.b) * 31));
+    }
+  };
+  // One voxel's contribution from one keyframe, before it is applied to the map.
+  struct LocalVoxel {
+    std::uint64_t key;
+    std::uint32_t first;  // first LocalContribution of the voxel
+    std::uint32_t count;  // number of contributions (distinct segments)
+  };
+  struct LocalContribution {
+    std::uint16_t segment;
+    std::uint32_t weight;
+    std::uint32_t next;  // next contribution of the same voxel, or kNone
+  };
+
+  KeyframeLog makeLog(const Isometry3& T_world_sensor, const LabeledCloud& cloud,
+                      IntegrationStats& stats) const;
+  // Aggregates the log's points at its pose into local_voxels_ / local_contribs_.
+  void aggregate(const KeyframeLog& log, std::size_t* out_of_range) const;
+  // Applies the aggregate with sign +1 / -1. Returns false (after undoing itself) on overflow.
+  bool applyAggregate(const KeyframeLog& log, int sign);
+  void applySplitEvidence(const KeyframeLog& log, int sign);
+  void addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
+  void subtractFromVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
+  bool wouldOverflow(std::uint64_t packed, const VoxelData& d, ClassId c, std::uint32_t w) const;
+  void markDirty(std::uint64_t packed, VoxelData& d);
+  void markRemoved(std::uint64_t packed, const VoxelData& d);
+  void gatherWeights(std::uint64_t packed, const VoxelData& d, std::vector<ClassWeight>& out) const;
+  void integrateLog(KeyframeLog& log);    // aggregate + apply (+) + record footprint
+  void deintegrateLog(KeyframeLog& log);  // aggregate + apply (-)
+
+  friend class DirtyVoxelSet;
+
+  SemanticVoxelMapConfig config_;
+  const LabelSpace* labels_;
+  LabelFusion fusion_;
+  double inv_voxel_size_;
+  double quantum_;
+
+  FlatKeyMap<VoxelData> voxels_;
+  std::unordered_map<std::uint64_t, std::vector<ClassWeight>> overflow_;  // classes 4.. by id
+  std::unordered_map<EdgeKey, std::uint32_t, EdgeKeyHash> split_edges_;
+  std::map<KeyframeId, KeyframeLog> keyframes_;
+  DirtyVoxelSet dirty_;
+  IntegrationStats last_stats_;
+
+  // Scratch reused across calls (keeps integration allocation-free in steady state).
+  mutable FlatKeyMap<std::uint32_t> local_index_;  // packed key -> index into local_voxels_
+  mutable std::vector<LocalVoxel> local_voxels_;
+  mutable std::vector<LocalContribution> local_contribs_;
+  mutable std::vector<ClassWeight> scratch_weights_;
+};
+
+}  // namespace g2n
