@@ -48,7 +48,7 @@ struct NoiseProfile {
   double detect_truncation_penalty = 0.5;
 
   // ---- detection of stuff (floor, wall, road, ...: one segment per stuff class per image) ----
-  double stuff_detect_p = 0.98;     // per stuff class visible with >= visible_min_pixels
+  double stuff_detect_p = 0.98;  // per stuff class visible with >= visible_min_pixels
 
   // ---- mask errors of detected things ----
   // Boundary shift in pixels, drawn per object from N(mean, sigma) and rounded: > 0 dilates the

@@ -6,6 +6,7 @@
 // frame (1, 2, ...), never the ground-truth instance ids.
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "g2n/core/image.hpp"
@@ -32,12 +33,12 @@ struct TrueFrame {
 // What one emulate() call did, for tests and docs. Counts are per frame; add them up over frames.
 struct EmulationStats {
   // things
-  std::size_t visible_things = 0;    // true things with >= visible_min_pixels
-  std::size_t detected_things = 0;   // of those, emitted as a segment (after mask errors)
-  std::size_t confused_things = 0;   // detected with a wrong class
-  std::size_t bled_things = 0;       // detected things whose mask bled into the background
-  std::size_t fragments = 0;         // extra segments split off detected things
-  std::size_t false_positives = 0;   // hallucinated segments
+  std::size_t visible_things = 0;   // true things with >= visible_min_pixels
+  std::size_t detected_things = 0;  // of those, emitted as a segment (after mask errors)
+  std::size_t confused_things = 0;  // detected with a wrong class
+  std::size_t bled_things = 0;      // detected things whose mask bled into the background
+  std::size_t fragments = 0;        // extra segments split off detected things
+  std::size_t false_positives = 0;  // hallucinated segments
   // stuff
   std::size_t visible_stuff_classes = 0;
   std::size_t detected_stuff_classes = 0;
@@ -54,9 +55,9 @@ struct EmulationStats {
 
 // Where each output segment came from.
 struct SegmentSource {
-  std::uint64_t instance = 0;   // GT instance (for stuff: one of the merged instances); 0 = FP
+  std::uint64_t instance = 0;     // GT instance (for stuff: one of the merged instances); 0 = FP
   ClassId true_class = kNoClass;  // kNoClass for false positives
-  bool fragment = false;        // split off the main segment of `instance`
+  bool fragment = false;          // split off the main segment of `instance`
 };
 
 struct EmulationResult {

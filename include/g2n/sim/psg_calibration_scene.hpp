@@ -1,0 +1,40 @@
+#pragma once
+// A small furnished room made of axis-aligned boxes, ray-cast analytically: the fixed benchmark
+// on which the PSG emulator's noise profiles are calibrated (single-frame relation accuracy and
+// single-image centroid error), used by its tests and benchmark. Independent of the procedural
+// worlds and the Embree renderer, so the calibration does not move when those change.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "g2n/core/label_space.hpp"
+#include "g2n/core/pinhole_camera.hpp"
+#include "g2n/io/sequence.hpp"
+#include "g2n/sim/psg_emulator.hpp"
+
+namespace g2n::sim {
+
+struct CalibrationPart {
+  std::uint64_t instance = 0;  // GtObject::instance the part belongs to
+  Aabb box;                    // world frame
+};
+
+struct CalibrationScene {
+  std::vector<CalibrationPart> parts;  // every solid (things and stuff slabs)
+  io::GroundTruth gt;                  // objects (centroid: volume-weighted over parts), relations
+  PinholeCamera camera;
+  std::vector<Isometry3> views;  // T_world_camera, 1.2 m high, 2-6 m from what they face
+};
+
+// An 8 m x 6 m x 3 m room: floor, walls, ceiling, a dining table with four chairs and a laptop,
+// cup and bottle on it, a desk (second dining table) with a chair, book and keyboard, a couch with
+// a potted plant beside it, a cabinet with a tv, a backpack. `num_views` seeded camera poses.
+// Throws std::invalid_argument when `labels` lacks one of the PSG classes or predicates it uses.
+CalibrationScene makeCalibrationRoom(const LabelSpace& labels, std::uint64_t seed,
+                                     std::size_t num_views, int width = 640, int height = 480);
+
+// Nearest-hit ray casting of the scene's boxes from view `view`: true instance ids and depth.
+TrueFrame renderCalibrationView(const CalibrationScene& scene, std::size_t view, KeyframeId frame);
+
+}  // namespace g2n::sim
