@@ -70,6 +70,13 @@ class FlatKeyMap {
     size_ = 0;
   }
 
+  // Empties the map but keeps its storage (scratch tables reused per call).
+  void clearKeepCapacity() {
+    if (size_ == 0) return;
+    for (Slot& s : slots_) s.key = PackedVoxelKey::kEmpty;
+    size_ = 0;
+  }
+
   void reserve(std::size_t n) {
     const std::size_t want = static_cast<std::size_t>(static_cast<double>(n) / kMaxLoad) + 16;
     if (want > slots_.size()) rehash(want);

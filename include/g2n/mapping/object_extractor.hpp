@@ -79,15 +79,19 @@ class ObjectExtractor {
   const Object3D* object(ObjectId id) const;
 
  private:
-  struct Component;
+  struct Fragment {
+    std::vector<VoxelKey> voxels;  // a component below min_voxels, kept for incremental growth
+  };
   ObjectUpdate recluster(const SemanticVoxelMap& map, const std::vector<std::uint64_t>* seeds);
 
   ObjectExtractorConfig config_;
   const LabelSpace* labels_;
   std::vector<bool> object_class_;
   std::map<ObjectId, Object3D> objects_;
-  FlatKeyMap<ObjectId> voxel_object_;  // packed voxel key -> object id
+  std::map<ObjectId, Fragment> fragments_;
+  FlatKeyMap<ObjectId> voxel_object_;  // packed voxel key -> object (or fragment) id
   ObjectId next_id_ = 1;
+  std::uint64_t next_fragment_id_ = 1;
 };
 
 }  // namespace g2n

@@ -89,7 +89,7 @@ class DirtyVoxelSet {
 
  private:
   friend class SemanticVoxelMap;
-  const SemanticVoxelMap* map_ = nullptr;
+  mutable const SemanticVoxelMap* map_ = nullptr;
   std::vector<VoxelKey> keys_;
   std::unordered_set<std::uint64_t> removed_;  // packed keys of dirty voxels no longer present
 };
@@ -170,7 +170,10 @@ class SemanticVoxelMap {
   // ascending by id. Uses each keyframe's voxel footprint (AABB filter, then exact lookups).
   std::vector<KeyframeId> keyframesObserving(std::span<const VoxelKey> voxels) const;
 
-  const DirtyVoxelSet& dirtyVoxels() const { return dirty_; }
+  const DirtyVoxelSet& dirtyVoxels() const {
+    dirty_.map_ = this;  // refreshed here so copies / moves of the map stay consistent
+    return dirty_;
+  }
   void clearDirty();
   // Marks every occupied voxel dirty (e.g. to force a full incremental pass).
   void markAllDirty();
@@ -255,7 +258,7 @@ class SemanticVoxelMap {
   std::unordered_map<std::uint64_t, std::vector<ClassWeight>> overflow_;  // classes 4.. by id
   std::unordered_map<EdgeKey, std::uint32_t, EdgeKeyHash> split_edges_;
   std::map<KeyframeId, KeyframeLog> keyframes_;
-  DirtyVoxelSet dirty_;
+  mutable DirtyVoxelSet dirty_;
   IntegrationStats last_stats_;
 
   // Scratch reused across calls (keeps integration allocation-free in steady state).
