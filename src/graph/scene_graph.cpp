@@ -44,15 +44,13 @@ void SceneGraph::upsertObject(const ObjectNode& node) {
 bool SceneGraph::removeObject(ObjectId id) {
   if (objects_.erase(id) == 0) return false;
   const auto before = relations_.size();
-  relations_.erase(std::remove_if(relations_.begin(), relations_.end(),
-                                  [id](const RelationEdge& r) {
-                                    return r.subject == id || r.object == id;
-                                  }),
-                   relations_.end());
+  relations_.erase(
+      std::remove_if(relations_.begin(), relations_.end(),
+                     [id](const RelationEdge& r) { return r.subject == id || r.object == id; }),
+      relations_.end());
   if (relations_.size() != before) pending_.relations_changed = true;
-  const bool was_new =
-      std::find(pending_.objects_added.begin(), pending_.objects_added.end(), id) !=
-      pending_.objects_added.end();
+  const bool was_new = std::find(pending_.objects_added.begin(), pending_.objects_added.end(),
+                                 id) != pending_.objects_added.end();
   eraseValue(pending_.objects_added, id);
   eraseValue(pending_.objects_updated, id);
   if (!was_new) pushUnique(pending_.objects_removed, id);

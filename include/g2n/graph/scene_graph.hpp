@@ -37,6 +37,7 @@ struct ObjectNode {
   double last_seen_stamp = 0.0;
   std::optional<RegionId> region;
   bool is_large = false;
+  bool is_thing = true;  // PSG thing (countable object) vs stuff (wall, floor, door, ...)
 };
 
 struct RelationEdge {
@@ -44,9 +45,9 @@ struct RelationEdge {
   PredicateId predicate = 0;
   std::string predicate_name;
   ObjectId object = 0;
-  double confidence = 0.0;       // support / co-visibility for 2D votes; geometric score for 3D
-  std::uint32_t support = 0;     // keyframes whose 2D graph voted for this triplet
-  std::uint32_t covisible = 0;   // keyframes in which both objects were visible
+  double confidence = 0.0;      // support / co-visibility for 2D votes; geometric score for 3D
+  std::uint32_t support = 0;    // keyframes whose 2D graph voted for this triplet
+  std::uint32_t covisible = 0;  // keyframes in which both objects were visible
   RelationSource source = RelationSource::kFused;
 };
 
@@ -56,17 +57,19 @@ std::string_view toString(RegionKind k);  // "room" | "area"
 struct RegionNode {
   RegionId id = 0;
   RegionKind kind = RegionKind::kRoom;
-  std::string name;              // "kitchen", "office", … or "area 3"
-  std::vector<Vec2> polygon;     // world x/y, counter-clockwise
-  std::vector<ObjectId> objects; // members (objects whose centroid lies inside)
+  std::string name;               // "kitchen", "office", … or "area 3"
+  std::vector<Vec2> polygon;      // world x/y, counter-clockwise
+  std::vector<ObjectId> objects;  // members (objects whose centroid lies inside)
+  Vec3 centroid = Vec3::Zero();   // of the region's free space (z: its floor height)
+  double area_m2 = 0.0;
 };
 
 struct RegionConnection {
   RegionId a = 0;
   RegionId b = 0;
-  std::string via;                    // "door" | "road" | "opening"
-  std::optional<ObjectId> through;    // the door object, when there is one
-  Vec3 position = Vec3::Zero();       // where the connection is
+  std::string via;                  // "door" | "road" | "opening"
+  std::optional<ObjectId> through;  // the door object, when there is one
+  Vec3 position = Vec3::Zero();     // where the connection is
 };
 
 struct SiteNode {

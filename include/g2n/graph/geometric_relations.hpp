@@ -1,0 +1,80 @@
+#pragma once
+// Spatial predicates from fused 3D objects (axis-aligned boxes in the world frame, z up), and
+// the vetoes that the fusion with 2D votes uses ("no `on` without contact").
+//
+// Definitions (A = subject, B = object; footprint = the box's x/y rectangle):
+//   on         A's bottom within contact_tolerance of B's top, and at least min_support_overlap
+//              of A's footprint over B's footprint.
+//   in         at least in_min_containment of A's volume inside B's box, and A smaller than B.
+//   over       A's bottom above B's top by more than contact_tolerance and at most over_max_gap,
+//              with footprint overlap.
+//   beside     footprints at most beside_max_gap apart and not stacked (little footprint
+//              overlap), height ranges overlapping, and comparable extent (largest horizontal
+//              size ratio at most beside_max_extent_ratio).
+//   in front of  relative to B's front, taken as the horizontal direction from B towards the
+//              mean camera position of the keyframes that saw B (objects against walls are seen
+//              from their open side): A adjacent to B (gap at most front_max_gap, heights
+//              overlapping), A's centre displaced from B's centre along that direction by more
+//              than half of B's extent along it, and laterally within B's half-width plus
+//              front_lateral_margin. Without a known front, never true and never vetoed.
+// "under" is not a PSG predicate; it is the inverse of over and is not emitted.
+
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "g2n/core/label_space.hpp"
+#include "g2n/mapping/object3d.hpp"
+
+namespace g2n {
+
+struct GeometricRelationConfig {
+  double contact_tolerance_m = 0.12;
+  double min_support_overlap = 0.3;
+  double in_min_containment = 0.8;
+  double over_max_gap_m = 2.0;
+  double beside_max_gap_m = 0.6;
+  double beside_max_extent_ratio = 6.0;
+  double front_max_gap_m = 1.0;
+  double front_lateral_margin_m = 0.3;
+  void validate() const;  // throws std::invalid_argument naming the field
+};
+
+struct GeometricBox {
+  Aabb aabb;
+  Vec3 centroid = Vec3::Zero();
+  std::optional<Vec2> front;  // unit horizontal direction the object faces, when known
+};
+
+struct GeometricVerdict {
+  std::vector<std::pair<PredicateId, double>> holds;  // predicate, score in (0,1]
+  std::vector<PredicateId> impossible;                // spatial predicates geometry rules out
+  bool holdsPredicate(PredicateId p) const;
+  bool rulesOut(PredicateId p) const;
+};
+
+class GeometricRelations {
+ public:
+  // Looks the predicates up by name in `labels`; a label space without one of them simply never
+  // produces it.
+  GeometricRelations(const GeometricRelationConfig& config, const LabelSpace& labels);
+
+  GeometricVerdict evaluate(const GeometricBox& a, const GeometricBox& b) const;
+  // True for the predicates this class reasons about (the ones it can confirm or veto).
+  bool isSpatial(PredicateId p) const;
+  // Cheap pre-filter: could any predicate hold or be confirmed for this pair?
+  bool nearEnough(const Aabb& a, const Aabb& b) const;
+
+  const GeometricRelationConfig& config() const { return config_; }
+
+ private:
+  GeometricRelationConfig config_;
+  std::optional<PredicateId> on_, in_, over_, beside_, front_;
+};
+
+// Horizontal (x/y) gap between two boxes, 0 when the footprints overlap.
+double horizontalGap(const Aabb& a, const Aabb& b);
+// Area of the footprints' intersection.
+double footprintOverlapArea(const Aabb& a, const Aabb& b);
+
+}  // namespace g2n

@@ -1,0 +1,197 @@
+#pragma once
+// GraphBuilder (DESIGN §1): per keyframe, 2D segments → 3D objects, the label check against the
+// fused objects, relation evidence per (subject object, predicate, object object), 3D geometric
+// relations and their fusion with the 2D votes, and the region hierarchy. Owns the SceneGraph.
+//
+// Association: each segment keeps a deterministic subsample of its labeled points (sensor frame).
+// At its keyframe's pose every sample votes for the object holding its voxel; the segment goes to
+// the majority object when it has at least min_overlap_points votes and min_overlap_fraction of the
+// samples, else it stays unassociated (counted).
+//
+// Label check (temporal consistency): when the associated object's fused class is confident
+// (confidence >= label_check_min_confidence and >= label_check_min_observations keyframes) and
+// differs from the segment's 2D class, the segment takes the object's class; relations that use
+// the segment then count for the corrected object (they are keyed by objects).
+//
+// Evidence: per keyframe the set of visible objects (those with an associated segment) and the
+// voted triplets (max score per triplet and keyframe). Support = keyframes voting a triplet,
+// co-visibility = keyframes where both objects were visible, confidence = support / co-visibility.
+// Evidence is keyed by keyframe, so it follows the objects: when objects are removed (merged),
+// shrink (split) or keyframes move (loop closure), the keyframes concerned are re-associated and
+// their evidence re-added. finalize() re-derives everything against the final objects and poses,
+// so the final graph depends only on the final map (loop-closure equivalence).
+//
+// Relation source (`relations`):
+//   2d     top voted predicate per ordered pair (support >= min_support, confidence >=
+//          min_confidence).
+//   3d     geometry only (GeometricRelations), top predicate per ordered pair by priority
+//          in > on > over > in front of > beside.
+//   fused  2D votes that geometry does not rule out ("no on without contact"); near-ties
+//          (confidence within tie_margin) go to the predicate geometry confirms; confirmed ones get
+//          source "fused" and confidence 1-(1-c2d)(1-cgeo); pairs with no surviving vote get the
+//          geometric predicates listed in geometry_only_predicates (source "3d").
+// no_fusion (the single-keyframe baseline): no label check, and each pair's relation comes from
+// the latest keyframe in which both objects were visible (confidence = that keyframe's score).
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "g2n/core/panoptic_graph.hpp"
+#include "g2n/graph/geometric_relations.hpp"
+#include "g2n/graph/regions.hpp"
+#include "g2n/graph/scene_graph.hpp"
+#include "g2n/mapping/label_projector.hpp"
+
+namespace g2n {
+
+// What the builder needs from the mapping side: the current objects and which object holds a
+// world point. Adapted from ObjectExtractor + SemanticVoxelMap in the pipeline; tests fake it.
+class ObjectIndex {
+ public:
+  virtual ~ObjectIndex() = default;
+  virtual const std::map<ObjectId, Object3D>& objects() const = 0;
+  virtual std::optional<ObjectId> objectAt(const Vec3& p_W) const = 0;
+};
+
+struct GraphBuilderConfig {
+  RelationSource relations = RelationSource::kFused;
+  bool no_fusion = false;
+  // association
+  std::size_t max_samples_per_segment = 64;
+  std::size_t min_overlap_points = 3;
+  double min_overlap_fraction = 0.3;
+  // label check
+  bool label_check = true;
+  double label_check_min_confidence = 0.6;
+  std::uint32_t label_check_min_observations = 3;
+  // 2D relation votes
+  std::uint32_t min_support = 1;
+  double min_confidence = 0.2;
+  double tie_margin = 0.1;
+  std::vector<std::string> geometry_only_predicates{"on", "in"};
+  GeometricRelationConfig geometry;
+  // objects in the graph
+  std::uint32_t min_observations = 1;
+  double large_min_extent_m = 1.0;  // things at least this large (x or y) are large whatever class
+  RegionConfig regions;
+
+  void validate() const;  // throws std::invalid_argument naming the field
+};
+
+// One 2D segment of one keyframe, as the builder keeps it.
+struct SegmentRecord {
+  SegmentId segment = kVoidSegment;
+  ClassId class_2d = kNoClass;  // the 2D graph's class
+  ClassId class_id = kNoClass;  // after the label check
+  float score = 0.0f;
+  bool is_thing = true;
+  std::uint32_t points = 0;        // labeled points of the segment
+  Vec3 centroid_S = Vec3::Zero();  // mean of those points, sensor frame
+  std::vector<Vec3f> samples_S;    // deterministic subsample used for association
+  std::optional<ObjectId> object;
+  bool corrected = false;
+};
+
+struct KeyframeRecord {
+  KeyframeId id = 0;
+  double stamp = 0.0;
+  Isometry3 T_world_sensor = Isometry3::Identity();
+  std::vector<SegmentRecord> segments;  // order of the 2D graph's segments
+  std::vector<Relation2D> relations;    // indices into segments
+  std::vector<ObjectId> visible;        // associated objects, ascending, unique
+};
+
+struct GraphBuilderStats {
+  std::size_t keyframes = 0;
+  std::size_t segments = 0;
+  std::size_t segments_associated = 0;
+  std::size_t segments_unassociated = 0;
+  std::size_t labels_corrected = 0;
+  std::size_t relations_2d = 0;            // 2D relations seen
+  std::size_t relations_2d_used = 0;       // whose both segments were associated (distinct objects)
+  std::size_t reassociated_keyframes = 0;  // keyframe re-associations after object/pose changes
+};
+
+class GraphBuilder {
+ public:
+  GraphBuilder(const GraphBuilderConfig& config, const LabelSpace& labels);
+
+  // Builds the record of one keyframe from its labeled points and 2D graph (sensor frame).
+  // Throws std::invalid_argument when the cloud names a segment the graph does not list or the
+  // graph's relations are out of range.
+  KeyframeRecord makeRecord(KeyframeId id, double stamp, const Isometry3& T_world_sensor,
+                            const LabeledCloud& cloud, const PanopticGraph2D& psg) const;
+
+  // Adds a keyframe (after the map and objects were updated with it). `changes` are the object
+  // ids the extractor reported for this step (added / updated / removed).
+  void addKeyframe(KeyframeRecord record, const ObjectIndex& index,
+                   const std::vector<ObjectId>& added, const std::vector<ObjectId>& updated,
+                   const std::vector<ObjectId>& removed);
+  // Moves keyframes (loop closure) after the map and objects were updated.
+  void applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_world_sensor_new,
+                        const ObjectIndex& index, const std::vector<ObjectId>& added,
+                        const std::vector<ObjectId>& updated, const std::vector<ObjectId>& removed);
+  // Re-derives associations, evidence, nodes and relations from scratch.
+  void finalize(const ObjectIndex& index);
+  // Recomputes regions from the fused voxels and assigns objects to them.
+  void updateRegions(const std::vector<RegionVoxel>& voxels, double voxel_size);
+
+  const SceneGraph& graph() const { return graph_; }
+  SceneGraph& graph() { return graph_; }
+  const std::map<KeyframeId, KeyframeRecord>& keyframes() const { return records_; }
+  const GraphBuilderStats& stats() const { return stats_; }
+  const GraphBuilderConfig& config() const { return config_; }
+  const LabelSpace& labels() const { return labels_; }
+
+  // Evidence lookups (tests, diagnostics).
+  std::uint32_t covisibility(ObjectId a, ObjectId b) const;
+  std::uint32_t support(ObjectId subject, PredicateId p, ObjectId object) const;
+
+ private:
+  struct Triplet {
+    ObjectId subject, object;
+    PredicateId predicate;
+    friend auto operator<=>(const Triplet&, const Triplet&) = default;
+  };
+  struct ObjectViews {
+    std::set<KeyframeId> keyframes;
+    Vec3 camera_sum = Vec3::Zero();
+  };
+
+  void associate(KeyframeRecord& r, const ObjectIndex& index);
+  void contribute(const KeyframeRecord& r, int sign);
+  void reassociate(const std::set<KeyframeId>& ids, const ObjectIndex& index);
+  std::set<KeyframeId> keyframesOf(const std::vector<ObjectId>& objects) const;
+  void noteObjectChanges(const ObjectIndex& index, const std::vector<ObjectId>& added,
+                         const std::vector<ObjectId>& updated, const std::vector<ObjectId>& removed,
+                         std::set<KeyframeId>& redo);
+  void refreshGraph(const ObjectIndex& index, const std::set<ObjectId>& dirty, bool all);
+  ObjectNode makeNode(const Object3D& o) const;
+  std::vector<RelationEdge> pairRelations(const Object3D& s, const Object3D& o) const;
+  std::optional<Vec2> frontOf(const Object3D& o) const;
+
+  GraphBuilderConfig config_;
+  const LabelSpace& labels_;
+  GeometricRelations geometry_;
+  RegionSegmenter regions_;
+  std::set<PredicateId> geometry_only_;
+  std::vector<PredicateId> geometric_priority_;
+
+  std::map<KeyframeId, KeyframeRecord> records_;
+  std::map<Triplet, std::map<KeyframeId, float>> votes_;
+  std::map<std::pair<ObjectId, ObjectId>, std::set<KeyframeId>> covis_;  // a < b
+  std::map<ObjectId, std::set<ObjectId>> partners_;  // co-visible objects, both directions
+  std::map<ObjectId, ObjectViews> views_;
+  std::map<ObjectId, std::size_t> last_voxel_count_;
+  std::map<std::pair<ObjectId, ObjectId>, std::vector<RelationEdge>> pair_relations_;
+  RegionSegmentation last_regions_;
+  bool have_regions_ = false;
+  SceneGraph graph_;
+  GraphBuilderStats stats_;
+};
+
+}  // namespace g2n

@@ -1,0 +1,82 @@
+#pragma once
+// Regions from the voxel map (DESIGN §4): a 2D free-space grid (cells holding floor / ground
+// voxels or the footprint of furniture standing on them, minus walls and doors), cut at doors by
+// erosion (free space narrower than door_max_width disappears, so rooms fall apart at doorways and
+// door voxels), components of one ground class become seeds, seeds grow back over the free space.
+// Roads are their own regions and cut the outdoor areas; areas on both sides of a road are
+// connected "across" it. Each object belongs to the region of the cell under its centroid.
+//
+// Names come from the contents (bed → bedroom, toilet → bathroom, refrigerator/oven/microwave →
+// kitchen, couch + tv → living room, laptop/keyboard/mouse/tv with a table → office, dining table
+// → dining room; outdoors road → road, cars → parking lot), else "area N"; repeated names get a
+// number ("office 2").
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "g2n/graph/scene_graph.hpp"
+
+namespace g2n {
+
+struct RegionConfig {
+  double cell_size_m = 0.1;
+  double door_max_width_m = 1.1;       // openings narrower than this separate regions
+  double min_region_area_m2 = 1.5;     // smaller seeds are dropped (their cells join neighbours)
+  double max_object_distance_m = 1.0;  // objects off the grid join the nearest region within this
+  double polygon_simplify_m = 0.0;     // reserved: hulls are exact on the cell grid
+  // Class names (unknown names are ignored, so other label spaces work).
+  std::vector<std::string> indoor_floor_classes{"floor-wood", "floor-other-merged", "rug-merged",
+                                                "carpet", "stairs"};
+  std::vector<std::string> outdoor_ground_classes{
+      "pavement-merged", "grass-merged", "dirt-merged", "sand",    "gravel",
+      "playingfield",    "snow",         "platform",    "railroad"};
+  std::vector<std::string> road_classes{"road"};
+  std::vector<std::string> separator_classes{"wall-brick",
+                                             "wall-stone",
+                                             "wall-tile",
+                                             "wall-wood",
+                                             "wall-other-merged",
+                                             "fence-merged",
+                                             "building-other-merged",
+                                             "house"};
+  std::vector<std::string> door_classes{"door-stuff", "door"};
+  void validate() const;  // throws std::invalid_argument naming the field
+};
+
+struct RegionVoxel {
+  VoxelKey key;
+  ClassId class_id = kNoClass;
+};
+
+struct RegionSegmentation {
+  std::vector<RegionNode> regions;  // ids 1..N
+  std::vector<RegionConnection> connections;
+  std::map<ObjectId, RegionId> object_region;
+  std::size_t free_cells = 0;
+};
+
+class RegionSegmenter {
+ public:
+  RegionSegmenter(const RegionConfig& config, const LabelSpace& labels);
+  // `voxels`: the fused map (key, class); `objects`: graph objects (for membership, names and door
+  // ids). Deterministic: the same input gives the same regions and ids.
+  RegionSegmentation segment(const std::vector<RegionVoxel>& voxels, double voxel_size,
+                             const std::map<ObjectId, ObjectNode>& objects) const;
+  const RegionConfig& config() const { return config_; }
+
+ private:
+  enum class CellKind : std::uint8_t { kUnknown, kIndoor, kOutdoor, kRoad, kSeparator, kDoor };
+  CellKind kindOf(ClassId c) const;
+
+  RegionConfig config_;
+  const LabelSpace& labels_;
+  std::vector<CellKind> class_kind_;  // per class id
+};
+
+// Convex hull (counter-clockwise, no repeated first point) of a point set.
+std::vector<Vec2> convexHull(std::vector<Vec2> points);
+bool pointInPolygon(const Vec2& p, const std::vector<Vec2>& polygon);
+
+}  // namespace g2n

@@ -1,0 +1,89 @@
+#pragma once
+// The Graph2Nav facade (DESIGN §1): keyframes + their 2D panoptic scene graphs in, the layered 3D
+// scene graph out. Owns the label projector, the semantic voxel map, the object extractor and the
+// graph builder; keeps per-stage latency (projection, fusion, extraction, graph, and their total
+// per keyframe under "total"). No I/O.
+//
+//   Graph2Nav g2n(PipelineConfig{}, rig);
+//   for (...) g2n.addKeyframe(keyframe, psg);   // and g2n.applyPoseUpdates(batch) on loop closure
+//   g2n.finalize();                              // exact re-derivation + regions
+//   const SceneGraph& graph = g2n.graph();
+
+#include <map>
+#include <memory>
+#include <optional>
+
+#include "g2n/core/keyframe.hpp"
+#include "g2n/core/panoptic_graph.hpp"
+#include "g2n/graph/graph_builder.hpp"
+#include "g2n/mapping/label_projector.hpp"
+#include "g2n/mapping/object_extractor.hpp"
+#include "g2n/mapping/semantic_voxel_map.hpp"
+#include "g2n/pipeline/latency.hpp"
+
+namespace g2n {
+
+struct PipelineConfig {
+  LabelProjectorConfig projector;
+  SemanticVoxelMapConfig map;
+  ObjectExtractorConfig objects;
+  GraphBuilderConfig graph;
+  // Keyframes between region updates (regions are O(map)); 0 = only in finalize().
+  std::size_t region_interval = 50;
+  void validate() const;  // throws std::invalid_argument naming the field
+};
+
+struct KeyframeResult {
+  KeyframeId id = 0;
+  ProjectionStats projection;
+  ObjectUpdate objects;
+  std::size_t segments = 0;
+  std::size_t segments_associated = 0;
+  double total_ms = 0.0;
+};
+
+class Graph2Nav {
+ public:
+  Graph2Nav(const PipelineConfig& config, const SensorRig& rig,
+            const LabelSpace& labels = LabelSpace::psg());
+  ~Graph2Nav();
+  Graph2Nav(const Graph2Nav&) = delete;
+  Graph2Nav& operator=(const Graph2Nav&) = delete;
+
+  // Throws std::invalid_argument (map and graph unchanged) when the 2D graph is invalid (unknown
+  // class, relation index out of range, pixel id not listed), the depth / cloud does not match the
+  // rig, the pose is invalid or the keyframe id repeats.
+  KeyframeResult addKeyframe(const Keyframe& keyframe, const PanopticGraph2D& psg);
+  // Loop closure: corrected poses of already added keyframes. Throws std::invalid_argument on an
+  // unknown keyframe or an invalid pose (nothing changes).
+  void applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_world_sensor_new);
+  // Re-derives associations and evidence against the final objects and recomputes regions.
+  void finalize();
+  void updateRegions();
+
+  const SceneGraph& graph() const { return builder_.graph(); }
+  const GraphBuilder& builder() const { return builder_; }
+  const SemanticVoxelMap& map() const { return map_; }
+  const ObjectExtractor& extractor() const { return extractor_; }
+  const LatencyStats& latency() const { return latency_; }
+  const PipelineConfig& config() const { return config_; }
+  const LabelSpace& labels() const { return labels_; }
+  // The fused voxels (argmax class), for regions and exports; `stride` keeps every n-th voxel
+  // along each axis (downsampling), 1 = all.
+  std::vector<RegionVoxel> fusedVoxels(int stride = 1) const;
+
+ private:
+  class Index;
+  PipelineConfig config_;
+  SensorRig rig_;
+  const LabelSpace& labels_;
+  LabelProjector projector_;
+  SemanticVoxelMap map_;
+  ObjectExtractor extractor_;
+  GraphBuilder builder_;
+  std::unique_ptr<Index> index_;
+  LatencyStats latency_;
+  std::size_t since_regions_ = 0;
+};
+
+}  // namespace g2n

@@ -1,0 +1,173 @@
+#include "g2n/graph/geometric_relations.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace g2n {
+
+namespace {
+void requirePositive(double v, const char* field) {
+  if (!(v > 0.0) || !std::isfinite(v)) {
+    throw std::invalid_argument(std::string("GeometricRelationConfig.") + field +
+                                " must be positive and finite");
+  }
+}
+void requireFraction(double v, const char* field) {
+  if (!(v > 0.0 && v <= 1.0)) {
+    throw std::invalid_argument(std::string("GeometricRelationConfig.") + field +
+                                " must be in (0, 1]");
+  }
+}
+double footprintArea(const Aabb& a) {
+  const Vec3 s = a.size();
+  return std::max(0.0, s.x()) * std::max(0.0, s.y());
+}
+double volume(const Aabb& a) {
+  const Vec3 s = a.size().cwiseMax(0.0);
+  return s.x() * s.y() * s.z();
+}
+double intersectionVolume(const Aabb& a, const Aabb& b) {
+  const Vec3 lo = a.min.cwiseMax(b.min);
+  const Vec3 hi = a.max.cwiseMin(b.max);
+  const Vec3 d = (hi - lo).cwiseMax(0.0);
+  return d.x() * d.y() * d.z();
+}
+bool heightsOverlap(const Aabb& a, const Aabb& b) {
+  return std::min(a.max.z(), b.max.z()) > std::max(a.min.z(), b.min.z());
+}
+double horizontalExtent(const Aabb& a) { return std::max(a.size().x(), a.size().y()); }
+// Half extent of a box along a horizontal unit direction.
+double halfExtentAlong(const Aabb& a, const Vec2& dir) {
+  const Vec3 s = a.size();
+  return 0.5 * (std::abs(dir.x()) * s.x() + std::abs(dir.y()) * s.y());
+}
+}  // namespace
+
+void GeometricRelationConfig::validate() const {
+  requirePositive(contact_tolerance_m, "contact_tolerance_m");
+  requireFraction(min_support_overlap, "min_support_overlap");
+  requireFraction(in_min_containment, "in_min_containment");
+  requirePositive(over_max_gap_m, "over_max_gap_m");
+  requirePositive(beside_max_gap_m, "beside_max_gap_m");
+  if (!(beside_max_extent_ratio >= 1.0)) {
+    throw std::invalid_argument("GeometricRelationConfig.beside_max_extent_ratio must be >= 1");
+  }
+  requirePositive(front_max_gap_m, "front_max_gap_m");
+  if (!(front_lateral_margin_m >= 0.0)) {
+    throw std::invalid_argument("GeometricRelationConfig.front_lateral_margin_m must be >= 0");
+  }
+}
+
+bool GeometricVerdict::holdsPredicate(PredicateId p) const {
+  return std::any_of(holds.begin(), holds.end(), [p](const auto& h) { return h.first == p; });
+}
+bool GeometricVerdict::rulesOut(PredicateId p) const {
+  return std::find(impossible.begin(), impossible.end(), p) != impossible.end();
+}
+
+double horizontalGap(const Aabb& a, const Aabb& b) {
+  const double dx = std::max({0.0, a.min.x() - b.max.x(), b.min.x() - a.max.x()});
+  const double dy = std::max({0.0, a.min.y() - b.max.y(), b.min.y() - a.max.y()});
+  return std::hypot(dx, dy);
+}
+
+double footprintOverlapArea(const Aabb& a, const Aabb& b) {
+  const double ox = std::min(a.max.x(), b.max.x()) - std::max(a.min.x(), b.min.x());
+  const double oy = std::min(a.max.y(), b.max.y()) - std::max(a.min.y(), b.min.y());
+  return ox > 0.0 && oy > 0.0 ? ox * oy : 0.0;
+}
+
+GeometricRelations::GeometricRelations(const GeometricRelationConfig& config,
+                                       const LabelSpace& labels)
+    : config_(config),
+      on_(labels.predicateId("on")),
+      in_(labels.predicateId("in")),
+      over_(labels.predicateId("over")),
+      beside_(labels.predicateId("beside")),
+      front_(labels.predicateId("in front of")) {
+  config_.validate();
+}
+
+bool GeometricRelations::isSpatial(PredicateId p) const {
+  return p == on_ || p == in_ || p == over_ || p == beside_ || p == front_;
+}
+
+bool GeometricRelations::nearEnough(const Aabb& a, const Aabb& b) const {
+  const double reach = std::max(
+      {config_.beside_max_gap_m, config_.front_max_gap_m, 2.0 * config_.contact_tolerance_m});
+  return horizontalGap(a, b) <= reach;
+}
+
+GeometricVerdict GeometricRelations::evaluate(const GeometricBox& A, const GeometricBox& B) const {
+  GeometricVerdict v;
+  const Aabb& a = A.aabb;
+  const Aabb& b = B.aabb;
+  const double tol = config_.contact_tolerance_m;
+  const double area_a = footprintArea(a);
+  const double area_b = footprintArea(b);
+  const double overlap = footprintOverlapArea(a, b);
+  const double overlap_a = area_a > 0.0 ? overlap / area_a : 0.0;
+  const double overlap_small =
+      std::min(area_a, area_b) > 0.0 ? overlap / std::min(area_a, area_b) : 0.0;
+  const double gap = horizontalGap(a, b);
+  const double dz_contact = a.min.z() - b.max.z();  // > 0: A's bottom above B's top
+  const double vol_a = volume(a);
+  const double contained = vol_a > 0.0 ? intersectionVolume(a, b) / vol_a : 0.0;
+  const bool a_smaller = vol_a < volume(b);
+
+  bool on = false, in = false;
+  if (on_) {
+    if (std::abs(dz_contact) <= tol && overlap_a >= config_.min_support_overlap) {
+      on = true;
+      v.holds.emplace_back(
+          *on_, std::clamp(overlap_a, 0.0, 1.0) * (1.0 - 0.5 * std::abs(dz_contact) / tol));
+    } else if (std::abs(dz_contact) > 2.0 * tol || overlap == 0.0) {
+      v.impossible.push_back(*on_);
+    }
+  }
+  if (in_) {
+    if (contained >= config_.in_min_containment && a_smaller) {
+      in = true;
+      v.holds.emplace_back(*in_, contained);
+    } else if (contained < 0.3 || !a_smaller) {
+      v.impossible.push_back(*in_);
+    }
+  }
+  if (over_) {
+    if (dz_contact > tol && dz_contact <= config_.over_max_gap_m && overlap_small > 0.1) {
+      v.holds.emplace_back(*over_, std::min(1.0, overlap_small));
+    } else if (dz_contact < -tol || overlap == 0.0) {
+      v.impossible.push_back(*over_);
+    }
+  }
+  const bool stacked = on || in || overlap_small > 0.2;
+  if (beside_) {
+    const double ea = horizontalExtent(a), eb = horizontalExtent(b);
+    const double ratio = std::max(ea, eb) / std::max(1e-6, std::min(ea, eb));
+    if (!stacked && gap <= config_.beside_max_gap_m && heightsOverlap(a, b) &&
+        ratio <= config_.beside_max_extent_ratio) {
+      v.holds.emplace_back(*beside_, 1.0 - 0.5 * gap / config_.beside_max_gap_m);
+    } else if (stacked || gap > 2.0 * config_.beside_max_gap_m) {
+      v.impossible.push_back(*beside_);
+    }
+  }
+  if (front_ && B.front) {
+    const Vec2 f = *B.front;
+    const Vec2 d = A.centroid.head<2>() - B.centroid.head<2>();
+    const double along = d.dot(f);
+    const double lateral = std::abs(d.x() * f.y() - d.y() * f.x());
+    const Vec2 side(-f.y(), f.x());
+    const bool adjacent = gap <= config_.front_max_gap_m && heightsOverlap(a, b);
+    if (!stacked && adjacent && along > halfExtentAlong(b, f) &&
+        lateral <= halfExtentAlong(b, side) + config_.front_lateral_margin_m) {
+      v.holds.emplace_back(*front_, 1.0 - 0.5 * gap / config_.front_max_gap_m);
+    } else if (stacked || along <= 0.0 || gap > 2.0 * config_.front_max_gap_m) {
+      v.impossible.push_back(*front_);
+    }
+  }
+  return v;
+}
+
+}  // namespace g2n

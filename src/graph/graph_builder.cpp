@@ -1,0 +1,636 @@
+#include "g2n/graph/graph_builder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+
+namespace g2n {
+
+void GraphBuilderConfig::validate() const {
+  auto fail = [](const std::string& field, const std::string& what) {
+    throw std::invalid_argument("GraphBuilderConfig." + field + " " + what);
+  };
+  if (max_samples_per_segment == 0) fail("max_samples_per_segment", "must be > 0");
+  if (min_overlap_points == 0) fail("min_overlap_points", "must be > 0");
+  if (!(min_overlap_fraction >= 0.0 && min_overlap_fraction <= 1.0)) {
+    fail("min_overlap_fraction", "must be in [0, 1]");
+  }
+  if (!(label_check_min_confidence >= 0.0 && label_check_min_confidence <= 1.0)) {
+    fail("label_check_min_confidence", "must be in [0, 1]");
+  }
+  if (min_support == 0) fail("min_support", "must be >= 1");
+  if (!(min_confidence >= 0.0 && min_confidence <= 1.0))
+    fail("min_confidence", "must be in [0, 1]");
+  if (!(tie_margin >= 0.0 && tie_margin <= 1.0)) fail("tie_margin", "must be in [0, 1]");
+  if (!(large_min_extent_m > 0.0)) fail("large_min_extent_m", "must be positive");
+  geometry.validate();
+  regions.validate();
+}
+
+namespace {
+double boxVolume(const Aabb& a) {
+  const Vec3 s = a.size().cwiseMax(0.0);
+  return s.x() * s.y() * s.z();
+}
+void appendUnique(std::set<ObjectId>& out, const std::vector<ObjectId>& ids) {
+  out.insert(ids.begin(), ids.end());
+}
+}  // namespace
+
+GraphBuilder::GraphBuilder(const GraphBuilderConfig& config, const LabelSpace& labels)
+    : config_(config),
+      labels_(labels),
+      geometry_(config.geometry, labels),
+      regions_(config.regions, labels) {
+  config_.validate();
+  for (const auto& name : config_.geometry_only_predicates) {
+    geometry_only_.insert(labels_.requirePredicate(name));
+  }
+  for (const char* name : {"in", "on", "over", "in front of", "beside"}) {
+    if (const auto p = labels_.predicateId(name)) geometric_priority_.push_back(*p);
+  }
+}
+
+KeyframeRecord GraphBuilder::makeRecord(KeyframeId id, double stamp,
+                                        const Isometry3& T_world_sensor, const LabeledCloud& cloud,
+                                        const PanopticGraph2D& psg) const {
+  KeyframeRecord r;
+  r.id = id;
+  r.stamp = stamp;
+  r.T_world_sensor = T_world_sensor;
+  r.segments.resize(psg.segments.size());
+  std::unordered_map<SegmentId, std::size_t> index;
+  for (std::size_t i = 0; i < psg.segments.size(); ++i) {
+    const auto& s = psg.segments[i];
+    auto& rec = r.segments[i];
+    rec.segment = s.id;
+    rec.class_2d = rec.class_id = s.class_id;
+    rec.score = s.score;
+    rec.is_thing = s.is_thing;
+    index.emplace(s.id, i);
+  }
+  for (const auto& rel : psg.relations) {
+    if (rel.subject >= psg.segments.size() || rel.object >= psg.segments.size()) {
+      throw std::invalid_argument("GraphBuilder: keyframe " + std::to_string(id) +
+                                  ": relation index out of range (" + std::to_string(rel.subject) +
+                                  ", " + std::to_string(rel.object) + ") with " +
+                                  std::to_string(psg.segments.size()) + " segments");
+    }
+  }
+  r.relations = psg.relations;
+  // Two passes: count points per segment, then take every k-th point so the samples spread over
+  // the whole segment (deterministic).
+  std::vector<std::uint32_t> counts(psg.segments.size(), 0);
+  std::vector<Vec3> sums(psg.segments.size(), Vec3::Zero());
+  std::vector<std::size_t> seg_of(cloud.points.size());
+  for (std::size_t k = 0; k < cloud.points.size(); ++k) {
+    const auto& p = cloud.points[k];
+    const auto it = index.find(p.segment);
+    if (it == index.end()) {
+      throw std::invalid_argument("GraphBuilder: keyframe " + std::to_string(id) +
+                                  ": labeled point on segment " + std::to_string(p.segment) +
+                                  " that the 2D graph does not list");
+    }
+    seg_of[k] = it->second;
+    ++counts[it->second];
+    sums[it->second] += p.p_S.cast<double>();
+  }
+  std::vector<std::uint32_t> stride(counts.size(), 1), seen(counts.size(), 0);
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    r.segments[i].points = counts[i];
+    if (counts[i]) r.segments[i].centroid_S = sums[i] / static_cast<double>(counts[i]);
+    const auto cap = static_cast<std::uint32_t>(config_.max_samples_per_segment);
+    stride[i] = std::max<std::uint32_t>(1, (counts[i] + cap - 1) / cap);
+    r.segments[i].samples_S.reserve(std::min(counts[i], cap));
+  }
+  for (std::size_t k = 0; k < cloud.points.size(); ++k) {
+    const std::size_t i = seg_of[k];
+    if (seen[i]++ % stride[i] == 0) r.segments[i].samples_S.push_back(cloud.points[k].p_S);
+  }
+  return r;
+}
+
+void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
+  const auto& objects = index.objects();
+  r.visible.clear();
+  std::vector<std::pair<ObjectId, std::size_t>> votes;
+  for (auto& s : r.segments) {
+    s.object.reset();
+    s.class_id = s.class_2d;
+    s.corrected = false;
+    votes.clear();
+    for (const auto& q : s.samples_S) {
+      const auto id = index.objectAt(r.T_world_sensor * q.cast<double>());
+      if (!id) continue;
+      auto it =
+          std::find_if(votes.begin(), votes.end(), [&](const auto& v) { return v.first == *id; });
+      if (it == votes.end()) {
+        votes.emplace_back(*id, 1);
+      } else {
+        ++it->second;
+      }
+    }
+    std::optional<std::pair<ObjectId, std::size_t>> best;
+    for (const auto& v : votes) {
+      if (!best || v.second > best->second || (v.second == best->second && v.first < best->first)) {
+        best = v;
+      }
+    }
+    if (!best || best->second < config_.min_overlap_points ||
+        static_cast<double>(best->second) <
+            config_.min_overlap_fraction * static_cast<double>(s.samples_S.size())) {
+      continue;
+    }
+    const auto obj = objects.find(best->first);
+    if (obj == objects.end()) continue;
+    s.object = best->first;
+    r.visible.push_back(best->first);
+    const Object3D& o = obj->second;
+    if (config_.label_check && !config_.no_fusion && o.class_id != s.class_2d &&
+        o.confidence >= config_.label_check_min_confidence &&
+        o.observation_count >= config_.label_check_min_observations) {
+      s.class_id = o.class_id;
+      s.corrected = true;
+    }
+  }
+  std::sort(r.visible.begin(), r.visible.end());
+  r.visible.erase(std::unique(r.visible.begin(), r.visible.end()), r.visible.end());
+}
+
+void GraphBuilder::contribute(const KeyframeRecord& r, int sign) {
+  const Vec3 camera = r.T_world_sensor.translation();
+  for (std::size_t i = 0; i < r.visible.size(); ++i) {
+    auto& v = views_[r.visible[i]];
+    if (sign > 0) {
+      v.keyframes.insert(r.id);
+      v.camera_sum += camera;
+    } else {
+      v.keyframes.erase(r.id);
+      v.camera_sum -= camera;
+      if (v.keyframes.empty()) views_.erase(r.visible[i]);
+    }
+    for (std::size_t j = i + 1; j < r.visible.size(); ++j) {
+      const std::pair<ObjectId, ObjectId> key{r.visible[i], r.visible[j]};
+      if (sign > 0) {
+        auto& ks = covis_[key];
+        if (ks.empty())
+          partners_[key.first].insert(key.second), partners_[key.second].insert(key.first);
+        ks.insert(r.id);
+      } else if (auto it = covis_.find(key); it != covis_.end()) {
+        it->second.erase(r.id);
+        if (it->second.empty()) {
+          covis_.erase(it);
+          partners_[key.first].erase(key.second);
+          partners_[key.second].erase(key.first);
+        }
+      }
+    }
+  }
+  // Max score per triplet within the keyframe.
+  std::map<Triplet, float> best;
+  for (const auto& rel : r.relations) {
+    const auto& s = r.segments[rel.subject];
+    const auto& o = r.segments[rel.object];
+    if (!s.object || !o.object || *s.object == *o.object) continue;
+    auto& b = best[Triplet{*s.object, *o.object, rel.predicate}];
+    b = std::max(b, rel.score);
+  }
+  for (const auto& [t, score] : best) {
+    if (sign > 0) {
+      votes_[t][r.id] = score;
+    } else if (auto it = votes_.find(t); it != votes_.end()) {
+      it->second.erase(r.id);
+      if (it->second.empty()) votes_.erase(it);
+    }
+  }
+}
+
+std::set<KeyframeId> GraphBuilder::keyframesOf(const std::vector<ObjectId>& objects) const {
+  std::set<KeyframeId> out;
+  for (const auto id : objects) {
+    if (const auto it = views_.find(id); it != views_.end()) {
+      out.insert(it->second.keyframes.begin(), it->second.keyframes.end());
+    }
+  }
+  return out;
+}
+
+void GraphBuilder::reassociate(const std::set<KeyframeId>& ids, const ObjectIndex& index) {
+  for (const auto id : ids) {
+    auto it = records_.find(id);
+    if (it == records_.end()) continue;
+    contribute(it->second, -1);
+    associate(it->second, index);
+    contribute(it->second, +1);
+    ++stats_.reassociated_keyframes;
+  }
+}
+
+void GraphBuilder::noteObjectChanges(const ObjectIndex& index, const std::vector<ObjectId>& added,
+                                     const std::vector<ObjectId>& updated,
+                                     const std::vector<ObjectId>& removed,
+                                     std::set<KeyframeId>& redo) {
+  // Removed objects (merged away) and shrunk ones (split) lose their evidence's anchor.
+  std::vector<ObjectId> lost(removed.begin(), removed.end());
+  const auto& objects = index.objects();
+  for (const auto id : updated) {
+    const auto it = objects.find(id);
+    const auto last = last_voxel_count_.find(id);
+    if (it != objects.end() && last != last_voxel_count_.end() &&
+        it->second.voxels.size() < last->second) {
+      lost.push_back(id);
+    }
+  }
+  const auto ks = keyframesOf(lost);
+  redo.insert(ks.begin(), ks.end());
+  for (const auto id : removed) last_voxel_count_.erase(id);
+  for (const auto* list : {&added, &updated}) {
+    for (const auto id : *list) {
+      if (const auto it = objects.find(id); it != objects.end()) {
+        last_voxel_count_[id] = it->second.voxels.size();
+      }
+    }
+  }
+}
+
+void GraphBuilder::addKeyframe(KeyframeRecord record, const ObjectIndex& index,
+                               const std::vector<ObjectId>& added,
+                               const std::vector<ObjectId>& updated,
+                               const std::vector<ObjectId>& removed) {
+  if (records_.count(record.id)) {
+    throw std::invalid_argument("GraphBuilder: keyframe " + std::to_string(record.id) +
+                                " added twice");
+  }
+  std::set<KeyframeId> redo;
+  noteObjectChanges(index, added, updated, removed, redo);
+  reassociate(redo, index);
+
+  associate(record, index);
+  contribute(record, +1);
+  ++stats_.keyframes;
+  stats_.segments += record.segments.size();
+  for (const auto& s : record.segments) {
+    if (s.object) {
+      ++stats_.segments_associated;
+    } else {
+      ++stats_.segments_unassociated;
+    }
+    if (s.corrected) ++stats_.labels_corrected;
+  }
+  stats_.relations_2d += record.relations.size();
+  for (const auto& rel : record.relations) {
+    const auto& s = record.segments[rel.subject].object;
+    const auto& o = record.segments[rel.object].object;
+    if (s && o && *s != *o) ++stats_.relations_2d_used;
+  }
+  std::set<ObjectId> dirty(record.visible.begin(), record.visible.end());
+  appendUnique(dirty, added);
+  appendUnique(dirty, updated);
+  appendUnique(dirty, removed);
+  for (const auto k : redo) {
+    const auto& v = records_.at(k).visible;
+    dirty.insert(v.begin(), v.end());
+  }
+  records_.emplace(record.id, std::move(record));
+  refreshGraph(index, dirty, false);
+}
+
+void GraphBuilder::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_world_sensor_new,
+                                    const ObjectIndex& index, const std::vector<ObjectId>& added,
+                                    const std::vector<ObjectId>& updated,
+                                    const std::vector<ObjectId>& removed) {
+  std::set<KeyframeId> redo;
+  for (const auto& [id, T] : T_world_sensor_new) {
+    auto it = records_.find(id);
+    if (it == records_.end()) {
+      throw std::invalid_argument("GraphBuilder: pose update for unknown keyframe " +
+                                  std::to_string(id));
+    }
+    contribute(it->second, -1);  // the camera position is part of the evidence
+    it->second.T_world_sensor = T;
+    contribute(it->second, +1);
+    redo.insert(id);
+  }
+  noteObjectChanges(index, added, updated, removed, redo);
+  std::set<ObjectId> dirty;
+  for (const auto k : redo) {
+    const auto& v = records_.at(k).visible;
+    dirty.insert(v.begin(), v.end());
+  }
+  reassociate(redo, index);
+  for (const auto k : redo) {
+    const auto& v = records_.at(k).visible;
+    dirty.insert(v.begin(), v.end());
+  }
+  appendUnique(dirty, added);
+  appendUnique(dirty, updated);
+  appendUnique(dirty, removed);
+  refreshGraph(index, dirty, false);
+}
+
+void GraphBuilder::finalize(const ObjectIndex& index) {
+  votes_.clear();
+  covis_.clear();
+  partners_.clear();
+  views_.clear();
+  pair_relations_.clear();
+  stats_.segments_associated = stats_.segments_unassociated = stats_.labels_corrected = 0;
+  stats_.relations_2d_used = 0;
+  for (auto& [id, r] : records_) {
+    associate(r, index);
+    contribute(r, +1);
+    for (const auto& s : r.segments) {
+      if (s.object) {
+        ++stats_.segments_associated;
+      } else {
+        ++stats_.segments_unassociated;
+      }
+      if (s.corrected) ++stats_.labels_corrected;
+    }
+    for (const auto& rel : r.relations) {
+      const auto& s = r.segments[rel.subject].object;
+      const auto& o = r.segments[rel.object].object;
+      if (s && o && *s != *o) ++stats_.relations_2d_used;
+    }
+  }
+  last_voxel_count_.clear();
+  for (const auto& [id, o] : index.objects()) last_voxel_count_[id] = o.voxels.size();
+  refreshGraph(index, {}, true);
+}
+
+std::uint32_t GraphBuilder::covisibility(ObjectId a, ObjectId b) const {
+  const auto it = covis_.find({std::min(a, b), std::max(a, b)});
+  return it == covis_.end() ? 0 : static_cast<std::uint32_t>(it->second.size());
+}
+
+std::uint32_t GraphBuilder::support(ObjectId subject, PredicateId p, ObjectId object) const {
+  const auto it = votes_.find(Triplet{subject, object, p});
+  return it == votes_.end() ? 0 : static_cast<std::uint32_t>(it->second.size());
+}
+
+std::optional<Vec2> GraphBuilder::frontOf(const Object3D& o) const {
+  const auto it = views_.find(o.id);
+  if (it == views_.end() || it->second.keyframes.empty()) return std::nullopt;
+  const Vec3 camera = it->second.camera_sum / static_cast<double>(it->second.keyframes.size());
+  const Vec2 d = camera.head<2>() - o.centroid.head<2>();
+  if (d.norm() < 0.1) return std::nullopt;
+  return d.normalized();
+}
+
+ObjectNode GraphBuilder::makeNode(const Object3D& o) const {
+  ObjectNode n;
+  n.id = o.id;
+  n.class_id = o.class_id;
+  n.class_name = labels_.validClass(o.class_id) ? labels_.className(o.class_id) : "unknown";
+  n.name = (labels_.validClass(o.class_id) ? labels_.shortName(o.class_id) : "object") + "_" +
+           std::to_string(o.id);
+  n.confidence = o.confidence;
+  n.centroid = o.centroid;
+  n.aabb = o.aabb;
+  n.voxel_count = o.voxels.size();
+  n.observations = o.observation_count;
+  n.first_seen = o.first_seen;
+  n.last_seen = o.last_seen;
+  if (const auto it = records_.find(o.first_seen); it != records_.end()) {
+    n.first_seen_stamp = it->second.stamp;
+  }
+  if (const auto it = records_.find(o.last_seen); it != records_.end()) {
+    n.last_seen_stamp = it->second.stamp;
+  }
+  n.is_thing = labels_.isThing(o.class_id);
+  const Vec3 s = o.size();
+  n.is_large = labels_.isLarge(o.class_id) ||
+               (n.is_thing && std::max(s.x(), s.y()) >= config_.large_min_extent_m);
+  if (have_regions_) {
+    if (const auto it = last_regions_.object_region.find(o.id);
+        it != last_regions_.object_region.end()) {
+      n.region = it->second;
+    }
+  }
+  return n;
+}
+
+std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const Object3D& o) const {
+  std::vector<RelationEdge> out;
+  const std::uint32_t cov = covisibility(s.id, o.id);
+  struct Vote {
+    PredicateId p;
+    std::uint32_t support;
+    double score_sum;
+    double confidence;
+  };
+  std::vector<Vote> votes;
+  const auto first =
+      votes_.lower_bound(Triplet{s.id, o.id, std::numeric_limits<PredicateId>::min()});
+  if (config_.no_fusion) {
+    const auto c = covis_.find({std::min(s.id, o.id), std::max(s.id, o.id)});
+    if (c != covis_.end() && !c->second.empty()) {
+      const KeyframeId latest = *c->second.rbegin();
+      for (auto it = first;
+           it != votes_.end() && it->first.subject == s.id && it->first.object == o.id; ++it) {
+        if (const auto v = it->second.find(latest); v != it->second.end()) {
+          votes.push_back({it->first.predicate, 1, v->second, v->second});
+        }
+      }
+    }
+  } else {
+    for (auto it = first;
+         it != votes_.end() && it->first.subject == s.id && it->first.object == o.id; ++it) {
+      const auto n = static_cast<std::uint32_t>(it->second.size());
+      double sum = 0.0;
+      for (const auto& [k, score] : it->second) sum += score;
+      const double conf = cov ? static_cast<double>(n) / cov : 0.0;
+      if (n >= config_.min_support && conf >= config_.min_confidence) {
+        votes.push_back({it->first.predicate, n, sum, conf});
+      }
+    }
+  }
+  std::sort(votes.begin(), votes.end(), [](const Vote& a, const Vote& b) {
+    if (a.confidence != b.confidence) return a.confidence > b.confidence;
+    if (a.score_sum != b.score_sum) return a.score_sum > b.score_sum;
+    return a.p < b.p;
+  });
+
+  auto edge = [&](PredicateId p, double conf, std::uint32_t support, RelationSource src) {
+    RelationEdge e;
+    e.subject = s.id;
+    e.object = o.id;
+    e.predicate = p;
+    e.predicate_name = labels_.predicateName(p);
+    e.confidence = std::clamp(conf, 0.0, 1.0);
+    e.support = support;
+    e.covisible = cov;
+    e.source = src;
+    return e;
+  };
+
+  if (config_.relations == RelationSource::k2d) {
+    if (!votes.empty()) {
+      out.push_back(edge(votes[0].p, votes[0].confidence, votes[0].support, RelationSource::k2d));
+    }
+    return out;
+  }
+
+  GeometricBox a{s.aabb, s.centroid, frontOf(s)};
+  GeometricBox b{o.aabb, o.centroid, frontOf(o)};
+  const GeometricVerdict verdict = geometry_.evaluate(a, b);
+  // beside is symmetric: geometry states it once, with the smaller object as subject.
+  const double vs = boxVolume(s.aabb), vo = boxVolume(o.aabb);
+  const bool beside_subject = vs < vo || (vs == vo && s.id < o.id);
+  auto geoScore = [&](PredicateId p) -> std::optional<double> {
+    for (const auto& [q, score] : verdict.holds) {
+      if (q == p) return score;
+    }
+    return std::nullopt;
+  };
+  auto topGeometric = [&](const std::set<PredicateId>* allowed) -> std::optional<PredicateId> {
+    for (const auto p : geometric_priority_) {
+      if (allowed && !allowed->count(p)) continue;
+      if (!verdict.holdsPredicate(p)) continue;
+      if (labels_.predicateName(p) == "beside" && !beside_subject) continue;
+      return p;
+    }
+    return std::nullopt;
+  };
+
+  if (config_.relations == RelationSource::k3d) {
+    if (const auto p = topGeometric(nullptr)) {
+      out.push_back(edge(*p, *geoScore(*p), 0, RelationSource::k3d));
+    }
+    return out;
+  }
+
+  // fused
+  std::vector<Vote> kept;
+  for (const auto& v : votes) {
+    if (geometry_.isSpatial(v.p) && verdict.rulesOut(v.p)) continue;
+    kept.push_back(v);
+  }
+  if (!kept.empty()) {
+    std::size_t pick = 0;
+    for (std::size_t i = 1; i < kept.size(); ++i) {
+      if (kept[0].confidence - kept[i].confidence > config_.tie_margin) break;
+      if (!geoScore(kept[0].p) && geoScore(kept[i].p)) {
+        pick = i;
+        break;
+      }
+    }
+    const Vote& v = kept[pick];
+    if (const auto g = geoScore(v.p)) {
+      out.push_back(
+          edge(v.p, 1.0 - (1.0 - v.confidence) * (1.0 - *g), v.support, RelationSource::kFused));
+    } else {
+      out.push_back(edge(v.p, v.confidence, v.support, RelationSource::k2d));
+    }
+    return out;
+  }
+  if (const auto p = topGeometric(&geometry_only_)) {
+    out.push_back(edge(*p, *geoScore(*p), 0, RelationSource::k3d));
+  }
+  return out;
+}
+
+void GraphBuilder::refreshGraph(const ObjectIndex& index, const std::set<ObjectId>& dirty,
+                                bool all) {
+  const auto& objects = index.objects();
+  auto inGraph = [&](const Object3D& o) { return o.observation_count >= config_.min_observations; };
+  // Nodes
+  if (all) {
+    std::vector<ObjectId> stale;
+    for (const auto& [id, n] : graph_.objects()) {
+      const auto it = objects.find(id);
+      if (it == objects.end() || !inGraph(it->second)) stale.push_back(id);
+    }
+    for (const auto id : stale) graph_.removeObject(id);
+    for (const auto& [id, o] : objects) {
+      if (inGraph(o)) graph_.upsertObject(makeNode(o));
+    }
+  } else {
+    for (const auto id : dirty) {
+      const auto it = objects.find(id);
+      if (it == objects.end() || !inGraph(it->second)) {
+        graph_.removeObject(id);
+      } else {
+        graph_.upsertObject(makeNode(it->second));
+      }
+    }
+  }
+  // Relations of the pairs touching dirty objects (all pairs on a full refresh).
+  bool changed = false;
+  auto recompute = [&](const Object3D& x, const Object3D& y) {
+    for (const auto& [s, o] : {std::pair{&x, &y}, std::pair{&y, &x}}) {
+      auto rel = pairRelations(*s, *o);
+      const std::pair<ObjectId, ObjectId> key{s->id, o->id};
+      if (rel.empty()) {
+        changed = pair_relations_.erase(key) > 0 || changed;
+      } else {
+        pair_relations_[key] = std::move(rel);
+        changed = true;
+      }
+    }
+  };
+  if (all) pair_relations_.clear(), changed = true;
+  std::set<ObjectId> todo = dirty;
+  if (all) {
+    for (const auto& [id, o] : objects) todo.insert(id);
+  }
+  // Drop relations of objects that left the graph.
+  for (auto it = pair_relations_.begin(); it != pair_relations_.end();) {
+    const auto s = objects.find(it->first.first), o = objects.find(it->first.second);
+    if (s == objects.end() || o == objects.end() || !inGraph(s->second) || !inGraph(o->second)) {
+      it = pair_relations_.erase(it);
+      changed = true;
+    } else {
+      ++it;
+    }
+  }
+  std::set<std::pair<ObjectId, ObjectId>> done;
+  for (const auto id : todo) {
+    const auto it = objects.find(id);
+    if (it == objects.end() || !inGraph(it->second)) continue;
+    const Object3D& x = it->second;
+    std::set<ObjectId> partners;
+    if (config_.relations != RelationSource::k2d) {
+      for (const auto& [oid, o] : objects) {
+        if (oid != id && geometry_.nearEnough(x.aabb, o.aabb)) partners.insert(oid);
+      }
+    }
+    if (const auto pit = partners_.find(id); pit != partners_.end()) {
+      partners.insert(pit->second.begin(), pit->second.end());
+    }
+    for (const auto pid : partners) {
+      const auto pair = std::pair{std::min(id, pid), std::max(id, pid)};
+      if (!done.insert(pair).second) continue;
+      const auto p = objects.find(pid);
+      if (p == objects.end() || !inGraph(p->second)) continue;
+      recompute(x, p->second);
+    }
+  }
+  if (changed) {
+    std::vector<RelationEdge> flat;
+    for (const auto& [key, rel] : pair_relations_) flat.insert(flat.end(), rel.begin(), rel.end());
+    graph_.setRelations(std::move(flat));
+  }
+}
+
+void GraphBuilder::updateRegions(const std::vector<RegionVoxel>& voxels, double voxel_size) {
+  last_regions_ = regions_.segment(voxels, voxel_size, graph_.objects());
+  have_regions_ = true;
+  graph_.setRegions(last_regions_.regions, last_regions_.connections);
+  for (const auto& [id, n] : graph_.objects()) {
+    std::optional<RegionId> region;
+    if (const auto it = last_regions_.object_region.find(id);
+        it != last_regions_.object_region.end()) {
+      region = it->second;
+    }
+    if (n.region != region) {
+      ObjectNode copy = n;
+      copy.region = region;
+      graph_.upsertObject(copy);
+    }
+  }
+}
+
+}  // namespace g2n

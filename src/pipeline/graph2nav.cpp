@@ -1,0 +1,145 @@
+#include "g2n/pipeline/graph2nav.hpp"
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+namespace g2n {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+}  // namespace
+
+void PipelineConfig::validate() const {
+  projector.validate();
+  map.validate();
+  objects.validate();
+  graph.validate();
+}
+
+class Graph2Nav::Index final : public ObjectIndex {
+ public:
+  Index(const SemanticVoxelMap& map, const ObjectExtractor& extractor)
+      : map_(map), extractor_(extractor) {}
+  const std::map<ObjectId, Object3D>& objects() const override { return extractor_.objects(); }
+  std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
+    return extractor_.objectAt(map_.keyOf(p_W));
+  }
+
+ private:
+  const SemanticVoxelMap& map_;
+  const ObjectExtractor& extractor_;
+};
+
+Graph2Nav::Graph2Nav(const PipelineConfig& config, const SensorRig& rig, const LabelSpace& labels)
+    : config_(config),
+      rig_(rig),
+      labels_(labels),
+      projector_((config.validate(), config.projector)),
+      map_(config.map, labels),
+      extractor_(config.objects, labels),
+      builder_(config.graph, labels),
+      index_(std::make_unique<Index>(map_, extractor_)) {
+  rig_.camera.validate();
+}
+
+Graph2Nav::~Graph2Nav() = default;
+
+KeyframeResult Graph2Nav::addKeyframe(const Keyframe& keyframe, const PanopticGraph2D& psg) {
+  requireValidPose(keyframe.T_world_sensor, "keyframe " + std::to_string(keyframe.id) + " pose");
+  if (map_.contains(keyframe.id)) {
+    throw std::invalid_argument("Graph2Nav: keyframe " + std::to_string(keyframe.id) +
+                                " added twice");
+  }
+  psg.validate(labels_, /*check_pixels=*/false);  // pixels are checked while projecting
+  KeyframeResult result;
+  result.id = keyframe.id;
+  const auto t0 = Clock::now();
+
+  auto t = Clock::now();
+  LabeledCloud cloud;
+  if (rig_.kind == SensorKind::kRgbd) {
+    cloud = projector_.fromDepth(PinholeCamera(rig_.camera), keyframe.depth, psg, labels_);
+  } else {
+    const LidarCamera lidar(PinholeCamera(rig_.camera), rig_.T_camera_lidar, rig_.lidar_min_range_m,
+                            rig_.lidar_max_range_m);
+    cloud = projector_.fromLidar(lidar, keyframe.points_L, psg, labels_);
+  }
+  KeyframeRecord record =
+      builder_.makeRecord(keyframe.id, keyframe.stamp, keyframe.T_world_sensor, cloud, psg);
+  const double projection_ms = msSince(t);
+  result.projection = cloud.stats;
+
+  t = Clock::now();
+  map_.integrate(keyframe.id, keyframe.T_world_sensor, cloud);
+  const double fusion_ms = msSince(t);
+
+  t = Clock::now();
+  result.objects = extractor_.update(map_);
+  const double extraction_ms = msSince(t);
+
+  t = Clock::now();
+  result.segments = record.segments.size();
+  builder_.addKeyframe(std::move(record), *index_, result.objects.added, result.objects.updated,
+                       result.objects.removed);
+  for (const auto& s : builder_.keyframes().at(keyframe.id).segments) {
+    if (s.object) ++result.segments_associated;
+  }
+  if (config_.region_interval > 0 && ++since_regions_ >= config_.region_interval) {
+    const auto tr = Clock::now();
+    updateRegions();
+    latency_.add("regions", msSince(tr));
+  }
+  const double graph_ms = msSince(t);
+
+  result.total_ms = msSince(t0);
+  latency_.add("projection", projection_ms);
+  latency_.add("fusion", fusion_ms);
+  latency_.add("extraction", extraction_ms);
+  latency_.add("graph", graph_ms);
+  latency_.add("total", result.total_ms);
+  return result;
+}
+
+void Graph2Nav::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_world_sensor_new) {
+  if (T_world_sensor_new.empty()) return;
+  const auto t0 = Clock::now();
+  map_.applyPoseUpdates(T_world_sensor_new);  // validates everything first
+  const ObjectUpdate upd = extractor_.update(map_);
+  builder_.applyPoseUpdates(T_world_sensor_new, *index_, upd.added, upd.updated, upd.removed);
+  latency_.add("pose_update", msSince(t0));
+}
+
+std::vector<RegionVoxel> Graph2Nav::fusedVoxels(int stride) const {
+  std::vector<RegionVoxel> out;
+  out.reserve(stride == 1 ? map_.numVoxels() : map_.numVoxels() / 8);
+  auto keep = [stride](std::int32_t x) {
+    return stride <= 1 || ((x % stride) + stride) % stride == 0;
+  };
+  map_.forEachVoxel([&](const VoxelKey& k, const VoxelLabel& l) {
+    if (l.class_id == kNoClass) return;
+    if (!keep(k.x) || !keep(k.y) || !keep(k.z)) return;
+    out.push_back(RegionVoxel{k, l.class_id});
+  });
+  // forEachVoxel's order is unspecified; sort so regions and exports are deterministic.
+  std::sort(out.begin(), out.end(),
+            [](const RegionVoxel& a, const RegionVoxel& b) { return a.key < b.key; });
+  return out;
+}
+
+void Graph2Nav::updateRegions() {
+  since_regions_ = 0;
+  builder_.updateRegions(fusedVoxels(), map_.voxelSize());
+}
+
+void Graph2Nav::finalize() {
+  const auto t0 = Clock::now();
+  builder_.finalize(*index_);
+  updateRegions();
+  latency_.add("finalize", msSince(t0));
+}
+
+}  // namespace g2n
