@@ -1,0 +1,139 @@
+// The built viewer page in headless Chromium (SwiftShader WebGL), served by a tiny static server.
+import assert from 'node:assert/strict';
+import {after, before, test} from 'node:test';
+
+import {canvasStats, launchBrowser, newPage, readFixture, requireBuiltViewer, screenshotStats, serveStatic,
+        waitReady} from './helpers.mjs';
+
+let browser;
+before(async () => {
+  requireBuiltViewer();
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+});
+
+async function openWith(graphText) {
+  const server = await serveStatic(graphText);
+  const page = await newPage(browser);
+  await page.goto(server.url);
+  return {page, server};
+}
+
+test('drawn node and edge counts equal the graph and the screenshot is not blank', async () => {
+  const text = readFixture('small_graph.json');
+  const graph = JSON.parse(text);
+  const {page, server} = await openWith(text);
+  try {
+    await waitReady(page);
+    const counts = await page.evaluate(() => window.__g2n.counts);
+    const members = graph.regions.reduce((n, r) => n + r.objects.length, 0);
+    assert.deepEqual(counts, {
+      objects: graph.objects.length,
+      regions: graph.regions.length,
+      site: 1,
+      relations: graph.relations.length,
+      hierarchy: graph.site.regions.length + members,
+      connections: graph.connections.length,
+      voxels: graph.voxels.points.length,
+      trajectory: graph.trajectory.length,
+    });
+    assert.match(await page.textContent('#summary'), /9 objects · 2 regions · 7 relations/);
+    assert.ok(await page.evaluate(() => window.__g2n.labelsPlaced()) >= 5, 'labels are drawn');
+
+    const shot = await screenshotStats(page, 'viewer_small_graph.png');
+    const canvas = await canvasStats(page);
+    // A cleared canvas has variance 0; boxes, edges, grid and labels give far more than 50.
+    assert.ok(canvas.variance > 50, `WebGL canvas looks blank (variance ${canvas.variance.toFixed(1)})`);
+    assert.ok(shot.variance > 50 && shot.distinctColors > 50,
+              `screenshot looks blank: ${JSON.stringify(shot)}`);
+    const noLayers = await page.evaluate(async () => {
+      for (const l of ['objects', 'relations', 'regions', 'site', 'hierarchy', 'connections', 'voxels',
+                       'trajectory', 'labels', 'edgeLabels']) window.__g2n.setLayer(l, false);
+      await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
+      return window.__g2n.counts;
+    });
+    assert.equal(Object.values(noLayers).reduce((a, b) => a + b, 0), 0);
+    const empty = await canvasStats(page);
+    assert.ok(empty.variance < canvas.variance / 3, 'hiding every layer visibly empties the canvas');
+  } finally {
+    await page.close();
+    await server.close();
+  }
+});
+
+test('clicking an object opens its attribute panel; clicking empty space closes it', async () => {
+  const {page, server} = await openWith(readFixture('small_graph.json'));
+  try {
+    await waitReady(page);
+    assert.equal(await page.isVisible('#panel'), false);
+    const at = await page.evaluate(() => window.__g2n.screenPosition('object', 10));
+    assert.ok(at.visible, 'the refrigerator is in view');
+    await page.mouse.click(at.x, at.y);
+    await page.waitForSelector('#panel:not([hidden])');
+    assert.equal(await page.getAttribute('#panel', 'data-object-id'), '10');
+    const panel = await page.textContent('#panel');
+    for (const want of ['refrigerator_10', 'refrigerator (id 72)', 'confidence', '0.88', 'observations', '11',
+                        'first seen', 'keyframe 6', 'last seen', 'keyframe 26', 'kitchen (2)',
+                        'Relations (1)', 'beside → dining_table_12']) {
+      assert.ok(panel.includes(want), `panel shows "${want}": ${panel}`);
+    }
+    // Following a relation selects the other object.
+    await page.click('#panel li.rel');
+    assert.equal(await page.getAttribute('#panel', 'data-object-id'), '12');
+    await page.mouse.click(1190, 790);
+    await page.waitForSelector('#panel', {state: 'hidden'});
+  } finally {
+    await page.close();
+    await server.close();
+  }
+});
+
+test('predicate toggles and search filter what is drawn', async () => {
+  const {page, server} = await openWith(readFixture('small_graph.json'));
+  try {
+    await waitReady(page);
+    await page.uncheck('#predicates input[data-predicate="on"]');
+    assert.equal(await page.evaluate(() => window.__g2n.counts.relations), 4);
+    assert.match(await page.textContent('#summary'), /\(4 shown\)/);
+    await page.click('#pred-none');
+    assert.equal(await page.evaluate(() => window.__g2n.counts.relations), 0);
+    await page.click('#pred-all');
+    assert.equal(await page.evaluate(() => window.__g2n.counts.relations), 7);
+    await page.uncheck('#layers input[data-layer="regions"]');
+    assert.equal(await page.evaluate(() => window.__g2n.counts.regions), 0);
+
+    await page.fill('#search', 'table');
+    assert.equal(await page.textContent('#search-info'), '2 matches');
+    await page.press('#search', 'Enter');
+    assert.equal(await page.getAttribute('#panel', 'data-object-id'), '4');
+    await page.fill('#search', 'zebra');
+    assert.equal(await page.textContent('#search-info'), 'no match');
+  } finally {
+    await page.close();
+    await server.close();
+  }
+});
+
+for (const [name, pattern] of [
+  ['truncated.json', /malformed JSON.*line \d+.*column \d+.*cut short/s],
+  ['missing_centroid.json', /objects\[1\]\.centroid: expected an array of 3 numbers/],
+  ['dangling_relation.json', /relations\[0\]\.object: no object with id 999/],
+]) {
+  test(`${name} shows a readable message instead of a blank canvas`, async () => {
+    const {page, server} = await openWith(readFixture(name));
+    try {
+      await page.waitForFunction(() => window.__g2n && window.__g2n.error);
+      await page.waitForSelector('#message:not([hidden])');
+      const message = await page.textContent('#message');
+      assert.match(message, /Could not show this scene graph/);
+      assert.match(message, pattern);
+      assert.equal(await page.evaluate(() => window.__g2n.ready), false);
+      await screenshotStats(page, `viewer_error_${name.replace('.json', '')}.png`);
+    } finally {
+      await page.close();
+      await server.close();
+    }
+  });
+}

@@ -1,0 +1,555 @@
+// Draws a parsed graph2nav/1 model with three.js as the paper's layered figure: objects as boxes at
+// their 3D positions, region nodes floating above them, the site node on top, hierarchy edges
+// between the layers, relation edges between objects. Instanced meshes and merged line buffers keep
+// draw calls constant in the number of nodes and edges.
+import * as THREE from 'three';
+import {OrbitControls} from 'three/addons/controls/OrbitControls.js';
+
+import {classHue, hashString} from './graph_model.js';
+import {LabelOverlay} from './labels.js';
+
+export const LAYERS = ['objects', 'relations', 'regions', 'site', 'hierarchy', 'connections', 'voxels',
+                       'trajectory', 'labels', 'edgeLabels'];
+
+export function classColor(classId, className) {
+  return new THREE.Color().setHSL(classHue(classId, className), 0.62, 0.55);
+}
+
+export function predicateColor(predicate) {
+  return new THREE.Color().setHSL((hashString(predicate) % 360) / 360, 0.85, 0.5);
+}
+
+const BOX_EDGES = [[0, 1], [1, 3], [3, 2], [2, 0], [4, 5], [5, 7], [7, 6], [6, 4], [0, 4], [1, 5], [2, 6], [3, 7]];
+
+function boxCorner(min, max, c) {
+  return [c & 1 ? max[0] : min[0], c & 2 ? max[1] : min[1], c & 4 ? max[2] : min[2]];
+}
+
+function lineSegments(positions, colors, opacity = 1) {
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
+  if (colors) geometry.setAttribute('color', new THREE.Float32BufferAttribute(colors, 3));
+  const material = new THREE.LineBasicMaterial({vertexColors: !!colors, transparent: opacity < 1, opacity,
+                                                color: colors ? 0xffffff : 0x9aa4b2});
+  return new THREE.LineSegments(geometry, material);
+}
+
+function disposeTree(root) {
+  root.traverse((node) => {
+    node.geometry?.dispose();
+    if (node.material) (Array.isArray(node.material) ? node.material : [node.material]).forEach((m) => m.dispose());
+  });
+}
+
+export class GraphScene {
+  constructor(container) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({antialias: true, preserveDrawingBuffer: true});
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    this.renderer.setClearColor(0x12151c);
+    container.appendChild(this.renderer.domElement);
+    this.labels = new LabelOverlay(container);
+
+    this.scene = new THREE.Scene();
+    this.camera = new THREE.PerspectiveCamera(50, 1, 0.05, 5000);
+    this.camera.up.set(0, 0, 1);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.addEventListener('change', () => this.requestRender());
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x445566, 2.2));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.2);
+    sun.position.set(3, -5, 10);
+    this.scene.add(sun);
+
+    this.visible = Object.fromEntries(LAYERS.map((l) => [l, true]));
+    this.enabledPredicates = null;  // null: all
+    this.highlight = null;          // Set of object indices kept bright (search), or null
+    this.model = null;
+    this.root = null;
+    this.renderPending = false;
+    this.onRender = null;
+
+    this.resize();
+    window.addEventListener('resize', () => {
+      this.resize();
+      this.requestRender();
+    });
+  }
+
+  resize() {
+    const w = Math.max(1, this.container.clientWidth);
+    const h = Math.max(1, this.container.clientHeight);
+    this.renderer.setSize(w, h);
+    this.labels.resize(w, h, this.renderer.getPixelRatio());
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  // Replaces the drawn graph. `keepView` keeps the camera (live updates); otherwise it is fitted.
+  setModel(model, {keepView = false} = {}) {
+    if (this.root) {
+      this.scene.remove(this.root);
+      disposeTree(this.root);
+    }
+    this.model = model;
+    this.root = new THREE.Group();
+    this.scene.add(this.root);
+    if (this.enabledPredicates) {
+      for (const p of model.predicates.keys()) if (!this.knownPredicates.has(p)) this.enabledPredicates.add(p);
+    }
+    this.knownPredicates = new Set(model.predicates.keys());
+    this.computeLayout();
+    this.buildObjects();
+    this.buildRegionsAndSite();
+    this.buildRelations();
+    this.buildExtras();
+    this.applyVisibility();
+    if (!keepView) this.fitView();
+    this.requestRender();
+  }
+
+  computeLayout() {
+    const m = this.model;
+    const lo = [Infinity, Infinity, Infinity];
+    const hi = [-Infinity, -Infinity, -Infinity];
+    const grow = (p, dims = 3) => {
+      for (let k = 0; k < dims; ++k) {
+        lo[k] = Math.min(lo[k], p[k]);
+        hi[k] = Math.max(hi[k], p[k]);
+      }
+    };
+    for (const o of m.objects) {
+      grow(o.min);
+      grow(o.max);
+    }
+    for (const r of m.regions) for (const p of r.polygon) grow(p, 2);
+    for (const p of m.trajectory) grow(p);
+    if (m.voxels) {
+      for (let i = 0; i < m.voxels.count; i += Math.max(1, Math.floor(m.voxels.count / 5000))) {
+        grow(m.voxels.points.subarray(i * 3, i * 3 + 3));
+      }
+    }
+    for (let k = 0; k < 3; ++k) {
+      if (!Number.isFinite(lo[k])) {
+        lo[k] = 0;
+        hi[k] = 1;
+      }
+    }
+    const extent = Math.max(4, Math.hypot(hi[0] - lo[0], hi[1] - lo[1]));
+    const gap = Math.max(1.5, 0.22 * extent);
+    this.bounds = {lo, hi, extent};
+    this.floorZ = Math.min(0, lo[2]);
+    this.regionZ = hi[2] + gap;
+    this.siteZ = this.regionZ + gap;
+    this.center = new THREE.Vector3((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (this.floorZ + this.siteZ) / 2);
+    // Node sizes follow the scene size so a campus and a room both read well.
+    this.nodeRadius = Math.max(0.12, extent * 0.012);
+    this.regionPositions = m.regions.map((r) => {
+      let x;
+      let y;
+      if (r.centroid) [x, y] = r.centroid;
+      else if (r.polygon.length) {
+        x = r.polygon.reduce((s, p) => s + p[0], 0) / r.polygon.length;
+        y = r.polygon.reduce((s, p) => s + p[1], 0) / r.polygon.length;
+      } else if (r.objects.length) {
+        x = r.objects.reduce((s, o) => s + o.centroid[0], 0) / r.objects.length;
+        y = r.objects.reduce((s, o) => s + o.centroid[1], 0) / r.objects.length;
+      } else {
+        x = this.center.x;
+        y = this.center.y;
+      }
+      return new THREE.Vector3(x, y, this.regionZ);
+    });
+    this.sitePosition = new THREE.Vector3(this.center.x, this.center.y, this.siteZ);
+  }
+
+  buildObjects() {
+    const objects = this.model.objects;
+    const material = new THREE.MeshLambertMaterial({transparent: true, opacity: 0.82});
+    const mesh = new THREE.InstancedMesh(new THREE.BoxGeometry(1, 1, 1), material, Math.max(1, objects.length));
+    mesh.count = objects.length;
+    const matrix = new THREE.Matrix4();
+    const edgePositions = new Float32Array(objects.length * 24 * 3);
+    const edgeColors = new Float32Array(objects.length * 24 * 3);
+    objects.forEach((o, i) => {
+      const size = o.max.map((v, k) => Math.max(0.02, v - o.min[k]));
+      const mid = o.min.map((v, k) => (v + o.max[k]) / 2);
+      matrix.makeScale(size[0], size[1], size[2]).setPosition(mid[0], mid[1], mid[2]);
+      mesh.setMatrixAt(i, matrix);
+      const color = classColor(o.classId, o.className);
+      o.color = color;
+      mesh.setColorAt(i, color);
+      const edgeColor = color.clone().multiplyScalar(0.6);
+      BOX_EDGES.forEach(([a, b], e) => {
+        edgePositions.set(boxCorner(o.min, o.max, a), (i * 24 + e * 2) * 3);
+        edgePositions.set(boxCorner(o.min, o.max, b), (i * 24 + e * 2 + 1) * 3);
+        edgeColor.toArray(edgeColors, (i * 24 + e * 2) * 3);
+        edgeColor.toArray(edgeColors, (i * 24 + e * 2 + 1) * 3);
+      });
+    });
+    mesh.instanceMatrix.needsUpdate = true;
+    if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
+    mesh.computeBoundingSphere();
+    this.objectMesh = mesh;
+    this.objectGroup = new THREE.Group();
+    this.objectGroup.add(mesh, lineSegments(edgePositions, edgeColors));
+    this.root.add(this.objectGroup);
+    this.applyHighlight();
+  }
+
+  buildRegionsAndSite() {
+    const m = this.model;
+    const regionMesh = new THREE.InstancedMesh(new THREE.SphereGeometry(1, 20, 14),
+                                               new THREE.MeshLambertMaterial(), Math.max(1, m.regions.length));
+    regionMesh.count = m.regions.length;
+    const matrix = new THREE.Matrix4();
+    const outline = [];
+    const outlineColors = [];
+    m.regions.forEach((r, i) => {
+      const p = this.regionPositions[i];
+      const s = this.nodeRadius * 2.2;
+      matrix.makeScale(s, s, s).setPosition(p.x, p.y, p.z);
+      regionMesh.setMatrixAt(i, matrix);
+      r.color = new THREE.Color().setHSL((hashString(String(r.id)) % 360) / 360, 0.45, 0.62);
+      regionMesh.setColorAt(i, r.color);
+      for (let k = 0; k < r.polygon.length; ++k) {
+        const a = r.polygon[k];
+        const b = r.polygon[(k + 1) % r.polygon.length];
+        outline.push(a[0], a[1], this.floorZ + 0.01, b[0], b[1], this.floorZ + 0.01);
+        r.color.toArray(outlineColors, outlineColors.length);
+        r.color.toArray(outlineColors, outlineColors.length);
+      }
+    });
+    regionMesh.instanceMatrix.needsUpdate = true;
+    if (regionMesh.instanceColor) regionMesh.instanceColor.needsUpdate = true;
+    regionMesh.computeBoundingSphere();
+    this.regionMesh = regionMesh;
+    this.regionGroup = new THREE.Group();
+    this.regionGroup.add(regionMesh);
+    if (outline.length) this.regionGroup.add(lineSegments(outline, outlineColors, 0.9));
+    this.root.add(this.regionGroup);
+
+    this.siteGroup = new THREE.Group();
+    this.siteMesh = null;
+    if (m.site) {
+      const site = new THREE.Mesh(new THREE.OctahedronGeometry(this.nodeRadius * 3.2),
+                                  new THREE.MeshLambertMaterial({color: 0xf2c14e}));
+      site.position.copy(this.sitePosition);
+      this.siteMesh = site;
+      this.siteGroup.add(site);
+    }
+    this.root.add(this.siteGroup);
+
+    // Hierarchy: site → its regions, region → its member objects (to the top of each box).
+    const hier = [];
+    let hierarchyEdges = 0;
+    if (m.site) {
+      for (const r of m.site.regions) {
+        const p = this.regionPositions[r.index];
+        hier.push(this.sitePosition.x, this.sitePosition.y, this.sitePosition.z, p.x, p.y, p.z);
+        ++hierarchyEdges;
+      }
+    }
+    m.regions.forEach((r, i) => {
+      const p = this.regionPositions[i];
+      for (const o of r.objects) {
+        hier.push(p.x, p.y, p.z, o.centroid[0], o.centroid[1], o.max[2]);
+        ++hierarchyEdges;
+      }
+    });
+    this.hierarchyEdges = hierarchyEdges;
+    this.hierarchyGroup = new THREE.Group();
+    if (hier.length) this.hierarchyGroup.add(lineSegments(hier, null, 0.35));
+    this.root.add(this.hierarchyGroup);
+
+    const conn = [];
+    for (const c of m.connections) {
+      const a = this.regionPositions[c.a.index];
+      const b = this.regionPositions[c.b.index];
+      conn.push(a.x, a.y, a.z, b.x, b.y, b.z);
+    }
+    this.connectionGroup = new THREE.Group();
+    if (conn.length) {
+      const lines = lineSegments(conn, null);
+      lines.material.color.set(0x7fd1ff);
+      this.connectionGroup.add(lines);
+    }
+    this.root.add(this.connectionGroup);
+  }
+
+  // Relation edges (subject → object) with a cone two thirds along each showing the direction.
+  // Rebuilt when the predicate filter changes.
+  buildRelations() {
+    if (this.relationGroup) {
+      this.root.remove(this.relationGroup);
+      disposeTree(this.relationGroup);
+    }
+    const rels = this.model.relations.filter((r) => this.predicateEnabled(r.predicate));
+    this.drawnRelations = rels;
+    const positions = new Float32Array(rels.length * 6);
+    const colors = new Float32Array(rels.length * 6);
+    const cones = new THREE.InstancedMesh(new THREE.ConeGeometry(1, 1, 6).rotateX(Math.PI / 2),
+                                          new THREE.MeshBasicMaterial(), Math.max(1, rels.length));
+    cones.count = rels.length;
+    const matrix = new THREE.Matrix4();
+    const a = new THREE.Vector3();
+    const b = new THREE.Vector3();
+    const q = new THREE.Quaternion();
+    const forward = new THREE.Vector3(0, 0, 1);
+    const dir = new THREE.Vector3();
+    const scale = new THREE.Vector3();
+    const colorCache = new Map();
+    rels.forEach((r, i) => {
+      a.fromArray(r.subject.centroid);
+      b.fromArray(r.object.centroid);
+      positions.set(r.subject.centroid, i * 6);
+      positions.set(r.object.centroid, i * 6 + 3);
+      let c = colorCache.get(r.predicate);
+      if (!c) colorCache.set(r.predicate, (c = predicateColor(r.predicate)));
+      c.toArray(colors, i * 6);
+      c.toArray(colors, i * 6 + 3);
+      dir.subVectors(b, a);
+      const len = dir.length();
+      if (len > 1e-6) q.setFromUnitVectors(forward, dir.divideScalar(len));
+      else q.identity();
+      const s = Math.min(this.nodeRadius * 0.9, Math.max(len, 0.05) * 0.25);
+      scale.set(s * 0.5, s * 0.5, s);
+      matrix.compose(a.lerp(b, 0.66), q, scale);
+      cones.setMatrixAt(i, matrix);
+      cones.setColorAt(i, c);
+    });
+    cones.instanceMatrix.needsUpdate = true;
+    if (cones.instanceColor) cones.instanceColor.needsUpdate = true;
+    this.relationGroup = new THREE.Group();
+    this.relationGroup.add(lineSegments(positions, colors, 0.9));
+    if (rels.length) this.relationGroup.add(cones);
+    this.relationGroup.visible = this.visible.relations;
+    this.root.add(this.relationGroup);
+  }
+
+  buildExtras() {
+    const m = this.model;
+    this.voxelGroup = new THREE.Group();
+    if (m.voxels && m.voxels.count > 0) {
+      const geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', new THREE.BufferAttribute(m.voxels.points, 3));
+      const colors = new Float32Array(m.voxels.count * 3);
+      const cache = new Map();
+      for (let i = 0; i < m.voxels.count; ++i) {
+        const id = m.voxels.classes[i];
+        let c = cache.get(id);
+        if (!c) cache.set(id, (c = classColor(id, null)));
+        c.toArray(colors, i * 3);
+      }
+      geometry.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+      this.voxelGroup.add(new THREE.Points(geometry, new THREE.PointsMaterial(
+          {size: m.voxels.size, vertexColors: true, sizeAttenuation: true, transparent: true, opacity: 0.55})));
+    }
+    this.root.add(this.voxelGroup);
+
+    this.trajectoryGroup = new THREE.Group();
+    if (m.trajectory.length) {
+      const geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', new THREE.Float32BufferAttribute(m.trajectory.flat(), 3));
+      this.trajectoryGroup.add(new THREE.Line(geometry, new THREE.LineBasicMaterial({color: 0xffe066})));
+      this.trajectoryGroup.add(new THREE.Points(geometry.clone(), new THREE.PointsMaterial(
+          {color: 0xffe066, size: 4, sizeAttenuation: false})));
+    }
+    this.root.add(this.trajectoryGroup);
+
+    const size = Math.ceil(Math.max(this.bounds.hi[0] - this.bounds.lo[0], this.bounds.hi[1] - this.bounds.lo[1]) + 2);
+    const grid = new THREE.GridHelper(size, Math.min(200, size), 0x2c3340, 0x222833);
+    grid.rotation.x = Math.PI / 2;
+    grid.position.set(this.center.x, this.center.y, this.floorZ - 0.005);
+    this.root.add(grid);
+
+    this.selectionGroup = new THREE.Group();
+    this.root.add(this.selectionGroup);
+  }
+
+  predicateEnabled(p) {
+    return this.enabledPredicates === null || this.enabledPredicates.has(p);
+  }
+
+  setPredicateEnabled(predicate, on) {
+    if (this.enabledPredicates === null) this.enabledPredicates = new Set(this.knownPredicates);
+    if (on) this.enabledPredicates.add(predicate);
+    else this.enabledPredicates.delete(predicate);
+    this.buildRelations();
+    this.requestRender();
+  }
+
+  setLayerVisible(layer, on) {
+    this.visible[layer] = on;
+    this.applyVisibility();
+    this.requestRender();
+  }
+
+  applyVisibility() {
+    this.objectGroup.visible = this.visible.objects;
+    this.relationGroup.visible = this.visible.relations;
+    this.regionGroup.visible = this.visible.regions;
+    this.siteGroup.visible = this.visible.site;
+    this.hierarchyGroup.visible = this.visible.hierarchy;
+    this.connectionGroup.visible = this.visible.connections;
+    this.voxelGroup.visible = this.visible.voxels;
+    this.trajectoryGroup.visible = this.visible.trajectory;
+  }
+
+  // What is drawn now (after toggles): the numbers the browser tests compare with the graph.
+  counts() {
+    const m = this.model;
+    if (!m) return null;
+    const v = this.visible;
+    return {
+      objects: v.objects ? this.objectMesh.count : 0,
+      regions: v.regions ? this.regionMesh.count : 0,
+      site: v.site && this.siteMesh ? 1 : 0,
+      relations: v.relations ? this.drawnRelations.length : 0,
+      hierarchy: v.hierarchy ? this.hierarchyEdges : 0,
+      connections: v.connections ? m.connections.length : 0,
+      voxels: v.voxels && m.voxels ? m.voxels.count : 0,
+      trajectory: v.trajectory ? m.trajectory.length : 0,
+    };
+  }
+
+  setHighlight(indices) {
+    this.highlight = indices;
+    this.applyHighlight();
+    this.requestRender();
+  }
+
+  applyHighlight() {
+    const grey = new THREE.Color(0x3a404c);
+    this.model.objects.forEach((o, i) => {
+      this.objectMesh.setColorAt(i, !this.highlight || this.highlight.has(i) ? o.color : grey);
+    });
+    if (this.objectMesh.instanceColor) this.objectMesh.instanceColor.needsUpdate = true;
+  }
+
+  select(obj) {
+    disposeTree(this.selectionGroup);
+    this.selectionGroup.clear();
+    if (!obj) {
+      this.requestRender();
+      return;
+    }
+    const pad = 0.03;
+    const min = obj.min.map((v) => v - pad);
+    const max = obj.max.map((v) => v + pad);
+    const pos = [];
+    for (const [a, b] of BOX_EDGES) pos.push(...boxCorner(min, max, a), ...boxCorner(min, max, b));
+    const lines = lineSegments(pos, null);
+    lines.material.color.set(0xffffff);
+    this.selectionGroup.add(lines);
+    this.requestRender();
+  }
+
+  focus(point) {
+    if (Array.isArray(point)) point = new THREE.Vector3().fromArray(point);
+    const offset = this.camera.position.clone().sub(this.controls.target);
+    const dist = Math.min(offset.length(), Math.max(4, this.bounds.extent * 0.4));
+    this.controls.target.copy(point);
+    this.camera.position.copy(point).add(offset.setLength(dist));
+    this.controls.update();
+    this.requestRender();
+  }
+
+  fitView() {
+    const e = this.bounds.extent;
+    const height = this.siteZ - this.floorZ;
+    const dist = Math.max(e, height) * 1.0 + 2;
+    this.controls.target.copy(this.center);
+    this.camera.position.set(this.center.x + dist * 0.55, this.center.y - dist * 0.85, this.center.z + dist * 0.45);
+    this.camera.near = Math.max(0.01, dist / 2000);
+    this.camera.far = dist * 20;
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+  }
+
+  // Picks the object, region or site under a canvas pixel.
+  pick(clientX, clientY) {
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((clientX - rect.left) / rect.width) * 2 - 1,
+                                  -((clientY - rect.top) / rect.height) * 2 + 1);
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(ndc, this.camera);
+    const targets = [];
+    if (this.visible.objects) targets.push(this.objectMesh);
+    if (this.visible.regions) targets.push(this.regionMesh);
+    if (this.visible.site && this.siteMesh) targets.push(this.siteMesh);
+    const hit = ray.intersectObjects(targets, false)[0];
+    if (!hit) return null;
+    if (hit.object === this.objectMesh) return {kind: 'object', item: this.model.objects[hit.instanceId]};
+    if (hit.object === this.regionMesh) return {kind: 'region', item: this.model.regions[hit.instanceId]};
+    return {kind: 'site', item: this.model.site};
+  }
+
+  // Where a node appears in page pixels (for tests and for placing labels).
+  screenPosition(kind, id) {
+    const m = this.model;
+    let p;
+    if (kind === 'object') {
+      const o = m.objectIndex.get(id);
+      if (!o) return null;
+      p = new THREE.Vector3().fromArray(o.centroid);
+    } else if (kind === 'region') {
+      const r = m.regionIndex.get(id);
+      if (!r) return null;
+      p = this.regionPositions[r.index].clone();
+    } else if (kind === 'site') {
+      p = this.sitePosition.clone();
+    } else {
+      return null;
+    }
+    p.project(this.camera);
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    return {x: rect.left + ((p.x + 1) / 2) * rect.width, y: rect.top + ((1 - p.y) / 2) * rect.height,
+            visible: p.z > -1 && p.z < 1 && Math.abs(p.x) <= 1 && Math.abs(p.y) <= 1};
+  }
+
+  requestRender() {
+    if (this.renderPending) return;
+    this.renderPending = true;
+    requestAnimationFrame(() => {
+      this.renderPending = false;
+      this.renderNow();
+    });
+  }
+
+  renderNow() {
+    this.renderer.render(this.scene, this.camera);
+    if (this.model) this.labels.draw(this);
+    if (this.onRender) this.onRender();
+  }
+
+  // Turns the camera once around the target, one step per animation frame, and times each frame
+  // (render + labels + a 1-pixel read-back that waits for the GPU, here SwiftShader).
+  async benchOrbit(frames = 120) {
+    const gl = this.renderer.getContext();
+    const pixel = new Uint8Array(4);
+    const offset = this.camera.position.clone().sub(this.controls.target);
+    const renderMs = [];
+    const intervalMs = [];
+    let last = null;
+    for (let i = 0; i < frames; ++i) {
+      const stamp = await new Promise((resolve) => requestAnimationFrame(resolve));
+      if (last !== null) intervalMs.push(stamp - last);
+      last = stamp;
+      const t0 = performance.now();
+      offset.applyAxisAngle(new THREE.Vector3(0, 0, 1), (2 * Math.PI) / frames);
+      this.camera.position.copy(this.controls.target).add(offset);
+      this.camera.lookAt(this.controls.target);
+      this.renderer.render(this.scene, this.camera);
+      this.labels.draw(this);
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+      renderMs.push(performance.now() - t0);
+    }
+    this.controls.update();
+    const stats = (xs) => {
+      const s = [...xs].sort((x, y) => x - y);
+      return {mean: s.reduce((a, b) => a + b, 0) / Math.max(1, s.length), p50: s[Math.floor(s.length * 0.5)] ?? 0,
+              p95: s[Math.min(s.length - 1, Math.floor(s.length * 0.95))] ?? 0};
+    };
+    return {frames, render: stats(renderMs), interval: stats(intervalMs)};
+  }
+}
