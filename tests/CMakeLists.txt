@@ -21,3 +21,6 @@ if(cli_test_srcs)
   include(GoogleTest)
   gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 endif()
+
+# Viewer tests (node; the browser ones label `browser`).
+add_subdirectory(viewer)
