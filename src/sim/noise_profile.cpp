@@ -30,9 +30,9 @@ std::vector<ClassConfusion> similarClassPairs(double scale) {
 
 std::vector<PredicateConfusion> spatialPredicatePairs(double scale) {
   return {
-      {"beside", "in front of", 0.10 * scale},
-      {"on", "over", 0.07 * scale},
-      {"in", "on", 0.08 * scale},
+      {"beside", "in front of", 0.06 * scale},
+      {"on", "over", 0.04 * scale},
+      {"in", "on", 0.03 * scale},
   };
 }
 
@@ -72,12 +72,12 @@ NoiseProfile psgformerProfile() {
   NoiseProfile p;
   p.name = "psgformer";
   p.visible_min_pixels = 50;
-  p.detect_p_max = 0.95;
-  p.detect_area_half_px = 350.0;
+  p.detect_p_max = 0.98;
+  p.detect_area_half_px = 90.0;
   p.detect_area_slope = 1.5;
-  p.detect_range_half_m = 10.0;
+  p.detect_range_half_m = 15.0;
   p.detect_range_slope = 3.0;
-  p.detect_truncation_penalty = 0.5;
+  p.detect_truncation_penalty = 0.3;
   p.stuff_detect_p = 0.97;
   p.boundary_shift_mean_px = 0.5;
   p.boundary_shift_sigma_px = 1.5;
@@ -97,12 +97,12 @@ NoiseProfile psgformerProfile() {
   p.false_positives_per_frame = 0.8;
   p.false_positive_min_area_px = 300.0;
   p.false_positive_max_area_px = 6000.0;
-  p.relation_recall_max = 0.92;
-  p.relation_visibility_exponent = 0.5;
-  p.relation_full_visibility = 0.6;
-  p.relation_viewpoint_penalty = 0.15;
+  p.relation_recall_max = 0.97;
+  p.relation_visibility_exponent = 0.1;
+  p.relation_full_visibility = 0.4;
+  p.relation_viewpoint_penalty = 0.1;
   p.predicate_confusions = spatialPredicatePairs(1.0);
-  p.viewpoint_confusion_gain = 1.0;
+  p.viewpoint_confusion_gain = 0.5;
   p.spurious_relations_per_frame = 1.5;
   p.spurious_max_gap_px = 40.0;
   return p;
@@ -112,10 +112,10 @@ NoiseProfile harshProfile() {
   NoiseProfile p = psgformerProfile();
   p.name = "harsh";
   p.visible_min_pixels = 80;
-  p.detect_p_max = 0.85;
-  p.detect_area_half_px = 900.0;
-  p.detect_range_half_m = 6.0;
-  p.detect_truncation_penalty = 0.8;
+  p.detect_p_max = 0.9;
+  p.detect_area_half_px = 300.0;
+  p.detect_range_half_m = 8.0;
+  p.detect_truncation_penalty = 0.6;
   p.stuff_detect_p = 0.9;
   p.boundary_shift_mean_px = 1.0;
   p.boundary_shift_sigma_px = 3.0;
@@ -131,11 +131,11 @@ NoiseProfile harshProfile() {
   p.score_wrong_mean = 0.55;
   p.score_sigma = 0.15;
   p.false_positives_per_frame = 2.5;
-  p.relation_recall_max = 0.75;
-  p.relation_visibility_exponent = 1.0;
-  p.relation_viewpoint_penalty = 0.35;
-  p.predicate_confusions = spatialPredicatePairs(2.0);
-  p.viewpoint_confusion_gain = 1.5;
+  p.relation_recall_max = 0.8;
+  p.relation_visibility_exponent = 0.5;
+  p.relation_viewpoint_penalty = 0.3;
+  p.predicate_confusions = spatialPredicatePairs(1.5);
+  p.viewpoint_confusion_gain = 1.0;
   p.spurious_relations_per_frame = 4.0;
   return p;
 }

@@ -109,7 +109,6 @@ struct LocalObject {
   int pixels = 0;
   int umin = std::numeric_limits<int>::max(), vmin = std::numeric_limits<int>::max();
   int umax = -1, vmax = -1;
-  std::vector<float> depths;
   float median_depth = 0.0f;
   double distance_m = 0.0;
   double truncated = 0.0;   // share of the projected box outside the image
@@ -193,6 +192,24 @@ std::uint64_t tripleKey(std::size_t s, std::size_t o, PredicateId p) {
          static_cast<std::uint64_t>(p);
 }
 
+// Per-thread scratch images, reused between calls: allocating (and page-faulting) a few MB per
+// frame cost more than the emulation itself.
+struct Scratch {
+  std::vector<std::int32_t> local_of;
+  std::vector<std::int32_t> owner;
+  std::vector<float> owner_depth;
+  std::vector<std::int32_t> dist;
+  std::vector<float> depth_samples;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+// At most this many depth samples per object for its median.
+constexpr int kDepthSamples = 256;
+
 std::uint64_t pairKey(std::uint64_t a, std::uint64_t b) {
   return a < b ? hashKey(a, b) : hashKey(b, a);
 }
@@ -254,7 +271,9 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
 
   // ---- scan the true images ----
   const std::size_t N = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-  std::vector<std::int32_t> local_of(N, kNone);
+  Scratch& scr = scratch();
+  std::vector<std::int32_t>& local_of = scr.local_of;
+  local_of.assign(N, kNone);
   std::vector<LocalObject> locals;
   std::unordered_map<std::uint32_t, std::int32_t> local_index;
   {
@@ -263,11 +282,16 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
     std::uint32_t last_id = 0;
     std::int32_t last_local = kNone;
     for (int v = 0; v < H; ++v) {
-      for (int u = 0; u < W; ++u) {
-        const std::size_t p =
-            static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
-        const std::uint32_t id = ids[p];
-        if (id == 0) continue;
+      const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+      // Runs of one id: one lookup and one bounding-box update per run.
+      for (int u = 0; u < W;) {
+        const std::uint32_t id = ids[row + static_cast<std::size_t>(u)];
+        int end = u + 1;
+        while (end < W && ids[row + static_cast<std::size_t>(end)] == id) ++end;
+        if (id == 0) {
+          u = end;
+          continue;
+        }
         if (id != last_id || last_local == kNone) {
           auto it = local_index.find(id);
           if (it == local_index.end()) {
@@ -289,15 +313,43 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
           last_local = it->second;
         }
         LocalObject& o = locals[static_cast<std::size_t>(last_local)];
-        local_of[p] = last_local;
-        ++o.pixels;
+        std::fill(local_of.begin() + static_cast<std::ptrdiff_t>(row) + u,
+                  local_of.begin() + static_cast<std::ptrdiff_t>(row) + end, last_local);
+        o.pixels += end - u;
         o.umin = std::min(o.umin, u);
-        o.umax = std::max(o.umax, u);
+        o.umax = std::max(o.umax, end - 1);
         o.vmin = std::min(o.vmin, v);
         o.vmax = std::max(o.vmax, v);
-        const float d = depth[p];
-        if (std::isfinite(d) && d > 0.0f) o.depths.push_back(d);
+        u = end;
       }
+    }
+    // Median depth from a strided sample of each object's pixels.
+    std::vector<int> stride(locals.size()), offset(locals.size() + 1, 0),
+        countdown(locals.size(), 0);
+    for (std::size_t i = 0; i < locals.size(); ++i) {
+      stride[i] = std::max(1, locals[i].pixels / kDepthSamples);
+      offset[i + 1] = offset[i] + locals[i].pixels / stride[i] + 1;
+    }
+    std::vector<float>& samples = scr.depth_samples;
+    samples.resize(static_cast<std::size_t>(offset.back()));
+    std::vector<int> filled(locals.size(), 0);
+    for (std::size_t p = 0; p < N; ++p) {
+      const std::int32_t l = local_of[p];
+      if (l == kNone) continue;
+      const auto li = static_cast<std::size_t>(l);
+      if (countdown[li]-- > 0) continue;
+      countdown[li] = stride[li] - 1;
+      const float d = depth[p];
+      if (std::isfinite(d) && d > 0.0f && filled[li] < offset[li + 1] - offset[li]) {
+        samples[static_cast<std::size_t>(offset[li] + filled[li]++)] = d;
+      }
+    }
+    for (std::size_t i = 0; i < locals.size(); ++i) {
+      if (filled[i] == 0) continue;
+      const auto first = samples.begin() + offset[i];
+      const auto mid = first + filled[i] / 2;
+      std::nth_element(first, mid, first + filled[i]);
+      locals[i].median_depth = *mid;
     }
   }
   // Process objects in instance order so that nothing depends on the pixel scan order.
@@ -319,11 +371,6 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
   for (const std::size_t li : by_instance) {
     LocalObject& o = locals[li];
     const io::GtObject& g = gt.objects[o.gt];
-    if (!o.depths.empty()) {
-      auto mid = o.depths.begin() + static_cast<std::ptrdiff_t>(o.depths.size() / 2);
-      std::nth_element(o.depths.begin(), mid, o.depths.end());
-      o.median_depth = *mid;
-    }
     o.distance_m = (T_camera_world * g.centroid).norm();
     // Projected 3D box: truncation (share outside the image) and occlusion (share of the in-image
     // box the true pixels cover).
@@ -453,8 +500,10 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
   }
 
   // ---- paint: true pixels, then mask errors from far to near ----
-  std::vector<std::int32_t> owner(N, kNone);
-  std::vector<float> owner_depth(N, kInf);
+  std::vector<std::int32_t>& owner = scr.owner;
+  std::vector<float>& owner_depth = scr.owner_depth;
+  owner.assign(N, kNone);
+  owner_depth.assign(N, kInf);
   for (std::size_t p = 0; p < N; ++p) {
     const std::int32_t l = local_of[p];
     if (l == kNone) continue;
@@ -474,7 +523,7 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
   });
 
   const float* true_depth = frame.depth_m.data();
-  std::vector<std::int32_t> dist;
+  std::vector<std::int32_t>& dist = scr.dist;
   std::vector<std::size_t> bled_objects;
   for (const std::size_t li : far_to_near) {
     const LocalObject& o = locals[li];
@@ -647,17 +696,23 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
   }
 
   // ---- final segments: drop the ones too small to report ----
-  for (std::size_t p = 0; p < N; ++p) {
-    const std::int32_t s = owner[p];
-    if (s == kNone) continue;
-    WorkSegment& ws = segs[static_cast<std::size_t>(s)];
-    const int u = static_cast<int>(p % static_cast<std::size_t>(W));
-    const int v = static_cast<int>(p / static_cast<std::size_t>(W));
-    ++ws.pixels;
-    ws.umin = std::min(ws.umin, u);
-    ws.umax = std::max(ws.umax, u);
-    ws.vmin = std::min(ws.vmin, v);
-    ws.vmax = std::max(ws.vmax, v);
+  for (int v = 0; v < H; ++v) {
+    const std::int32_t* row =
+        owner.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+    for (int u = 0; u < W;) {
+      const std::int32_t s = row[u];
+      int end = u + 1;
+      while (end < W && row[end] == s) ++end;
+      if (s != kNone) {
+        WorkSegment& ws = segs[static_cast<std::size_t>(s)];
+        ws.pixels += end - u;
+        ws.umin = std::min(ws.umin, u);
+        ws.umax = std::max(ws.umax, end - 1);
+        ws.vmin = std::min(ws.vmin, v);
+        ws.vmax = std::max(ws.vmax, v);
+      }
+      u = end;
+    }
   }
   PanopticGraph2D& graph = result.graph;
   std::vector<std::size_t> out_to_work;
@@ -786,7 +841,6 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
     const bool correct = pred == r.predicate;
     if (addRelation(static_cast<std::size_t>(sa), static_cast<std::size_t>(sb), pred,
                     correct ? P.score_correct_mean : P.score_wrong_mean, key)) {
-      ++stats.true_relations_emitted;
       if (!correct) ++stats.predicate_confusions;
     }
   }
@@ -826,8 +880,16 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
     }
   }
 
+  // Judged on the final output, as an evaluation would: a spurious guess may hit a true triple.
+  std::unordered_set<std::uint64_t> emitted_pairs;
+  for (const Relation2D& rel : graph.relations)
+    emitted_pairs.insert(tripleKey(rel.subject, rel.object, 0));
   for (const VisibleRelation& vr : visible_relations) {
     if (vr.s == kNone || vr.o == kNone || vr.s == vr.o) continue;
+    if (emitted_pairs.count(
+            tripleKey(static_cast<std::size_t>(vr.s), static_cast<std::size_t>(vr.o), 0))) {
+      ++stats.true_relations_emitted;
+    }
     if (emitted.count(tripleKey(static_cast<std::size_t>(vr.s), static_cast<std::size_t>(vr.o),
                                 vr.predicate))) {
       ++stats.true_relations_correct;

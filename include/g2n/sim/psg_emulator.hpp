@@ -44,11 +44,14 @@ struct EmulationStats {
   std::size_t detected_stuff_classes = 0;
   // relations
   std::size_t true_relations_visible = 0;  // GT relations whose subject and object are visible
-  std::size_t true_relations_emitted = 0;  // of those, emitted between their segments
-  std::size_t true_relations_correct = 0;  // ... and with the true predicate
-  std::size_t predicate_confusions = 0;    // emitted with a confused predicate
-  std::size_t spurious_relations = 0;      // emitted between pairs with no true relation
-  std::size_t relations_emitted = 0;       // all relations in the output
+  // Of those, judged on the final output: some relation from the subject's to the object's
+  // (main) segment exists / one with the true predicate exists. correct / visible is the
+  // single-frame relation accuracy (paper Table II baseline).
+  std::size_t true_relations_emitted = 0;
+  std::size_t true_relations_correct = 0;
+  std::size_t predicate_confusions = 0;  // emitted with a confused predicate
+  std::size_t spurious_relations = 0;    // emitted between pairs with no true relation
+  std::size_t relations_emitted = 0;     // all relations in the output
 
   EmulationStats& operator+=(const EmulationStats& o);
 };

@@ -1,0 +1,164 @@
+// Calibration of the named noise profiles on the synthetic calibration room: single-frame relation
+// accuracy and single-image centroid error (the paper's baselines, Tables I and II).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <tuple>
+
+#include "g2n/sim/psg_calibration_scene.hpp"
+#include "g2n/sim/psg_emulator.hpp"
+
+namespace g2n::sim {
+namespace {
+
+struct Calibration {
+  double relation_accuracy = 0.0;  // true relations between visible objects, right pair+predicate
+  double centroid_error_m = 0.0;   // mean over detected things, single image
+  std::size_t relations = 0;
+  std::size_t objects = 0;
+  EmulationStats stats;
+};
+
+// Back-projects each detected thing's mask with the true depth (what a single-image baseline
+// does with a depth camera) and compares its mean with the true centroid.
+Calibration runCalibration(const std::string& profile, std::size_t views, std::size_t repeats) {
+  const LabelSpace& labels = LabelSpace::psg();
+  static const CalibrationScene scene = makeCalibrationRoom(labels, 2024, 24);
+  static std::vector<TrueFrame> frames = [] {
+    std::vector<TrueFrame> out;
+    for (std::size_t v = 0; v < scene.views.size(); ++v) {
+      out.push_back(renderCalibrationView(scene, v, v));
+    }
+    return out;
+  }();
+  std::map<std::uint64_t, Vec3> centroid;
+  for (const io::GtObject& o : scene.gt.objects) centroid[o.instance] = o.centroid;
+
+  const PsgEmulator emu(NoiseProfile::named(profile), labels, 11);
+  Calibration c;
+  double error_sum = 0.0;
+  for (std::size_t rep = 0; rep < repeats; ++rep) {
+    for (std::size_t v = 0; v < std::min(views, frames.size()); ++v) {
+      TrueFrame f = frames[v];
+      f.frame = rep * 1000 + v;
+      const EmulationResult r = emu.emulateWithStats(f, scene.gt);
+      c.stats += r.stats;
+      std::vector<Vec3> sum(r.graph.segments.size(), Vec3::Zero());
+      std::vector<int> count(r.graph.segments.size(), 0);
+      const int W = f.camera.width(), H = f.camera.height();
+      for (int y = 0; y < H; ++y) {
+        for (int x = 0; x < W; ++x) {
+          const std::uint32_t id = r.graph.segment_ids(x, y);
+          const float z = f.depth_m(x, y);
+          if (id == 0 || !(z > 0.0f)) continue;
+          sum[id - 1] += f.T_world_camera * f.camera.unproject(x, y, z);
+          ++count[id - 1];
+        }
+      }
+      for (std::size_t i = 0; i < r.graph.segments.size(); ++i) {
+        const SegmentSource& s = r.sources[i];
+        if (s.instance == 0 || s.fragment || !labels.isThing(s.true_class) || count[i] == 0) {
+          continue;
+        }
+        error_sum += (sum[i] / count[i] - centroid.at(s.instance)).norm();
+        ++c.objects;
+      }
+    }
+  }
+  c.relations = c.stats.true_relations_visible;
+  c.relation_accuracy =
+      c.relations ? static_cast<double>(c.stats.true_relations_correct) / c.relations : 0.0;
+  c.centroid_error_m = c.objects ? error_sum / c.objects : 0.0;
+  std::printf(
+      "[calibration] %-9s relation accuracy %.3f (%zu visible true relations), centroid error "
+      "%.3f m (%zu objects), detection %.3f, confusion %.3f, spurious/frame %.2f, emitted %.3f, "
+      "predicate right %.3f\n",
+      profile.c_str(), c.relation_accuracy, c.relations, c.centroid_error_m, c.objects,
+      static_cast<double>(c.stats.detected_things) /
+          std::max<std::size_t>(1, c.stats.visible_things),
+      static_cast<double>(c.stats.confused_things) /
+          std::max<std::size_t>(1, c.stats.detected_things),
+      static_cast<double>(c.stats.spurious_relations) / (repeats * std::min(views, frames.size())),
+      static_cast<double>(c.stats.true_relations_emitted) / std::max<std::size_t>(1, c.relations),
+      static_cast<double>(c.stats.true_relations_correct) /
+          std::max<std::size_t>(1, c.stats.true_relations_emitted));
+  return c;
+}
+
+// Memoised: several tests look at the same run.
+const Calibration& calibrate(const std::string& profile, std::size_t views, std::size_t repeats) {
+  static std::map<std::tuple<std::string, std::size_t, std::size_t>, Calibration> cache;
+  const auto key = std::make_tuple(profile, views, repeats);
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, runCalibration(profile, views, repeats)).first;
+  return it->second;
+}
+
+TEST(PsgEmulatorCalibration, SceneIsConsistent) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const CalibrationScene scene = makeCalibrationRoom(labels, 2024, 24);
+  ASSERT_EQ(scene.views.size(), 24u);
+  std::map<std::uint64_t, int> seen;
+  for (std::size_t v = 0; v < scene.views.size(); ++v) {
+    const TrueFrame f = renderCalibrationView(scene, v, v);
+    for (int y = 0; y < f.camera.height(); ++y) {
+      for (int x = 0; x < f.camera.width(); ++x) {
+        ASSERT_NE(f.instance_ids(x, y), 0u) << "a closed room: every ray hits something";
+        ASSERT_GT(f.depth_m(x, y), 0.0f);
+        ++seen[f.instance_ids(x, y)];
+      }
+    }
+  }
+  // Every object is seen by some view.
+  for (const io::GtObject& o : scene.gt.objects) EXPECT_GT(seen[o.instance], 0) << o.class_name;
+}
+
+TEST(PsgEmulatorCalibration, RendererDepthOfAKnownWall) {
+  const LabelSpace& labels = LabelSpace::psg();
+  CalibrationScene scene = makeCalibrationRoom(labels, 1, 1);
+  // Stand 2 m from the +x wall (x = 8), looking straight at it from the middle of the room.
+  Isometry3 T = Isometry3::Identity();
+  T.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  T.translation() = Vec3(6.0, 3.0, 2.0);
+  scene.views = {T};
+  const TrueFrame f = renderCalibrationView(scene, 0, 0);
+  const int cu = f.camera.width() / 2, cv = f.camera.height() / 2;
+  EXPECT_NEAR(f.depth_m(cu, cv), 2.0, 1e-4);
+  EXPECT_EQ(labels.className(scene.gt.objects.at(f.instance_ids(cu, cv) - 1).class_id),
+            "wall-other-merged");
+}
+
+TEST(PsgEmulatorCalibration, CleanProfileBaseline) {
+  const Calibration& c = calibrate("clean", 24, 1);
+  EXPECT_DOUBLE_EQ(c.relation_accuracy, 1.0);
+  // Even perfect masks see only the near surfaces: the single-image centroid is biased.
+  EXPECT_LT(c.centroid_error_m, 0.25);
+}
+
+TEST(PsgEmulatorCalibration, PsgformerSingleFrameRelationAccuracyIs55To65Percent) {
+  const Calibration& c = calibrate("psgformer", 24, 20);
+  ASSERT_GT(c.relations, 1000u);
+  EXPECT_GE(c.relation_accuracy, 0.55);
+  EXPECT_LE(c.relation_accuracy, 0.65);
+}
+
+TEST(PsgEmulatorCalibration, PsgformerSingleImageCentroidErrorIsInThePaperBand) {
+  const Calibration& c = calibrate("psgformer", 24, 20);
+  ASSERT_GT(c.objects, 500u);
+  EXPECT_GE(c.centroid_error_m, 0.25);
+  EXPECT_LE(c.centroid_error_m, 1.0);
+}
+
+TEST(PsgEmulatorCalibration, HarshIsWorseThanPsgformer) {
+  const Calibration& p = calibrate("psgformer", 24, 20);
+  const Calibration& h = calibrate("harsh", 24, 5);
+  EXPECT_LT(h.relation_accuracy, p.relation_accuracy - 0.1);
+  EXPECT_GT(h.centroid_error_m, p.centroid_error_m);
+}
+
+}  // namespace
+}  // namespace g2n::sim
