@@ -22,5 +22,10 @@ if(cli_test_srcs)
   gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 endif()
 
+# planning tests run a local OpenAI-compatible test server (cpp-httplib) on 127.0.0.1.
+if(TARGET test_planning)
+  target_link_libraries(test_planning PRIVATE PkgConfig::HTTPLIB)
+endif()
+
 # Viewer tests (node; the browser ones label `browser`).
 add_subdirectory(viewer)

@@ -1,0 +1,74 @@
+#pragma once
+// The offline commonsense planner, SayNav's default when no LLM is configured. It ranks the large
+// objects of the graph as search stops:
+//   score = P(stop) / cost(stop),
+//   P(stop) = sum of the prior weights (PriorTable) of the objects the stop inspects,
+//   cost = straight-line travel from the previous stop at the robot's speed + looking time.
+// Without relations a stop inspects one object. With relations a stop at object A also inspects
+// every uninspected large object B related to A by a coverage predicate ("beside", "in front of",
+// "on", …) within coverage_radius_m, so such a group is visited once (the paper's
+// Fig. 5: visiting the table covers the two chairs beside it). Stops are chained greedily from the
+// robot's position; ties break on object id, so plans are deterministic.
+
+#include <functional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "g2n/graph/scene_graph.hpp"
+#include "g2n/planning/plan.hpp"
+#include "g2n/planning/prior_table.hpp"
+
+namespace g2n::planning {
+
+// What the planner knows besides the graph.
+struct SearchState {
+  std::string target_class;  // PSG class name, e.g. "bottle"
+  Vec2 robot_xy = Vec2::Zero();
+  double robot_yaw = 0.0;
+  std::set<ObjectId> inspected;  // large objects already looked at (no need to go back)
+};
+
+struct HeuristicPlannerConfig {
+  bool use_relations = true;
+  double coverage_radius_m = 2.5;  // farthest related object a stop still inspects
+  // PSG predicates that put two objects within one camera view of each other.
+  std::vector<std::string> coverage_predicates = {"beside",     "in front of", "on",
+                                                  "leaning on", "standing on", "sitting on"};
+  double min_relation_confidence = 0.0;
+  double speed_mps = 0.5;     // for the travel cost
+  double look_time_s = 3.0;   // per inspected object
+  std::size_t max_stops = 0;  // 0 = all candidates
+  void validate() const;      // throws std::invalid_argument naming the field
+};
+
+struct SearchStop {
+  ObjectId anchor = 0;           // where to go
+  std::vector<ObjectId> covers;  // anchor first, then the related objects it inspects
+  double prior = 0.0;            // summed weight of `covers`
+  double cost_s = 0.0;
+  double score = 0.0;
+};
+
+class HeuristicPlanner {
+ public:
+  HeuristicPlanner(HeuristicPlannerConfig config, const PriorTable& priors);
+
+  // Ordered stops over the uninspected large objects. Empty when there are none.
+  std::vector<SearchStop> rankStops(const SceneGraph& graph, const SearchState& state) const;
+  // The stops as a SayNav plan: "navigate; (x, y); Go to A" + "look; (target, A, B …); …" per stop.
+  Plan plan(const SceneGraph& graph, const SearchState& state) const;
+  // Which uninspected large objects a stop at `anchor` inspects (anchor first). Without
+  // relations: just the anchor.
+  std::vector<ObjectId> coverageOf(const SceneGraph& graph, ObjectId anchor,
+                                   const std::set<ObjectId>& inspected) const;
+
+  const HeuristicPlannerConfig& config() const { return config_; }
+  HeuristicPlannerConfig& mutableConfig() { return config_; }
+
+ private:
+  HeuristicPlannerConfig config_;
+  const PriorTable& priors_;
+};
+
+}  // namespace g2n::planning

@@ -1,0 +1,122 @@
+#include <gtest/gtest.h>
+
+#include "g2n/planning/heuristic_planner.hpp"
+#include "planning/graph_fixtures.hpp"
+
+namespace {
+
+using namespace g2n;
+using namespace g2n::planning;
+using g2n::test::makeObject;
+using g2n::test::makeRelation;
+
+std::vector<ObjectId> anchors(const std::vector<SearchStop>& stops) {
+  std::vector<ObjectId> out;
+  for (const auto& s : stops) out.push_back(s.anchor);
+  return out;
+}
+
+HeuristicPlanner makePlanner(bool relations) {
+  HeuristicPlannerConfig c;
+  c.use_relations = relations;
+  return HeuristicPlanner(c, PriorTable::defaults());
+}
+
+TEST(HeuristicPlanner, PrefersLikelyAnchorsForTheTarget) {
+  // Equidistant: a dining table, a bed and a chair around the robot.
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "bed", 3, 0));
+  g.upsertObject(makeObject(2, "dining table", -3, 0));
+  g.upsertObject(makeObject(3, "chair", 0, 3));
+  SearchState s{"bottle", Vec2::Zero(), 0.0, {}};
+  EXPECT_EQ(anchors(makePlanner(false).rankStops(g, s)), (std::vector<ObjectId>{2, 3, 1}));
+  s.target_class = "backpack";
+  EXPECT_EQ(anchors(makePlanner(false).rankStops(g, s)), (std::vector<ObjectId>{3, 1, 2}));
+}
+
+TEST(HeuristicPlanner, DistanceBreaksEqualPriors) {
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "chair", 6, 0));
+  g.upsertObject(makeObject(2, "chair", 2, 0));
+  g.upsertObject(makeObject(3, "chair", 4, 0));
+  SearchState s{"backpack", Vec2::Zero(), 0.0, {}};
+  // Greedy chain from the robot: nearest first, then onwards.
+  EXPECT_EQ(anchors(makePlanner(false).rankStops(g, s)), (std::vector<ObjectId>{2, 3, 1}));
+  s.inspected = {2};
+  EXPECT_EQ(anchors(makePlanner(false).rankStops(g, s)), (std::vector<ObjectId>{3, 1}));
+}
+
+TEST(HeuristicPlanner, SmallObjectsAreNotStops) {
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "chair", 2, 0));
+  g.upsertObject(makeObject(2, "cup", 1, 0, /*large=*/false));
+  SearchState s{"backpack", Vec2::Zero(), 0.0, {}};
+  EXPECT_EQ(anchors(makePlanner(true).rankStops(g, s)), (std::vector<ObjectId>{1}));
+}
+
+// The paper's Fig. 5: a table with two chairs beside it, and a lone chair elsewhere. With
+// relations the group is one stop (the table, covering both chairs); without, three stops.
+SceneGraph figureFiveGraph() {
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "dining table", 4, 0));
+  g.upsertObject(makeObject(2, "chair", 4, 1));
+  g.upsertObject(makeObject(3, "chair", 4, -1));
+  g.upsertObject(makeObject(4, "chair", -4, 0));
+  g.setRelations({makeRelation(2, "beside", 1), makeRelation(3, "beside", 1),
+                  makeRelation(4, "beside", 1)});  // far apart: beyond coverage radius
+  return g;
+}
+
+TEST(HeuristicPlanner, RelationsGroupNearbyObjectsIntoOneStop) {
+  const SceneGraph g = figureFiveGraph();
+  const SearchState s{"backpack", Vec2::Zero(), 0.0, {}};
+  const auto with = makePlanner(true).rankStops(g, s);
+  ASSERT_EQ(with.size(), 2u);
+  EXPECT_EQ(with[0].anchor, 1u);  // the table's stop inspects both chairs: highest prior mass
+  EXPECT_EQ(with[0].covers, (std::vector<ObjectId>{1, 2, 3}));
+  EXPECT_EQ(with[1].anchor, 4u);  // the far chair's "beside" is beyond the coverage radius
+  EXPECT_EQ(with[1].covers, (std::vector<ObjectId>{4}));
+  const auto without = makePlanner(false).rankStops(g, s);
+  EXPECT_EQ(without.size(), 4u);
+  for (const auto& st : without) EXPECT_EQ(st.covers.size(), 1u);
+}
+
+TEST(HeuristicPlanner, LowConfidenceAndOtherPredicatesDoNotCover) {
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "dining table", 2, 0));
+  g.upsertObject(makeObject(2, "chair", 2, 1));
+  g.upsertObject(makeObject(3, "chair", 2, -1));
+  g.setRelations({makeRelation(2, "beside", 1, 0.1), makeRelation(3, "looking at", 1)});
+  HeuristicPlannerConfig c;
+  c.min_relation_confidence = 0.5;
+  HeuristicPlanner p(c, PriorTable::defaults());
+  EXPECT_EQ(p.coverageOf(g, 1, {}), (std::vector<ObjectId>{1}));
+}
+
+TEST(HeuristicPlanner, PlanTextNamesTheCoveredObjects) {
+  SceneGraph g = figureFiveGraph();
+  const auto plan = makePlanner(true).plan(g, {"backpack", Vec2::Zero(), 0.0, {}});
+  ASSERT_EQ(plan.steps.size(), 4u);
+  EXPECT_EQ(plan.steps[0].action, PlanAction::kNavigate);
+  EXPECT_DOUBLE_EQ(plan.steps[0].target->x(), 4.0);
+  EXPECT_EQ(plan.steps[1].objects,
+            (std::vector<std::string>{"backpack", "dining_table_1", "chair_2", "chair_3"}));
+  EXPECT_NE(formatSayNav(plan).find("- navigate; (4.00, 0.00); Go to dining_table_1"),
+            std::string::npos);
+}
+
+TEST(HeuristicPlanner, EmptyGraphGivesEmptyPlanAndConfigIsValidated) {
+  SceneGraph g;
+  EXPECT_TRUE(makePlanner(true).plan(g, {"bottle", Vec2::Zero(), 0.0, {}}).empty());
+  HeuristicPlannerConfig c;
+  c.speed_mps = 0;
+  EXPECT_THROW(HeuristicPlanner(c, PriorTable::defaults()), std::invalid_argument);
+}
+
+TEST(HeuristicPlanner, Deterministic) {
+  const SceneGraph g = figureFiveGraph();
+  const SearchState s{"bottle", Vec2(1, 1), 0.0, {}};
+  EXPECT_EQ(formatSayNav(makePlanner(true).plan(g, s)), formatSayNav(makePlanner(true).plan(g, s)));
+}
+
+}  // namespace
