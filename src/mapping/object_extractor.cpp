@@ -27,14 +27,6 @@ struct CVoxel {
   bool has_cut;
 };
 
-struct EdgeHash {
-  std::size_t operator()(const std::pair<std::uint64_t, std::uint64_t>& e) const noexcept {
-    return static_cast<std::size_t>(PackedVoxelKey::hash(e.first) ^
-                                    (PackedVoxelKey::hash(e.second) * 0x9e3779b97f4a7c15ULL));
-  }
-};
-using CutSet = std::unordered_set<std::pair<std::uint64_t, std::uint64_t>, EdgeHash>;
-
 std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t i) {
   while (parent[i] != i) {
     parent[i] = parent[parent[i]];
@@ -81,20 +73,21 @@ void sortByKey(std::vector<CVoxel>& v) {
 // Connected components over voxels sorted by key. Returns the component index per voxel;
 // components are numbered in order of their first (smallest) voxel.
 std::vector<std::uint32_t> clusterSorted(const std::vector<CVoxel>& vox, int tol, bool split,
-                                         const CutSet& cuts, std::size_t& num_components) {
+                                         std::size_t& num_components) {
   const std::size_t n = vox.size();
   std::vector<std::uint32_t> parent(n);
   for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<std::uint32_t>(i);
 
+  // Boundary voxels (an end of a cut edge) never link to each other, and link to others only as
+  // direct 26-neighbours: the layer of boundary voxels on both sides of an instance contact then
+  // separates the instances even where single edges lack evidence.
   auto linked = [&](std::size_t i, std::size_t j, int cheb) {
     const CVoxel& a = vox[i];
     const CVoxel& b = vox[j];
     if (a.class_id != b.class_id) return false;
     if (!split || (!a.has_cut && !b.has_cut)) return true;
-    if (cheb > 1) return false;  // a voxel with a cut edge links only to direct neighbours
-    if (!(a.has_cut && b.has_cut)) return true;
-    const auto e = a.key < b.key ? std::make_pair(a.key, b.key) : std::make_pair(b.key, a.key);
-    return cuts.count(e) == 0;
+    if (cheb > 1) return false;
+    return !(a.has_cut && b.has_cut);
   };
 
   // Rows: maximal runs of equal (x, y).
@@ -319,8 +312,8 @@ ObjectUpdate ObjectExtractor::recluster(const SemanticVoxelMap& map,
     FlatKeyMap<std::uint8_t> region;
     region.reserve(seeds->size() * 2);
     for (const std::uint64_t k : *seeds) region.findOrInsert(k);
-    // With a tolerance above 1 a changed cut edge at a neighbour changes links one voxel further.
-    const int reach = tol + (config_.split_instances && tol > 1 ? 1 : 0);
+    // A changed cut edge at a neighbour (its boundary status) changes links one voxel further.
+    const int reach = tol + (config_.split_instances ? 1 : 0);
     for (const std::uint64_t k : *seeds) {
       const VoxelKey c = PackedVoxelKey::unpack(k);
       for (int dx = -reach; dx <= reach; ++dx) {
@@ -354,7 +347,6 @@ ObjectUpdate ObjectExtractor::recluster(const SemanticVoxelMap& map,
 
   // 2. Cut edges from instance evidence. Decided from the map alone (not from which voxels take
   // part here), so a region sees exactly the cuts a full pass sees.
-  CutSet cuts;
   if (config_.split_instances && map.numSplitEdges() > 0) {
     FlatKeyMap<std::uint32_t> index;
     index.reserve(vox.size());
@@ -372,7 +364,6 @@ ObjectUpdate ObjectExtractor::recluster(const SemanticVoxelMap& map,
       if (va.class_id != vb.class_id) return;
       const double need = config_.split_fraction * std::min(va.keyframes, vb.keyframes);
       if (static_cast<double>(count) < need) return;
-      cuts.emplace(pa, pb);  // pa < pb as recorded
       if (const std::uint32_t* ia = index.find(pa)) vox[*ia].has_cut = true;
       if (const std::uint32_t* ib = index.find(pb)) vox[*ib].has_cut = true;
     });
@@ -381,7 +372,7 @@ ObjectUpdate ObjectExtractor::recluster(const SemanticVoxelMap& map,
   // 3. Components.
   std::size_t num_comp = 0;
   const std::vector<std::uint32_t> comp =
-      clusterSorted(vox, tol, config_.split_instances, cuts, num_comp);
+      clusterSorted(vox, tol, config_.split_instances, num_comp);
   std::vector<std::vector<std::uint32_t>> members(num_comp);
   for (std::size_t i = 0; i < vox.size(); ++i)
     members[comp[i]].push_back(static_cast<std::uint32_t>(i));

@@ -5,17 +5,20 @@
 // grass do not).
 //
 // Connectivity: voxels u, v of the same class are linked when their Chebyshev distance is at most
-// tolerance_voxels - except that the 26-neighbour link u-v is cut when instance evidence says they
-// belong to different 2D instances: splitEvidence(u, v) >= min_split_keyframes and
-// >= split_fraction * min(keyframes observing u, keyframes observing v). With a tolerance above 1,
-// a voxel that has such a cut edge links to others only through its direct 26-neighbours, so
-// the cut is not bridged across the gap.
+// tolerance_voxels. Instance evidence (semantic_voxel_map.hpp) refines this: the edge u-v is
+// "cut" when splitEvidence(u, v) >= min_split_keyframes and >= split_fraction * min(keyframes
+// observing u, keyframes observing v); the ends of cut edges are boundary voxels. Two boundary
+// voxels never link, and a boundary voxel links only to direct 26-neighbours. So the layers of
+// boundary voxels on both sides of a contact between two touching instances separate them even
+// where single edges lack evidence; each boundary voxel still joins its own side through its
+// non-boundary neighbours. (A one-voxel-thin instance made only of boundary voxels falls apart
+// into fragments - the price of not bridging.)
 //
 // Incremental update: only objects touching the dirty region (dirty voxels and everything within
-// the tolerance of them) are re-clustered; the result is the same partition a full re-clustering
-// gives. Ids stay stable: each new component takes the id of the previous object it overlaps
-// most (each previous id goes to at most one component - the one overlapping it most); others get
-// fresh ids, never reused.
+// the tolerance (+1 with instance splitting) of them) are re-clustered; the result is the same
+// partition a full re-clustering gives. Ids stay stable: each new component takes the id of the
+// previous object it overlaps most (each previous id goes to at most one component - the one
+// overlapping it most); others get fresh ids, never reused.
 
 #include <cstddef>
 #include <cstdint>

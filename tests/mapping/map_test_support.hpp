@@ -1,0 +1,104 @@
+#pragma once
+// Helpers shared by the voxel map and extractor tests: a room of boxes, rendered keyframes, and
+// exact snapshots of map state.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <tuple>
+#include <vector>
+
+#include "g2n/mapping/label_projector.hpp"
+#include "g2n/mapping/object_extractor.hpp"
+#include "g2n/mapping/semantic_voxel_map.hpp"
+#include "mapping/synthetic_scene.hpp"
+
+namespace g2n::test {
+
+struct SceneFrame {
+  KeyframeId id;
+  Isometry3 T_world_camera;
+  LabeledCloud cloud;
+};
+
+// Floor, a wall, two separated chairs, a table and a couch.
+inline std::vector<SceneBox> roomBoxes(const LabelSpace& labels) {
+  const ClassId chair = labels.requireClass("chair");
+  return {
+      {Vec3(-3, -3, -0.1), Vec3(3, 3, 0.0), labels.requireClass("floor-other-merged"), 0.9f, 0},
+      {Vec3(-3, 2.9, 0.0), Vec3(3, 3.0, 2.0), labels.requireClass("wall-other-merged"), 0.9f, 0},
+      {Vec3(-1.2, -0.3, 0.0), Vec3(-0.8, 0.1, 0.6), chair, 0.8f, 0},
+      {Vec3(0.8, -0.3, 0.0), Vec3(1.2, 0.1, 0.6), chair, 0.7f, 0},
+      {Vec3(-0.4, 0.8, 0.0), Vec3(0.4, 1.4, 0.7), labels.requireClass("dining table"), 0.95f, 0},
+      {Vec3(-0.5, -1.6, 0.0), Vec3(0.7, -1.0, 0.5), labels.requireClass("couch"), 0.6f, 0},
+  };
+}
+
+inline std::vector<SceneFrame> renderFrames(const std::vector<SceneBox>& boxes,
+                                            const std::vector<Isometry3>& poses,
+                                            const LabelSpace& labels, int width = 160,
+                                            int height = 120, KeyframeId first_id = 1) {
+  const PinholeCamera cam(smallIntrinsics(width, height));
+  const LabelProjector projector;
+  std::vector<SceneFrame> frames;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const RenderedFrame r = render(cam, poses[i], boxes, labels);
+    frames.push_back(
+        SceneFrame{first_id + i, poses[i], projector.fromDepth(cam, r.depth, r.psg, labels)});
+  }
+  return frames;
+}
+
+inline std::vector<Isometry3> roomPoses(int n) {
+  return orbit(Vec3(0, 0, 0.3), 3.2, 1.2, n, 0.1, 2.0 * M_PI);
+}
+
+// Everything the map's state consists of, in a canonical order.
+struct MapSnapshot {
+  std::vector<std::tuple<VoxelKey, std::vector<ClassWeight>, std::uint32_t>> voxels;
+  std::vector<std::tuple<VoxelKey, VoxelKey, std::uint32_t>> split_edges;
+  friend bool operator==(const MapSnapshot&, const MapSnapshot&) = default;
+};
+
+inline MapSnapshot snapshot(const SemanticVoxelMap& map) {
+  MapSnapshot s;
+  map.forEachVoxel([&](const VoxelKey& k, const VoxelLabel& l) {
+    s.voxels.emplace_back(k, map.classWeights(k), l.observations);
+  });
+  std::sort(s.voxels.begin(), s.voxels.end(),
+            [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
+  map.forEachSplitEdge([&](const VoxelKey& a, const VoxelKey& b, std::uint32_t n) {
+    s.split_edges.emplace_back(a, b, n);
+  });
+  std::sort(s.split_edges.begin(), s.split_edges.end());
+  return s;
+}
+
+// Objects compared without their ids (an incremental run and a fresh one number differently).
+inline void expectSameObjects(const std::map<ObjectId, Object3D>& a,
+                              const std::map<ObjectId, Object3D>& b, double centroid_tol = 0.0) {
+  auto sorted = [](const std::map<ObjectId, Object3D>& m) {
+    std::vector<const Object3D*> v;
+    for (const auto& [id, o] : m) v.push_back(&o);
+    std::sort(v.begin(), v.end(),
+              [](const Object3D* x, const Object3D* y) { return x->voxels < y->voxels; });
+    return v;
+  };
+  const auto va = sorted(a), vb = sorted(b);
+  ASSERT_EQ(va.size(), vb.size());
+  for (std::size_t i = 0; i < va.size(); ++i) {
+    SCOPED_TRACE("object " + std::to_string(i));
+    EXPECT_EQ(va[i]->class_id, vb[i]->class_id);
+    EXPECT_EQ(va[i]->voxels, vb[i]->voxels);
+    EXPECT_LE((va[i]->centroid - vb[i]->centroid).norm(), centroid_tol);
+    EXPECT_NEAR(va[i]->confidence, vb[i]->confidence, 1e-12);
+    EXPECT_EQ(va[i]->aabb.min, vb[i]->aabb.min);
+    EXPECT_EQ(va[i]->aabb.max, vb[i]->aabb.max);
+    EXPECT_EQ(va[i]->keyframes, vb[i]->keyframes);
+    EXPECT_EQ(va[i]->observation_count, vb[i]->observation_count);
+    EXPECT_EQ(va[i]->first_seen, vb[i]->first_seen);
+    EXPECT_EQ(va[i]->last_seen, vb[i]->last_seen);
+  }
+}
+
+}  // namespace g2n::test

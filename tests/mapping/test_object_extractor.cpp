@@ -1,0 +1,256 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "g2n/mapping/object_extractor.hpp"
+#include "mapping/map_test_support.hpp"
+
+namespace g2n {
+namespace {
+
+using ::testing::HasSubstr;
+
+const Object3D* findByClassNear(const std::map<ObjectId, Object3D>& objects, ClassId c,
+                                const Vec3& p, double radius) {
+  for (const auto& [id, o] : objects) {
+    if (o.class_id == c && (o.centroid - p).norm() < radius) return &o;
+  }
+  return nullptr;
+}
+
+TEST(ObjectExtractor, SeparatedSameClassBoxesBecomeSeparateObjects) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto boxes = test::roomBoxes(labels);
+  const auto frames = test::renderFrames(boxes, test::roomPoses(8), labels);
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) map.integrate(f.id, f.T_world_camera, f.cloud);
+  ObjectExtractor ex(ObjectExtractorConfig{}, labels);
+  const ObjectUpdate upd = ex.update(map);
+  EXPECT_TRUE(map.dirtyVoxels().empty());
+  const ClassId chair = labels.requireClass("chair");
+  std::size_t chairs = 0;
+  for (const auto& [id, o] : ex.objects()) chairs += o.class_id == chair ? 1 : 0;
+  EXPECT_EQ(chairs, 2u);
+  const Object3D* left = findByClassNear(ex.objects(), chair, Vec3(-1.0, -0.1, 0.3), 0.15);
+  const Object3D* right = findByClassNear(ex.objects(), chair, Vec3(1.0, -0.1, 0.3), 0.15);
+  ASSERT_NE(left, nullptr);
+  ASSERT_NE(right, nullptr);
+  EXPECT_NE(left->id, right->id);
+  // Walls and floors are not objects; the table and couch are.
+  for (const auto& [id, o] : ex.objects()) {
+    EXPECT_NE(labels.className(o.class_id), "floor-other-merged");
+    EXPECT_NE(labels.className(o.class_id), "wall-other-merged");
+  }
+  EXPECT_NE(
+      findByClassNear(ex.objects(), labels.requireClass("dining table"), Vec3(0, 1.1, 0.5), 0.3),
+      nullptr);
+  EXPECT_NE(findByClassNear(ex.objects(), labels.requireClass("couch"), Vec3(0.1, -1.3, 0.3), 0.3),
+            nullptr);
+  EXPECT_EQ(upd.added.size(), ex.objects().size());
+  // Fields: AABB around the box (voxel-aligned), keyframes, confidence.
+  EXPECT_LE(left->aabb.min.x(), -1.2 + 1e-9);
+  EXPECT_GE(left->aabb.max.x(), -0.8 - 0.05);
+  EXPECT_TRUE(left->aabb.contains(left->centroid));
+  EXPECT_GT(left->confidence, 0.9);
+  EXPECT_LE(left->confidence, 1.0);
+  EXPECT_GE(left->observation_count, 4u);
+  EXPECT_EQ(left->observation_count, left->keyframes.size());
+  EXPECT_TRUE(std::is_sorted(left->keyframes.begin(), left->keyframes.end()));
+  EXPECT_EQ(left->first_seen, left->keyframes.front());
+  EXPECT_EQ(left->last_seen, left->keyframes.back());
+  EXPECT_TRUE(std::is_sorted(left->voxels.begin(), left->voxels.end()));
+  for (const VoxelKey& k : left->voxels) EXPECT_EQ(ex.objectAt(k), left->id);
+  EXPECT_FALSE(ex.objectAt(map.keyOf(Vec3(2.0, 2.0, -0.05))).has_value());  // floor
+}
+
+TEST(ObjectExtractor, IdsStayStableAndIncrementalEqualsFullReclustering) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto boxes = test::roomBoxes(labels);
+  const auto frames = test::renderFrames(boxes, test::roomPoses(12), labels);
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  ObjectExtractor ex(ObjectExtractorConfig{}, labels);
+  std::map<ObjectId, std::pair<ClassId, Vec3>> first_seen_at;
+  for (const auto& f : frames) {
+    map.integrate(f.id, f.T_world_camera, f.cloud);
+    ex.update(map);
+    // An object that was substantial when it appeared keeps its id, near the same place, as more
+    // frames arrive (small early pieces may legitimately merge into it and give up their ids).
+    for (const auto& [id, o] : ex.objects()) {
+      if (o.voxels.size() >= 100) first_seen_at.emplace(id, std::make_pair(o.class_id, o.centroid));
+    }
+    for (const auto& [id, first] : first_seen_at) {
+      const Object3D* o = ex.object(id);
+      ASSERT_NE(o, nullptr) << "object " << id << " lost after keyframe " << f.id;
+      EXPECT_EQ(o->class_id, first.first);
+      Aabb grown = o->aabb;
+      grown.min -= Vec3::Constant(0.1);
+      grown.max += Vec3::Constant(0.1);
+      EXPECT_TRUE(grown.contains(first.second)) << "object " << id << " moved away";
+    }
+    // Incremental result == a fresh extractor's full clustering of the same map.
+    ObjectExtractor fresh(ObjectExtractorConfig{}, labels);
+    fresh.rebuild(map);
+    test::expectSameObjects(ex.objects(), fresh.objects());
+  }
+  // A full rebuild keeps the ids and reports nothing changed.
+  const auto before = ex.objects();
+  const ObjectUpdate again = ex.rebuild(map);
+  EXPECT_TRUE(again.empty());
+  ASSERT_EQ(ex.objects().size(), before.size());
+  for (const auto& [id, o] : before) EXPECT_EQ(ex.object(id)->voxels, o.voxels);
+  // Removing keyframes updates incrementally too.
+  for (KeyframeId id = 1; id <= 6; ++id) map.deintegrate(id);
+  const ObjectUpdate upd = ex.update(map);
+  EXPECT_FALSE(upd.empty());
+  ObjectExtractor fresh(ObjectExtractorConfig{}, labels);
+  fresh.rebuild(map);
+  test::expectSameObjects(ex.objects(), fresh.objects());
+  for (const auto& [id, o] : ex.objects()) {
+    EXPECT_GE(o.first_seen, 7u);
+  }
+}
+
+TEST(ObjectExtractor, LoopClosureGivesTheSameObjectsAsAFreshBuild) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto boxes = test::roomBoxes(labels);
+  const auto truth = test::roomPoses(10);
+  const auto frames = test::renderFrames(boxes, truth, labels);
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  ObjectExtractor ex(ObjectExtractorConfig{}, labels);
+  std::map<KeyframeId, Isometry3> corrections;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    map.integrate(frames[i].id,
+                  test::drifted(frames[i].T_world_camera, 0.05 * i, static_cast<int>(i) + 3),
+                  frames[i].cloud);
+    ex.update(map);
+    corrections[frames[i].id] = frames[i].T_world_camera;
+  }
+  map.applyPoseUpdates(corrections);
+  ex.update(map);
+  SemanticVoxelMap fresh_map(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) fresh_map.integrate(f.id, f.T_world_camera, f.cloud);
+  ObjectExtractor fresh(ObjectExtractorConfig{}, labels);
+  fresh.update(fresh_map);
+  EXPECT_TRUE(test::snapshot(map) == test::snapshot(fresh_map));
+  test::expectSameObjects(ex.objects(), fresh.objects(), 1e-6);
+  EXPECT_GE(fresh.objects().size(), 4u);
+}
+
+TEST(ObjectExtractor, TouchingSameClassInstancesAreSplitBy2DEvidence) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const ClassId chair = labels.requireClass("chair");
+  // Two chairs side by side, touching along x = 0; distinct 2D instances (segments 11 and 12).
+  std::vector<test::SceneBox> boxes = {
+      {Vec3(-3, -3, -0.1), Vec3(3, 3, 0.0), labels.requireClass("floor-other-merged"), 0.9f, 1},
+      {Vec3(-0.5, -0.2, 0.0), Vec3(0.0, 0.2, 0.6), chair, 0.9f, 11},
+      {Vec3(0.0, -0.2, 0.0), Vec3(0.5, 0.2, 0.6), chair, 0.9f, 12},
+  };
+  // Views from the front and back half-circles see the contact line between the two.
+  const auto poses = test::orbit(Vec3(0, 0, 0.3), 2.0, 1.0, 10, 0.2, 2.0 * M_PI);
+  const auto frames = test::renderFrames(boxes, poses, labels, 200, 150);
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) map.integrate(f.id, f.T_world_camera, f.cloud);
+  EXPECT_GT(map.numSplitEdges(), 0u);
+
+  ObjectExtractor split(ObjectExtractorConfig{}, labels);
+  split.rebuild(map);
+  std::vector<const Object3D*> chairs;
+  for (const auto& [id, o] : split.objects()) {
+    if (o.class_id == chair) chairs.push_back(&o);
+  }
+  ASSERT_EQ(chairs.size(), 2u);
+  std::sort(chairs.begin(), chairs.end(),
+            [](const Object3D* a, const Object3D* b) { return a->centroid.x() < b->centroid.x(); });
+  EXPECT_LT(chairs[0]->centroid.x(), -0.1);
+  EXPECT_GT(chairs[1]->centroid.x(), 0.1);
+
+  ObjectExtractorConfig no_split;
+  no_split.split_instances = false;
+  ObjectExtractor merged(no_split, labels);
+  merged.rebuild(map);
+  std::size_t merged_chairs = 0;
+  for (const auto& [id, o] : merged.objects()) merged_chairs += o.class_id == chair ? 1 : 0;
+  EXPECT_EQ(merged_chairs, 1u);
+
+  // Incremental equals full with splitting on, too.
+  SemanticVoxelMap map2(SemanticVoxelMapConfig{}, labels);
+  ObjectExtractor inc(ObjectExtractorConfig{}, labels);
+  for (const auto& f : frames) {
+    map2.integrate(f.id, f.T_world_camera, f.cloud);
+    inc.update(map2);
+  }
+  test::expectSameObjects(inc.objects(), split.objects());
+}
+
+TEST(ObjectExtractor, ToleranceBridgesGapsAndMinVoxelsDropsSpecks) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const ClassId chair = labels.requireClass("chair");
+  SemanticVoxelMapConfig mcfg;
+  mcfg.scale_by_score = false;
+  SemanticVoxelMap map(mcfg, labels);
+  LabeledCloud cloud;
+  auto add = [&](int x, int y, int z) {
+    cloud.points.push_back(LabeledPoint{
+        Vec3f((x + 0.5f) * 0.05f, (y + 0.5f) * 0.05f, (z + 0.5f) * 0.05f), 1, chair, 1});
+  };
+  for (int x = 0; x < 5; ++x) add(x, 0, 0);   // 5 voxels
+  for (int x = 7; x < 12; ++x) add(x, 0, 0);  // 5 voxels, gap of 1 empty voxel at 5..6? (2)
+  add(30, 30, 30);                            // a speck
+  map.integrate(1, Isometry3::Identity(), cloud);
+
+  ObjectExtractorConfig cfg;
+  cfg.min_voxels = 3;
+  ObjectExtractor t1(cfg, labels);
+  t1.rebuild(map);
+  EXPECT_EQ(t1.objects().size(), 2u);
+  cfg.tolerance_voxels = 3;
+  ObjectExtractor t3(cfg, labels);
+  t3.rebuild(map);
+  ASSERT_EQ(t3.objects().size(), 1u);
+  EXPECT_EQ(t3.objects().begin()->second.voxels.size(), 10u);
+  EXPECT_FALSE(t3.objectAt(VoxelKey{30, 30, 30}).has_value());
+  // The speck grows into an object incrementally.
+  LabeledCloud more;
+  for (int z = 31; z < 34; ++z) {
+    more.points.push_back(
+        LabeledPoint{Vec3f(30.5f * 0.05f, 30.5f * 0.05f, (z + 0.5f) * 0.05f), 1, chair, 1});
+  }
+  map.integrate(2, Isometry3::Identity(), more);
+  ObjectExtractor inc(cfg, labels);
+  inc.rebuild(map);  // baseline
+  map.clearDirty();
+  map.deintegrate(2);
+  inc.update(map);
+  EXPECT_EQ(inc.objects().size(), 1u);
+  map.integrate(3, Isometry3::Identity(), more);
+  const ObjectUpdate upd = inc.update(map);
+  EXPECT_EQ(upd.added.size(), 1u);
+  EXPECT_EQ(inc.objects().size(), 2u);
+  EXPECT_TRUE(inc.objectAt(VoxelKey{30, 30, 30}).has_value());
+}
+
+TEST(ObjectExtractor, ConfigErrorsNameTheField) {
+  const LabelSpace& labels = LabelSpace::psg();
+  ObjectExtractorConfig cfg;
+  cfg.tolerance_voxels = 0;
+  EXPECT_THAT([&] { ObjectExtractor e(cfg, labels); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("tolerance_voxels")));
+  cfg = {};
+  cfg.stuff_object_classes = {"shelf", "no-such-class"};
+  EXPECT_THAT([&] { ObjectExtractor e(cfg, labels); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("no-such-class")));
+  cfg = {};
+  cfg.excluded_classes = {"person"};
+  ObjectExtractor e(cfg, labels);
+  EXPECT_FALSE(e.isObjectClass(labels.requireClass("person")));
+  EXPECT_TRUE(e.isObjectClass(labels.requireClass("chair")));
+  EXPECT_TRUE(e.isObjectClass(labels.requireClass("door-stuff")));
+  EXPECT_FALSE(e.isObjectClass(labels.requireClass("wall-other-merged")));
+  EXPECT_FALSE(e.isObjectClass(labels.requireClass("road")));
+  EXPECT_FALSE(e.isObjectClass(labels.requireClass("grass-merged")));
+}
+
+}  // namespace
+}  // namespace g2n

@@ -1,0 +1,325 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "g2n/mapping/semantic_voxel_map.hpp"
+#include "mapping/map_test_support.hpp"
+
+namespace g2n {
+namespace {
+
+using test::MapSnapshot;
+using test::snapshot;
+using ::testing::HasSubstr;
+
+LabeledCloud pointCloud(const Vec3f& p, ClassId c, float score = 1.0f, SegmentId seg = 1) {
+  LabeledCloud cloud;
+  cloud.points.push_back(LabeledPoint{p, seg, c, score});
+  return cloud;
+}
+
+SemanticVoxelMapConfig unscaled() {
+  SemanticVoxelMapConfig cfg;
+  cfg.scale_by_score = false;
+  return cfg;
+}
+
+TEST(SemanticVoxelMap, FusionClosedForm7Chair3Couch) {
+  // Confusion model with L classes: P(l|c) = p if l == c, (1-p)/(L-1) otherwise. With a uniform
+  // prior the posterior is P(c | obs) = r^{n_c} / sum_k r^{n_k}, r = p (L-1) / (1-p), where the
+  // sum runs over all L classes (unobserved ones have n_k = 0). For n_chair = 7, n_couch = 3,
+  // p = 0.7:  P(chair) = r^7 / (r^7 + r^3 + (L - 2)).
+  const LabelSpace& labels = LabelSpace::psg();
+  SemanticVoxelMapConfig cfg = unscaled();
+  cfg.p_correct = 0.7;
+  SemanticVoxelMap map(cfg, labels);
+  const ClassId chair = labels.requireClass("chair"), couch = labels.requireClass("couch");
+  const Vec3f p(0.51f, 0.52f, 0.53f);
+  for (int i = 0; i < 10; ++i) {
+    map.integrate(static_cast<KeyframeId>(i), Isometry3::Identity(),
+                  pointCloud(p, i < 7 ? chair : couch, 0.3f));
+  }
+  const double L = static_cast<double>(labels.numClasses());
+  const double r = 0.7 * (L - 1.0) / 0.3;
+  const double expected = std::pow(r, 7) / (std::pow(r, 7) + std::pow(r, 3) + (L - 2.0));
+  const auto label = map.label(map.keyOf(p.cast<double>()));
+  ASSERT_TRUE(label.has_value());
+  EXPECT_EQ(label->class_id, chair);
+  EXPECT_NEAR(label->probability, expected, 1e-12);
+  EXPECT_EQ(label->observations, 10u);
+  EXPECT_DOUBLE_EQ(label->weight, 10.0);
+  const double expected_couch = std::pow(r, 3) / (std::pow(r, 7) + std::pow(r, 3) + (L - 2.0));
+  EXPECT_NEAR(map.fusion().probabilityOf(couch, map.classWeights(map.keyOf(p.cast<double>()))),
+              expected_couch, 1e-12 * expected_couch);
+}
+
+TEST(SemanticVoxelMap, ScoreScalingWeightsObservations) {
+  const LabelSpace& labels = LabelSpace::psg();
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  const ClassId chair = labels.requireClass("chair"), couch = labels.requireClass("couch");
+  const Vec3f p(0.01f, 0.01f, 0.01f);
+  map.integrate(1, Isometry3::Identity(), pointCloud(p, chair, 0.25f));
+  map.integrate(2, Isometry3::Identity(), pointCloud(p, couch, 0.5f));
+  const auto w = map.classWeights(map.keyOf(p.cast<double>()));
+  ASSERT_EQ(w.size(), 2u);
+  // Fixed point: round(score * 64).
+  EXPECT_EQ(w[0], (ClassWeight{chair, 16}));
+  EXPECT_EQ(w[1], (ClassWeight{couch, 32}));
+  EXPECT_EQ(map.label(map.keyOf(p.cast<double>()))->class_id, couch);
+}
+
+TEST(SemanticVoxelMap, ManyClassesOverflowExactlyAndUndo) {
+  const LabelSpace& labels = LabelSpace::psg();
+  SemanticVoxelMap map(unscaled(), labels);
+  const Vec3f p(1.01f, 1.01f, 1.01f);
+  // Seven classes in one voxel, out of id order: inline keeps three, the rest overflow.
+  const std::vector<int> classes = {40, 3, 77, 12, 3, 5, 100, 12, 60};
+  for (std::size_t i = 0; i < classes.size(); ++i) {
+    map.integrate(i, Isometry3::Identity(), pointCloud(p, classes[i]));
+  }
+  const auto w = map.classWeights(map.keyOf(p.cast<double>()));
+  const std::vector<ClassWeight> expected = {{3, 128}, {5, 64},  {12, 128}, {40, 64},
+                                             {60, 64}, {77, 64}, {100, 64}};
+  EXPECT_EQ(w, expected);
+  EXPECT_EQ(map.label(map.keyOf(p.cast<double>()))->class_id, 3);  // tie 3/12 -> lower id
+  for (std::size_t i = 0; i < classes.size(); ++i) map.deintegrate(i);
+  EXPECT_EQ(map.numVoxels(), 0u);
+}
+
+TEST(SemanticVoxelMap, IntegrateThenDeintegrateEveryKeyframeLeavesAnEmptyMap) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto frames = test::renderFrames(test::roomBoxes(labels), test::roomPoses(8), labels);
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) map.integrate(f.id, f.T_world_camera, f.cloud);
+  EXPECT_GT(map.numVoxels(), 1000u);
+  std::vector<KeyframeId> order = map.keyframes();
+  std::mt19937 rng(7);
+  std::shuffle(order.begin(), order.end(), rng);
+  for (const KeyframeId id : order) map.deintegrate(id);
+  EXPECT_EQ(map.numVoxels(), 0u);
+  EXPECT_EQ(map.numSplitEdges(), 0u);
+  EXPECT_TRUE(map.keyframes().empty());
+  EXPECT_TRUE(snapshot(map).voxels.empty());
+}
+
+TEST(SemanticVoxelMap, IntegrationOrderDoesNotMatter) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto frames = test::renderFrames(test::roomBoxes(labels), test::roomPoses(6), labels);
+  SemanticVoxelMap a(SemanticVoxelMapConfig{}, labels), b(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) a.integrate(f.id, f.T_world_camera, f.cloud);
+  for (auto it = frames.rbegin(); it != frames.rend(); ++it) {
+    b.integrate(it->id, it->T_world_camera, it->cloud);
+  }
+  EXPECT_TRUE(snapshot(a) == snapshot(b));
+  // And taking one out equals never putting it in.
+  SemanticVoxelMap c(SemanticVoxelMapConfig{}, labels);
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    c.integrate(frames[i].id, frames[i].T_world_camera, frames[i].cloud);
+  }
+  a.deintegrate(frames[0].id);
+  EXPECT_TRUE(snapshot(a) == snapshot(c));
+}
+
+TEST(SemanticVoxelMap, LoopClosureEqualsFreshBuildWithCorrectedPoses) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto boxes = test::roomBoxes(labels);
+  const auto truth = test::roomPoses(10);
+  const auto frames = test::renderFrames(boxes, truth, labels);
+  SemanticVoxelMap drifted_map(SemanticVoxelMapConfig{}, labels);
+  std::map<KeyframeId, Isometry3> corrections;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const Isometry3 T_drift =
+        test::drifted(frames[i].T_world_camera, 0.04 * i, static_cast<int>(i));
+    drifted_map.integrate(frames[i].id, T_drift, frames[i].cloud);
+    corrections[frames[i].id] = frames[i].T_world_camera;
+  }
+  SemanticVoxelMap fresh(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) fresh.integrate(f.id, f.T_world_camera, f.cloud);
+  ASSERT_FALSE(snapshot(drifted_map) == snapshot(fresh));
+  // Two batches, as a SLAM back end would send them.
+  std::map<KeyframeId, Isometry3> first, second;
+  for (const auto& [id, T] : corrections) (id % 2 ? first : second).emplace(id, T);
+  drifted_map.applyPoseUpdates(first);
+  drifted_map.applyPoseUpdates(second);
+  EXPECT_TRUE(snapshot(drifted_map) == snapshot(fresh));
+  EXPECT_EQ(drifted_map.numVoxels(), fresh.numVoxels());
+  for (const auto& [id, T] : corrections) EXPECT_TRUE(drifted_map.pose(id)->isApprox(T, 0.0));
+}
+
+TEST(SemanticVoxelMap, DirtySetTracksTouchedAndRemovedVoxels) {
+  const LabelSpace& labels = LabelSpace::psg();
+  SemanticVoxelMap map(unscaled(), labels);
+  const ClassId chair = labels.requireClass("chair");
+  LabeledCloud cloud;
+  cloud.points.push_back(LabeledPoint{Vec3f(0.01f, 0.01f, 0.01f), 1, chair, 1.0f});
+  cloud.points.push_back(LabeledPoint{Vec3f(0.02f, 0.02f, 0.02f), 1, chair, 1.0f});  // same voxel
+  cloud.points.push_back(LabeledPoint{Vec3f(0.26f, 0.01f, 0.01f), 1, chair, 1.0f});
+  map.integrate(1, Isometry3::Identity(), cloud);
+  EXPECT_EQ(map.dirtyVoxels().size(), 2u);
+  EXPECT_TRUE(map.dirtyVoxels().contains(VoxelKey{0, 0, 0}));
+  EXPECT_TRUE(map.dirtyVoxels().contains(VoxelKey{5, 0, 0}));
+  EXPECT_FALSE(map.dirtyVoxels().contains(VoxelKey{1, 0, 0}));
+  map.clearDirty();
+  EXPECT_TRUE(map.dirtyVoxels().empty());
+  EXPECT_FALSE(map.dirtyVoxels().contains(VoxelKey{0, 0, 0}));
+  map.integrate(2, Isometry3::Identity(), pointCloud(Vec3f(0.01f, 0.01f, 0.01f), chair));
+  EXPECT_EQ(map.dirtyVoxels().size(), 1u);
+  map.deintegrate(1);  // voxel (5,0,0) disappears, (0,0,0) changes
+  EXPECT_EQ(map.numVoxels(), 1u);
+  EXPECT_EQ(map.dirtyVoxels().size(), 2u);
+  EXPECT_TRUE(map.dirtyVoxels().contains(VoxelKey{5, 0, 0}));
+  EXPECT_FALSE(map.label(VoxelKey{5, 0, 0}).has_value());
+  map.integrate(3, Isometry3::Identity(), pointCloud(Vec3f(0.26f, 0.01f, 0.01f), chair));
+  EXPECT_EQ(map.dirtyVoxels().size(), 2u);  // re-created, listed once
+}
+
+TEST(SemanticVoxelMap, BadInputThrowsOneClearErrorAndLeavesTheMapUnchanged) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto frames = test::renderFrames(test::roomBoxes(labels), test::roomPoses(3), labels);
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) map.integrate(f.id, f.T_world_camera, f.cloud);
+  const MapSnapshot before = snapshot(map);
+  const auto poses_before =
+      std::vector<std::optional<Isometry3>>{map.pose(1), map.pose(2), map.pose(3)};
+
+  // Duplicate id.
+  EXPECT_THAT([&] { map.integrate(1, Isometry3::Identity(), frames[0].cloud); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("keyframe 1 is already")));
+  // NaN pose.
+  Isometry3 nan_pose = Isometry3::Identity();
+  nan_pose.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT([&] { map.integrate(9, nan_pose, frames[0].cloud); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("keyframe 9")));
+  // Unknown class id in a point (the last one, so a partial integration would show).
+  LabeledCloud bad = frames[0].cloud;
+  bad.points.back().class_id = 999;
+  EXPECT_THAT([&] { map.integrate(10, Isometry3::Identity(), bad); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("unknown class id 999")));
+  // Non-finite point.
+  bad = frames[0].cloud;
+  bad.points.back().p_S.x() = std::numeric_limits<float>::infinity();
+  EXPECT_THAT([&] { map.integrate(11, Isometry3::Identity(), bad); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("non-finite")));
+  // Pose update naming an unknown keyframe, alongside a valid one.
+  std::map<KeyframeId, Isometry3> upd = {{1, Isometry3::Identity()}, {77, Isometry3::Identity()}};
+  EXPECT_THAT([&] { map.applyPoseUpdates(upd); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("unknown keyframe 77")));
+  // Pose update with a NaN pose, alongside a valid one.
+  upd = {{1, Isometry3::Identity()}, {2, nan_pose}};
+  EXPECT_THAT([&] { map.applyPoseUpdates(upd); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("keyframe 2")));
+  // Non-rigid pose.
+  Isometry3 scaled = Isometry3::Identity();
+  scaled.linear() *= 2.0;
+  upd = {{3, scaled}};
+  EXPECT_THROW(map.applyPoseUpdates(upd), std::invalid_argument);
+  // Unknown keyframe to de-integrate.
+  EXPECT_THAT([&] { map.deintegrate(42); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("unknown keyframe 42")));
+
+  EXPECT_TRUE(snapshot(map) == before);
+  EXPECT_EQ(map.keyframes(), (std::vector<KeyframeId>{1, 2, 3}));
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(map.pose(i + 1)->isApprox(*poses_before[i], 0.0));
+}
+
+TEST(SemanticVoxelMap, ConfigValidationNamesTheField) {
+  const LabelSpace& labels = LabelSpace::psg();
+  SemanticVoxelMapConfig cfg;
+  cfg.voxel_size_m = -1;
+  EXPECT_THAT([&] { SemanticVoxelMap m(cfg, labels); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("voxel_size_m")));
+  cfg = {};
+  cfg.p_correct = 1.0;
+  EXPECT_THAT([&] { SemanticVoxelMap m(cfg, labels); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("p_correct")));
+  cfg.p_correct = 0.005;  // below 1/L: a label would be evidence against itself
+  EXPECT_THAT([&] { SemanticVoxelMap m(cfg, labels); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("p_correct")));
+  cfg = {};
+  cfg.point_quantum_m = 1.0;
+  EXPECT_THAT([&] { SemanticVoxelMap m(cfg, labels); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("point_quantum_m")));
+}
+
+TEST(SemanticVoxelMap, KeysCentresAndFootprint) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto frames = test::renderFrames(test::roomBoxes(labels), test::roomPoses(4), labels);
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) map.integrate(f.id, f.T_world_camera, f.cloud);
+  EXPECT_EQ(map.keyOf(Vec3(0.07, -0.01, 0.0)), (VoxelKey{1, -1, 0}));
+  EXPECT_TRUE(map.centerOf(VoxelKey{1, -1, 0}).isApprox(Vec3(0.075, -0.025, 0.025)));
+  // Every point of a keyframe lands in a voxel the map holds, observed by that keyframe.
+  const auto& f = frames[1];
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < f.cloud.points.size(); i += 97) {
+    const Vec3 p_W = f.T_world_camera * f.cloud.points[i].p_S.cast<double>();
+    const VoxelKey k = map.keyOf(p_W);
+    // Quantisation (voxel/16) may move a point across a face; accept the neighbour then.
+    bool found = false;
+    std::vector<VoxelKey> near;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) near.push_back(VoxelKey{k.x + dx, k.y + dy, k.z + dz});
+    for (const VoxelKey& n : near) found = found || map.label(n).has_value();
+    EXPECT_TRUE(found);
+    ++checked;
+  }
+  EXPECT_GT(checked, 10u);
+  const double per_voxel = static_cast<double>(map.voxelMemoryBytes()) / map.numVoxels();
+  EXPECT_LE(per_voxel, 64.0);
+  EXPECT_GT(map.keyframeMemoryBytes(), 8 * map.storedPoints(1));
+  EXPECT_GE(map.memoryBytes(), map.voxelMemoryBytes() + map.keyframeMemoryBytes());
+}
+
+TEST(FlatKeyMap, MatchesStdUnorderedMapUnderRandomInsertErase) {
+  FlatKeyMap<std::uint32_t> flat;
+  std::unordered_map<std::uint64_t, std::uint32_t> ref;
+  std::mt19937_64 rng(3);
+  for (int i = 0; i < 200000; ++i) {
+    const std::uint64_t k = PackedVoxelKey::pack(VoxelKey{static_cast<int>(rng() % 40) - 20,
+                                                          static_cast<int>(rng() % 40) - 20,
+                                                          static_cast<int>(rng() % 8)});
+    if (rng() % 3 == 0) {
+      EXPECT_EQ(flat.erase(k), ref.erase(k) == 1);
+    } else {
+      *flat.findOrInsert(k).first += 1;
+      ref[k] += 1;
+    }
+  }
+  EXPECT_EQ(flat.size(), ref.size());
+  for (const auto& [k, v] : ref) {
+    ASSERT_NE(flat.find(k), nullptr);
+    EXPECT_EQ(*flat.find(k), v);
+  }
+  std::size_t n = 0;
+  flat.forEach([&](std::uint64_t k, std::uint32_t v) {
+    EXPECT_EQ(ref.at(k), v);
+    ++n;
+  });
+  EXPECT_EQ(n, ref.size());
+}
+
+TEST(PackedVoxelKey, RoundTripsAndOrdersLikeVoxelKey) {
+  const std::vector<VoxelKey> keys = {
+      {-5, 3, 2},
+      {-5, 3, -1},
+      {0, 0, 0},
+      {PackedVoxelKey::kMin, 0, 9},
+      {PackedVoxelKey::kMax, PackedVoxelKey::kMax, PackedVoxelKey::kMax},
+      {2, -7, 1}};
+  for (const VoxelKey& a : keys) {
+    EXPECT_EQ(PackedVoxelKey::unpack(PackedVoxelKey::pack(a)), a);
+    EXPECT_NE(PackedVoxelKey::pack(a), PackedVoxelKey::kEmpty);
+    for (const VoxelKey& b : keys) {
+      EXPECT_EQ(a < b, PackedVoxelKey::pack(a) < PackedVoxelKey::pack(b));
+    }
+  }
+  EXPECT_FALSE(PackedVoxelKey::representable(VoxelKey{PackedVoxelKey::kMax + 1, 0, 0}));
+}
+
+}  // namespace
+}  // namespace g2n
