@@ -67,7 +67,8 @@ NoiseProfile cleanProfile() {
 }
 
 // Calibrated on the synthetic calibration room (tests/sim/test_psg_emulator_calibration.cpp):
-// single-frame relation accuracy ~60 %, single-image centroid error ~0.5 m at 2-6 m.
+// single-frame relation accuracy 58.7 %, single-image centroid error 0.45 m at 2-6 m
+// (docs/noise_profiles.md).
 NoiseProfile psgformerProfile() {
   NoiseProfile p;
   p.name = "psgformer";
