@@ -30,9 +30,9 @@ struct SimulateOptions {
   SlamDriftOptions slam;
   double camera_height_m = 1.0;    // above the floor
   double camera_pitch_deg = 10.0;  // downwards
-  double lidar_height_m = 0.6;
-  int threads = 0;        // 0 = all cores
-  void validate() const;  // throws std::invalid_argument naming the field
+  double lidar_height_m = 1.2;     // on top of the robot, above the camera
+  int threads = 0;                 // 0 = all cores
+  void validate() const;           // throws std::invalid_argument naming the field
 };
 
 struct SimulateSummary {

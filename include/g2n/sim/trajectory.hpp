@@ -22,6 +22,7 @@ struct TrajectoryOptions {
   double keyframe_distance_m = 0.5;
   double keyframe_angle_deg = 15.0;
   double area_waypoint_spacing_m = 12.0;  // extra waypoints in large regions
+  bool look_around = true;                // turn a full circle at each waypoint on the first visit
   void validate() const;
 };
 

@@ -76,6 +76,7 @@ struct DoorSpec {
 
 struct WorldSpec {
   std::string name;
+  std::string source;  // where the spec came from ("preset lab", a file path): prefixes errors
   bool indoor = true;
   double wall_height_m = 2.6;
   bool ceiling = true;

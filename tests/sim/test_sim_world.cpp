@@ -1,0 +1,283 @@
+// Worlds: presets, ground-truth consistency, determinism, bad specs, placeObject.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "g2n/sim/occupancy_grid.hpp"
+#include "g2n/sim/world_builder.hpp"
+#include "g2n/sim/world_spec.hpp"
+
+namespace g2n::sim {
+namespace {
+
+const LabelSpace& L() { return LabelSpace::psg(); }
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+class PresetTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PresetTest, BuildsWithConsistentGroundTruth) {
+  const World w = buildWorld(GetParam(), 7);
+  ASSERT_FALSE(w.objects.empty());
+  EXPECT_GE(w.regions.size(), 2u);
+  EXPECT_FALSE(w.relations.empty());
+  EXPECT_FALSE(w.doors.empty());
+  for (std::size_t i = 0; i < w.objects.size(); ++i) {
+    const auto& o = w.objects[i];
+    EXPECT_EQ(o.gt.instance, i + 1);
+    EXPECT_TRUE(L().validClass(o.gt.class_id));
+    EXPECT_EQ(L().className(o.gt.class_id), o.gt.class_name);
+    EXPECT_TRUE((o.gt.aabb.max.array() >= o.gt.aabb.min.array()).all());
+    EXPECT_TRUE(o.gt.centroid.allFinite());
+  }
+  // Every relation names existing objects; "on" subjects rest on their support.
+  for (const auto& r : w.relations) {
+    const WorldObject* s = w.find(r.subject);
+    const WorldObject* o = w.find(r.object);
+    ASSERT_NE(s, nullptr);
+    ASSERT_NE(o, nullptr);
+    EXPECT_NE(r.subject, r.object);
+    EXPECT_EQ(L().predicateName(r.predicate), r.predicate_name);
+    if (r.predicate_name == "on" || r.predicate_name == "in" || r.predicate_name == "parked on") {
+      const double bottom = s->gt.aabb.min.z();
+      bool rests = false;
+      if (o->is_ground) {
+        rests = std::abs(bottom) < 1e-6;
+      } else {
+        for (const auto& sup : o->supports) {
+          const Vec2 c = s->gt.centroid.head<2>();
+          rests = rests || (std::abs(bottom - sup.z) < 1e-6 && c.x() >= sup.min.x() - 1e-6 &&
+                            c.x() <= sup.max.x() + 1e-6 && c.y() >= sup.min.y() - 1e-6 &&
+                            c.y() <= sup.max.y() + 1e-6);
+        }
+      }
+      EXPECT_TRUE(rests) << s->gt.class_name << " " << r.predicate_name << " " << o->gt.class_name
+                         << " bottom " << bottom;
+    }
+  }
+  // Regions cover the floor: every point of every floor / ground slab's top lies in a region.
+  for (const auto& o : w.objects) {
+    if (!o.is_ground) continue;
+    const Aabb& b = o.gt.aabb;
+    for (int iy = 0; iy <= 10; ++iy) {
+      for (int ix = 0; ix <= 10; ++ix) {
+        const Vec2 p(b.min.x() + 0.06 + (b.max.x() - b.min.x() - 0.12) * ix / 10.0,
+                     b.min.y() + 0.06 + (b.max.y() - b.min.y() - 0.12) * iy / 10.0);
+        EXPECT_TRUE(w.regionAt(p).has_value()) << o.gt.class_name << " at " << p.transpose();
+      }
+    }
+  }
+  // Doors / connections join existing regions.
+  for (const auto& d : w.doors) {
+    EXPECT_NE(w.region(d.region_a), nullptr);
+    EXPECT_NE(w.region(d.region_b), nullptr);
+    if (d.instance != 0) {
+      EXPECT_EQ(w.find(d.instance)->gt.class_name, "door-stuff");
+    }
+  }
+}
+
+TEST_P(PresetTest, AllRegionsReachableForTheRobot) {
+  const WorldSpec spec = presetSpec(GetParam());
+  const World w = buildWorld(spec, 3);
+  OccupancyOptions opt;
+  opt.resolution_m = spec.occupancy_resolution_m;
+  const OccupancyGrid grid = buildOccupancyGrid(w, opt);
+  std::optional<Vec2> first;
+  for (const auto& r : w.regions) {
+    const Vec2 c = 0.25 * (r.polygon[0] + r.polygon[1] + r.polygon[2] + r.polygon[3]);
+    const auto p = grid.nearestFree(c, 6.0);
+    ASSERT_TRUE(p.has_value()) << "no free space near the centre of " << r.name;
+    if (!first) {
+      first = p;
+      continue;
+    }
+    EXPECT_TRUE(grid.planPath(*first, *p).has_value()) << "region " << r.name << " unreachable";
+  }
+}
+
+TEST_P(PresetTest, SameSeedSameWorldOtherSeedOtherWorld) {
+  const World a = buildWorld(GetParam(), 11), b = buildWorld(GetParam(), 11);
+  const World c = buildWorld(GetParam(), 12);
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  for (std::size_t i = 0; i < a.objects.size(); ++i) {
+    EXPECT_EQ(a.objects[i].gt.class_id, b.objects[i].gt.class_id);
+    EXPECT_EQ(a.objects[i].gt.centroid, b.objects[i].gt.centroid);
+  }
+  ASSERT_EQ(a.relations.size(), b.relations.size());
+  bool differs = a.objects.size() != c.objects.size();
+  for (std::size_t i = 0; !differs && i < a.objects.size(); ++i) {
+    differs = a.objects[i].gt.centroid != c.objects[i].gt.centroid;
+  }
+  EXPECT_TRUE(differs);
+}
+
+INSTANTIATE_TEST_SUITE_P(Presets, PresetTest,
+                         ::testing::Values("lab", "cafeteria", "apartment", "courtyard",
+                                           "parking"));
+
+TEST(World, ApartmentHasFourRoomsDoorsAndLargeObjects) {
+  const World w = buildWorld("apartment", 1);
+  std::set<std::string> rooms;
+  for (const auto& r : w.regions) rooms.insert(r.name);
+  EXPECT_EQ(rooms, (std::set<std::string>{"bedroom", "bathroom", "living room", "kitchen"}));
+  EXPECT_EQ(w.doors.size(), 3u);
+  std::size_t large = 0;
+  for (const auto& o : w.objects) large += (o.gt.is_large && L().isThing(o.gt.class_id)) ? 1 : 0;
+  EXPECT_GE(large, 13u);
+  for (const char* cls : {"bed", "couch", "refrigerator", "toilet", "tv", "dining table"}) {
+    bool found = false;
+    for (const auto& o : w.objects) found = found || o.gt.class_name == cls;
+    EXPECT_TRUE(found) << cls;
+  }
+}
+
+TEST(World, ObjectSizesAreRealistic) {
+  const World w = buildWorld("lab", 5);
+  for (const auto& o : w.objects) {
+    const Vec3 s = o.gt.aabb.size();
+    if (o.gt.class_name == "chair") {
+      EXPECT_GT(s.z(), 0.8);
+      EXPECT_LT(s.z(), 1.0);
+    }
+    if (o.gt.class_name == "dining table") {
+      EXPECT_NEAR(s.z(), 0.74, 0.2);
+    }
+    if (o.gt.class_name == "cup") {
+      EXPECT_LT(s.maxCoeff(), 0.15);
+    }
+  }
+}
+
+TEST(World, OutdoorSitesAreLarge) {
+  const Aabb b = buildWorld("parking", 1).bounds();
+  EXPECT_GE((b.max - b.min).head<2>().maxCoeff(), 150.0);
+}
+
+TEST(World, PlaceObjectPutsATargetOnAnAnchor) {
+  World w = buildWorld("apartment", 2);
+  std::uint64_t table = 0;
+  for (const auto& o : w.objects) {
+    if (o.gt.class_name == "dining table") table = o.gt.instance;
+  }
+  ASSERT_NE(table, 0u);
+  const std::size_t before = w.relations.size();
+  const auto cup = placeObject(w, "cup", "on", table, 99);
+  ASSERT_NE(w.find(cup), nullptr);
+  EXPECT_EQ(w.find(cup)->gt.class_name, "cup");
+  ASSERT_EQ(w.relations.size(), before + 1);
+  EXPECT_EQ(w.relations.back().subject, cup);
+  EXPECT_EQ(w.relations.back().object, table);
+  EXPECT_NEAR(w.find(cup)->gt.aabb.min.z(), w.find(table)->gt.aabb.max.z(), 1e-6);
+  const auto bag = placeObject(w, "backpack", "beside", table, 5);
+  EXPECT_NEAR(w.find(bag)->gt.aabb.min.z(), 0.0, 1e-6);
+  EXPECT_THROW(placeObject(w, "cup", "on", 999999, 1), std::invalid_argument);
+  EXPECT_THROW(placeObject(w, "sofa", "on", table, 1), std::invalid_argument);
+  EXPECT_THROW(placeObject(w, "cup", "under", table, 1), std::invalid_argument);
+}
+
+// ---- world specs ----
+
+const char* kGoodSpec = R"(
+name: tiny
+indoor: true
+regions:
+  - name: a
+    min: [0, 0]
+    max: [5, 4]
+    ground: floor-wood
+    groups:
+      - class: dining table
+        count: 1
+        placement: center
+        children:
+          - {class: cup, relation: on}
+          - {class: chair, relation: in front of, count: 2}
+  - name: b
+    min: [5, 0]
+    max: [9, 4]
+doors:
+  - {between: [a, b], width: 1.0}
+)";
+
+TEST(WorldSpec, ParsesAndBuildsAYamlSpec) {
+  const WorldSpec spec = parseWorldSpec(kGoodSpec, "tiny.yaml");
+  EXPECT_EQ(spec.name, "tiny");
+  ASSERT_EQ(spec.regions.size(), 2u);
+  EXPECT_EQ(spec.regions[0].groups[0].children.size(), 2u);
+  const World w = buildWorld(spec, 1);
+  std::size_t chairs = 0, cups = 0;
+  for (const auto& o : w.objects) {
+    chairs += o.gt.class_name == "chair";
+    cups += o.gt.class_name == "cup";
+  }
+  EXPECT_EQ(chairs, 2u);
+  EXPECT_EQ(cups, 1u);
+  EXPECT_EQ(w.doors.size(), 1u);
+}
+
+TEST(WorldSpec, ExampleFilesInConfigParse) {
+  for (const char* f : {"small_office.yaml", "garden.yaml"}) {
+    const auto path = std::filesystem::path(G2N_SOURCE_DIR) / "config" / "worlds" / f;
+    const WorldSpec spec = loadWorldSpec(path);
+    EXPECT_NO_THROW(buildWorld(spec, 1)) << f;
+  }
+}
+
+struct BadSpec {
+  std::string from;
+  std::string to;
+  std::string expect;  // substring of the error
+};
+
+class BadSpecTest : public ::testing::TestWithParam<BadSpec> {};
+
+TEST_P(BadSpecTest, GivesOneClearErrorNamingTheField) {
+  std::string text = kGoodSpec;
+  const auto& p = GetParam();
+  const auto pos = text.find(p.from);
+  ASSERT_NE(pos, std::string::npos) << p.from;
+  text.replace(pos, p.from.size(), p.to);
+  const std::string err = errorOf([&] { buildWorld(parseWorldSpec(text, "bad.yaml"), 1); });
+  EXPECT_NE(err.find(p.expect), std::string::npos) << "error was: " << err;
+  EXPECT_NE(err.find("bad.yaml"), std::string::npos) << "error was: " << err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Errors, BadSpecTest,
+    ::testing::Values(
+        BadSpec{"class: dining table", "class: sofa",
+                "regions[0].groups[0].class: unknown class 'sofa'"},
+        BadSpec{"{class: cup, relation: on}", "{class: cup, relation: on, size: [0.1, -0.1, 0.1]}",
+                "regions[0].groups[0].children[0].size: sizes must be positive"},
+        BadSpec{"count: 1", "count: -2", "regions[0].groups[0].count: must not be negative"},
+        BadSpec{"placement: center", "placement: floating", "regions[0].groups[0].placement"},
+        BadSpec{"relation: on}", "relation: under}", "regions[0].groups[0].children[0].relation"},
+        BadSpec{"max: [9, 4]", "max: [4, 4]", "regions[1].max"},
+        BadSpec{"min: [5, 0]", "min: [4, 0]", "overlaps region 'a'"},
+        BadSpec{"between: [a, b]", "between: [a, c]", "doors[0].between: unknown region 'c'"},
+        BadSpec{"ground: floor-wood", "ground: lava", "regions[0].ground: unknown class 'lava'"},
+        BadSpec{"indoor: true", "indoor: maybe", "indoor"},
+        BadSpec{"name: tiny", "name: tiny\ncolour: red", "unknown key 'colour'"},
+        BadSpec{"count: 1", "count: 40", "cannot place 'dining table' #"},
+        BadSpec{"min: [0, 0]", "min: [0, 0", "YAML syntax error"}));
+
+TEST(WorldSpec, MissingFileAndUnknownPresetAreClearErrors) {
+  EXPECT_NE(
+      errorOf([] { loadWorldSpec("/nonexistent/world.yaml"); }).find("/nonexistent/world.yaml"),
+      std::string::npos);
+  const std::string err = errorOf([] { resolveWorldSpec("moon"); });
+  EXPECT_NE(err.find("unknown preset 'moon'"), std::string::npos) << err;
+  EXPECT_NE(err.find("apartment"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace g2n::sim
