@@ -387,7 +387,7 @@ ObjectNode GraphBuilder::makeNode(const Object3D& o) const {
   n.name = (labels_.validClass(o.class_id) ? labels_.shortName(o.class_id) : "object") + "_" +
            std::to_string(o.id);
   n.confidence = o.confidence;
-  n.centroid = o.centroid;
+  n.centroid = config_.centroid_from_aabb ? o.aabb.center() : o.centroid;
   n.aabb = o.aabb;
   n.voxel_count = o.voxels.size();
   n.observations = o.observation_count;

@@ -190,6 +190,37 @@ RegionSegmentation RegionSegmenter::segment(const std::vector<RegionVoxel>& voxe
     const Cell& c = cells[k];
     free[k] = !c.separator && !c.door && (c.ground != kNoClass || c.other);
   }
+  // Unobserved cells enclosed by free space (under the robot's path, behind furniture) are free
+  // too; unobserved cells that reach the map's edge are outside.
+  {
+    std::vector<std::uint8_t> outside(N, 0);
+    std::deque<std::size_t> q;
+    auto open = [&](std::size_t k) {
+      return !free[k] && !cells[k].separator && !cells[k].door && !outside[k];
+    };
+    for (std::int64_t j = 0; j < H; ++j) {
+      for (std::int64_t i = 0; i < W; ++i) {
+        if (i != 0 && j != 0 && i != W - 1 && j != H - 1) continue;
+        const auto k = static_cast<std::size_t>(j * W + i);
+        if (open(k)) outside[k] = 1, q.push_back(k);
+      }
+    }
+    while (!q.empty()) {
+      const std::size_t k = q.front();
+      q.pop_front();
+      const std::int64_t i = static_cast<std::int64_t>(k) % W, j = static_cast<std::int64_t>(k) / W;
+      const std::array<std::pair<int, int>, 4> nb{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+      for (const auto& [di, dj] : nb) {
+        const std::int64_t ni = i + di, nj = j + dj;
+        if (ni < 0 || nj < 0 || ni >= W || nj >= H) continue;
+        const auto nk = static_cast<std::size_t>(nj * W + ni);
+        if (open(nk)) outside[nk] = 1, q.push_back(nk);
+      }
+    }
+    for (std::size_t k = 0; k < N; ++k) {
+      if (!free[k] && !cells[k].separator && !cells[k].door && !outside[k]) free[k] = 1;
+    }
+  }
   // Ground class of furniture footprints: nearest ground cell (BFS over free cells).
   std::vector<ClassId> ground(N, kNoClass);
   {

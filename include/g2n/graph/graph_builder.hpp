@@ -76,6 +76,10 @@ struct GraphBuilderConfig {
   GeometricRelationConfig geometry;
   // objects in the graph
   std::uint32_t min_observations = 1;
+  // Node centroid: the centre of the object's box (true) or the observation-weighted mean of its
+  // voxels (false). Voxels cover only the observed surface, so their mean leans towards the side
+  // the camera saw; the box centre is the better estimate of the object's (volume) centroid.
+  bool centroid_from_aabb = true;
   double large_min_extent_m = 1.0;  // things at least this large (x or y) are large whatever class
   RegionConfig regions;
 

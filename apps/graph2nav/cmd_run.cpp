@@ -1,0 +1,251 @@
+// `graph2nav run SEQ_DIR --out DIR`: the whole pipeline over a sequence, then the exports.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+
+#include "command.hpp"
+#include "g2n/graph/scene_graph_text.hpp"
+#include "g2n/io/atomic_file.hpp"
+#include "g2n/io/graph_json.hpp"
+#include "g2n/io/keyframe_source.hpp"
+#include "g2n/io/progress.hpp"
+#include "g2n/io/run_output.hpp"
+#include "g2n/io/spark_dsg.hpp"
+#include "g2n/pipeline/pipeline_config.hpp"
+#include "run_command.hpp"
+
+namespace g2n::cli {
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+PipelineConfig loadConfig(const RunOptions& opt) {
+  PipelineConfig config;
+  if (opt.config_file) {
+    config = parsePipelineConfigYaml(io::readFile(*opt.config_file), opt.config_file->string());
+  }
+  if (opt.relations) {
+    const auto r = relationSourceFromString(*opt.relations);
+    if (!r) {
+      throw std::invalid_argument("--relations: expected 2d, 3d or fused, got '" + *opt.relations +
+                                  "'");
+    }
+    config.graph.relations = *r;
+  }
+  if (opt.no_fusion) config.graph.no_fusion = true;
+  config.validate();
+  return config;
+}
+
+PanopticGraph2D precomputedPsg(const io::KeyframeSource& source, std::size_t i,
+                               const Keyframe& kf) {
+  auto psg = source.psg(i);
+  if (!psg) {
+    throw std::runtime_error(
+        fmt::format("keyframe {} (id {}): the {} source has no 2D scene graph (psg/ frame) for it",
+                    i, kf.id, source.formatName()));
+  }
+  return std::move(*psg);
+}
+
+json latencyJson(const LatencyStats& stats) {
+  json out = json::object();
+  for (const auto& stage : stats.stages()) {
+    const auto s = stats.summary(stage);
+    out[stage] = {{"count", s.count},
+                  {"mean", s.mean_ms},
+                  {"p50", s.p50_ms},
+                  {"p95", s.p95_ms},
+                  {"max", s.max_ms}};
+  }
+  return out;
+}
+
+}  // namespace
+
+RunSummary runSequence(const RunOptions& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  if (opt.out_dir.empty()) throw std::invalid_argument("--out: an output directory is required");
+  const PipelineConfig config = loadConfig(opt);
+  const LabelSpace& labels = LabelSpace::psg();
+  auto source = io::openKeyframeSource(opt.sequence, opt.format, labels);
+  const auto psg_of = opt.psg_provider ? opt.psg_provider : precomputedPsg;
+
+  // Loop-closure batches, applied once their frame has been processed.
+  std::multimap<KeyframeId, io::PoseUpdateBatch> pending;
+  for (auto& b : source->poseUpdates()) pending.emplace(b.after_frame, std::move(b));
+
+  Graph2Nav pipeline(config, source->rig(), labels);
+  std::optional<io::ProgressBar> bar;
+  if (!opt.quiet) bar.emplace("run", source->size());
+  std::vector<Vec3> trajectory;
+  std::size_t batches = 0;
+  for (std::size_t i = 0; i < source->size(); ++i) {
+    const Keyframe kf = source->keyframe(i);
+    const PanopticGraph2D psg = psg_of(*source, i, kf);
+    KeyframeResult result;
+    try {
+      result = pipeline.addKeyframe(kf, psg);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(
+          fmt::format("{}: keyframe {} (id {}): {}", opt.sequence.string(), i, kf.id, e.what()));
+    }
+    trajectory.push_back(kf.T_world_sensor.translation());
+    for (const auto& cb : opt.on_keyframe) {
+      cb(KeyframeEvent{i, source->size(), &kf, &psg, &result, &pipeline});
+    }
+    // Batches whose frame is this one or an earlier one that the source skipped.
+    while (!pending.empty() && pending.begin()->first <= kf.id) {
+      const auto& batch = pending.begin()->second;
+      std::map<KeyframeId, Isometry3> poses;
+      for (const auto& p : batch.poses) {
+        if (!pipeline.map().contains(p.frame)) {
+          throw std::runtime_error(fmt::format(
+              "{}: pose update after frame {} moves frame {}, which has not been processed",
+              (opt.sequence / "pose_updates.jsonl").string(), batch.after_frame, p.frame));
+        }
+        poses[p.frame] = p.T_world_sensor;
+      }
+      pipeline.applyPoseUpdates(poses);
+      pending.erase(pending.begin());
+      ++batches;
+    }
+    if (!opt.quiet) {
+      bar->tick(1, fmt::format("{} objects, {} relations", pipeline.graph().objects().size(),
+                               pipeline.graph().relations().size()));
+    }
+  }
+  pipeline.finalize();
+  if (bar) bar->finish();
+  // Trajectory with final poses.
+  trajectory.clear();
+  for (const auto& [id, r] : pipeline.builder().keyframes()) {
+    trajectory.push_back(r.T_world_sensor.translation());
+  }
+
+  SceneGraph graph = pipeline.graph();
+  graph.site().name = opt.sequence.filename().empty()
+                          ? opt.sequence.parent_path().filename().string()
+                          : opt.sequence.filename().string();
+  fs::create_directories(opt.out_dir);
+  RunSummary summary;
+  summary.keyframes = source->size();
+  summary.objects = graph.objects().size();
+  for (const auto& [id, o] : graph.objects()) summary.large_objects += o.is_large ? 1 : 0;
+  summary.relations = graph.relations().size();
+  summary.regions = graph.regions().size();
+  summary.connections = graph.connections().size();
+  summary.pose_update_batches = batches;
+  summary.total_latency = pipeline.latency().summary("total");
+
+  const auto& stats = pipeline.builder().stats();
+  const json counts = {{"keyframes", summary.keyframes},
+                       {"objects", summary.objects},
+                       {"large_objects", summary.large_objects},
+                       {"relations", summary.relations},
+                       {"regions", summary.regions},
+                       {"connections", summary.connections},
+                       {"voxels", pipeline.map().numVoxels()},
+                       {"pose_update_batches", batches},
+                       {"segments", stats.segments},
+                       {"segments_associated", stats.segments_associated},
+                       {"segments_unassociated", stats.segments_unassociated},
+                       {"labels_corrected", stats.labels_corrected},
+                       {"relations_2d", stats.relations_2d},
+                       {"relations_2d_used", stats.relations_2d_used},
+                       {"reassociated_keyframes", stats.reassociated_keyframes}};
+
+  io::GraphJsonExtras extras;
+  extras.trajectory = trajectory;
+  io::VoxelCloud cloud;
+  cloud.size = std::max(0.2, pipeline.map().voxelSize());
+  const int stride =
+      std::max(1, static_cast<int>(std::lround(cloud.size / pipeline.map().voxelSize())));
+  for (const auto& v : pipeline.fusedVoxels(stride)) {
+    cloud.points.emplace_back(pipeline.map().centerOf(v.key), v.class_id);
+  }
+  extras.voxels = std::move(cloud);
+  extras.stats = counts;
+
+  const fs::path graph_file = opt.out_dir / "graph.json";
+  const fs::path spark_file = opt.out_dir / "graph.spark_dsg.json";
+  const fs::path prompt_file = opt.out_dir / "prompt.txt";
+  const fs::path obs_file = opt.out_dir / "observations.jsonl";
+  const fs::path config_file = opt.out_dir / "config.yaml";
+  const fs::path run_file = opt.out_dir / "run.json";
+  io::writeGraphJson(graph_file, graph, labels, extras);
+  io::writeSparkDsgJson(spark_file, graph, labels);
+  io::writeFileAtomic(prompt_file, describeSceneGraph(graph));
+  io::writeObservationsJsonl(obs_file, pipeline.builder());
+  io::writeFileAtomic(config_file, pipelineConfigToYaml(config));
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const json run = {{"format", "graph2nav-run/1"},
+                    {"sequence", fs::absolute(opt.sequence).string()},
+                    {"source_format", source->formatName()},
+                    {"config", pipelineConfigToYaml(config)},
+                    {"config_file", config_file.filename().string()},
+                    {"relations", std::string(toString(config.graph.relations))},
+                    {"no_fusion", config.graph.no_fusion},
+                    {"counts", counts},
+                    {"latency_ms", latencyJson(pipeline.latency())},
+                    {"map_memory_bytes", pipeline.map().memoryBytes()},
+                    {"wall_seconds", summary.seconds},
+                    {"outputs",
+                     {graph_file.filename().string(), spark_file.filename().string(),
+                      prompt_file.filename().string(), obs_file.filename().string(),
+                      config_file.filename().string(), run_file.filename().string()}}};
+  io::writeFileAtomic(run_file, run.dump(1) + "\n");
+  summary.outputs = {graph_file, spark_file, prompt_file, obs_file, config_file, run_file};
+  return summary;
+}
+
+void printRunSummary(const RunSummary& s, std::FILE* out) {
+  std::fprintf(out,
+               "%zu keyframes -> %zu objects (%zu large), %zu relations, %zu regions, "
+               "%zu connections; %zu loop-closure batches applied\n",
+               s.keyframes, s.objects, s.large_objects, s.relations, s.regions, s.connections,
+               s.pose_update_batches);
+  std::fprintf(out, "latency per keyframe: p50 %.1f ms, p95 %.1f ms, max %.1f ms; %.1f s total\n",
+               s.total_latency.p50_ms, s.total_latency.p95_ms, s.total_latency.max_ms, s.seconds);
+  if (!s.outputs.empty()) {
+    std::fprintf(out, "outputs in %s:", s.outputs.front().parent_path().string().c_str());
+    for (const auto& p : s.outputs) std::fprintf(out, " %s", p.filename().string().c_str());
+    std::fprintf(out, "\n");
+  }
+}
+
+namespace {
+
+const bool registered = registerCommand(
+    "run", "Build the 3D scene graph of a sequence and write graph.json and the other exports",
+    [](CLI::App& sub) {
+      auto opts = std::make_shared<RunOptions>();
+      sub.add_option("sequence", opts->sequence, "Sequence directory (g2n-seq/1 or a dataset)")
+          ->required();
+      sub.add_option("--out,-o", opts->out_dir, "Output directory")->required();
+      sub.add_option("--config", opts->config_file,
+                     "Pipeline config YAML (defaults: config/graph2nav.yaml)");
+      sub.add_option("--relations", opts->relations,
+                     "Relation source: 2d (voted 2D predicates), 3d (geometry), fused (default)");
+      sub.add_flag("--no-fusion", opts->no_fusion,
+                   "Single-keyframe baseline: no label check; each pair's relation from the "
+                   "latest keyframe that saw both");
+      sub.add_flag("--quiet,-q", opts->quiet, "No progress bar or summary");
+      return [opts] {
+        const RunSummary s = runSequence(*opts);
+        if (!opts->quiet) printRunSummary(s, stdout);
+        return kExitOk;
+      };
+    });
+
+}  // namespace
+}  // namespace g2n::cli
