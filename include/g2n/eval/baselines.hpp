@@ -1,0 +1,54 @@
+#pragma once
+// The paper's baselines, from the same run (observations.jsonl):
+//
+//  - Single image (Table I): the centroid of an object as one keyframe sees it — the mean of the
+//    labeled 3D points of one 2D segment. A segment stands for the true object that its
+//    associated 3D object is matched to (the pipeline's association gives identity; the
+//    geometry is the segment's own); its 2D class (class_id_2d, before the label check) must be
+//    compatible with the true object's.
+//    Where several segments of one keyframe point at one object (fragments), the one with the
+//    most points is that keyframe's view. Per true object, the error is the mean over the
+//    keyframes that observed it; the baseline is the mean (and median) over objects.
+//  - 2D graph (Table II): for a true relation (s, p, o), each keyframe in which both objects
+//    appear (both have a segment there) labels the pair with its highest-scoring 2D relation
+//    between them (either direction; none = wrong). Per relation, accuracy is the share of
+//    those keyframes whose label is right (direction rules as in relation_metrics.hpp) — the
+//    expected accuracy of one 2D graph; the baseline is the mean over relations that appear
+//    together in at least one keyframe.
+
+#include <map>
+#include <vector>
+
+#include "g2n/eval/observations.hpp"
+#include "g2n/eval/relation_metrics.hpp"
+
+namespace g2n::eval {
+
+struct SingleImageBaseline {
+  std::size_t objects = 0;                           // true objects seen by at least one keyframe
+  std::size_t views = 0;                             // (object, keyframe) views used
+  std::size_t segments_unassociated = 0;             // segments without a 3D object
+  std::size_t segments_incompatible = 0;             // associated, but of an incompatible class
+  ErrorStats centroid_error;                         // over objects (per-object mean over views)
+  std::map<std::uint64_t, double> per_object_error;  // true instance -> mean error over views
+  std::map<std::string, ErrorStats> per_class;       // by true class name
+};
+
+struct SingleFrameRelationBaseline {
+  std::size_t gt_relations = 0;  // evaluated true relations
+  std::size_t coobserved = 0;    // of those, with >= 1 keyframe showing both objects
+  std::size_t keyframe_judgements = 0;
+  double accuracy = 0.0;  // mean over co-observed relations of per-relation accuracy
+  std::map<std::size_t, double> per_relation_accuracy;   // index into RelationMetrics::outcomes
+  std::map<std::string, double> per_predicate_accuracy;  // mean over co-observed relations
+};
+
+SingleImageBaseline singleImageBaseline(const std::vector<KeyframeObservations>& observations,
+                                        const io::GroundTruth& gt, const ObjectMetrics& objects,
+                                        const ClassCompatibility& compatibility);
+
+// `relations`: the graph's evaluation (its outcomes are the evaluated true relations).
+SingleFrameRelationBaseline singleFrameRelationBaseline(
+    const std::vector<KeyframeObservations>& observations, const RelationMetrics& relations);
+
+}  // namespace g2n::eval

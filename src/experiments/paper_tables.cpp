@@ -1,0 +1,231 @@
+#include "g2n/experiments/paper_tables.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <thread>
+
+#include "g2n/io/atomic_file.hpp"
+#include "g2n/io/graph_json.hpp"
+#include "g2n/io/run_output.hpp"
+#include "g2n/io/sequence.hpp"
+
+namespace g2n::experiments {
+
+namespace fs = std::filesystem;
+
+const std::vector<PaperEnvironment>& paperEnvironments() {
+  // Lengths follow §V-B: "roughly from a half kilometer to a kilometer ... except the second
+  // indoor environment (around 250 meters)". Table I values are the paper's.
+  static const std::vector<PaperEnvironment> envs = {
+      {"Indoor1", "cafeteria", SensorKind::kRgbd, 500.0, 60.0, 0.5898, 0.3867},
+      {"Indoor2", "lab", SensorKind::kRgbd, 250.0, 50.0, 0.2530, 0.2236},
+      {"Outdoor1", "courtyard", SensorKind::kLidarCamera, 600.0, 120.0, 0.5755, 0.3619},
+      {"Outdoor2", "parking", SensorKind::kLidarCamera, 800.0, 150.0, 1.0403, 0.8407},
+  };
+  return envs;
+}
+
+PaperRelationRow paperRelationRow(eval::Environment e) {
+  // Table II: 2D graph 56.67 % (17/30) → 83.33 % (25/30) indoors, 64.71 % (11/17) → 94.12 %
+  // (16/17) outdoors.
+  if (e == eval::Environment::kIndoor) return {56.67, 17, 83.33, 25, 30};
+  return {64.71, 11, 94.12, 16, 17};
+}
+
+void PaperTablesOptions::validate() const {
+  if (out_dir.empty()) throw std::invalid_argument("PaperTablesOptions.out_dir: must be set");
+  if (length_m && !(std::isfinite(*length_m) && *length_m > 0.0)) {
+    throw std::invalid_argument("PaperTablesOptions.length_m: must be finite and > 0");
+  }
+  for (const auto& name : environments) {
+    const auto& envs = paperEnvironments();
+    const bool known = std::any_of(envs.begin(), envs.end(), [&](const PaperEnvironment& e) {
+      return e.label == name || e.world == name;
+    });
+    if (!known) {
+      throw std::invalid_argument("PaperTablesOptions.environments: unknown environment '" + name +
+                                  "' (Indoor1|cafeteria, Indoor2|lab, Outdoor1|courtyard, "
+                                  "Outdoor2|parking)");
+    }
+  }
+  if (sim_threads < 0) throw std::invalid_argument("PaperTablesOptions.sim_threads: must be >= 0");
+  pipeline.validate();
+  eval.validate();
+}
+
+std::vector<SequenceRun> runPipelines(
+    const fs::path& sequence_dir, const std::vector<PipelineConfig>& configs,
+    const std::function<void(std::size_t, std::size_t)>& progress) {
+  const io::SequenceReader reader(sequence_dir);
+  if (!reader.hasPsg()) {
+    throw std::runtime_error(sequence_dir.string() + ": no psg/ frames (2D scene graphs)");
+  }
+  const std::size_t n = reader.size();
+  std::vector<SequenceRun> runs(configs.size());
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  std::vector<std::exception_ptr> errors(configs.size());
+
+  // One thread per pipeline: the pipelines are independent, each reads the keyframes itself.
+  auto work = [&](std::size_t v) {
+    try {
+      const auto t0 = std::chrono::steady_clock::now();
+      Graph2Nav pipeline(configs[v], reader.info().rig);
+      std::multimap<KeyframeId, const io::PoseUpdateBatch*> pending;
+      for (const auto& b : reader.poseUpdates()) pending.emplace(b.after_frame, &b);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Keyframe kf = reader.keyframe(i);
+        const PanopticGraph2D psg = reader.psg(i);
+        try {
+          pipeline.addKeyframe(kf, psg);
+        } catch (const std::invalid_argument& e) {
+          throw std::runtime_error(sequence_dir.string() + ": keyframe " + std::to_string(kf.id) +
+                                   ": " + e.what());
+        }
+        while (!pending.empty() && pending.begin()->first <= kf.id) {
+          std::map<KeyframeId, Isometry3> poses;
+          for (const auto& p : pending.begin()->second->poses) poses[p.frame] = p.T_world_sensor;
+          pipeline.applyPoseUpdates(poses);
+          pending.erase(pending.begin());
+        }
+        const std::size_t d = ++done;
+        if (progress) {
+          std::lock_guard lock(progress_mutex);
+          progress(d, n * configs.size());
+        }
+      }
+      pipeline.finalize();
+      runs[v].graph = pipeline.graph();
+      runs[v].observations =
+          eval::parseObservations(io::observationsJsonl(pipeline.builder()), "observations");
+      runs[v].keyframes = n;
+      runs[v].seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    } catch (...) {
+      errors[v] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t v = 0; v < configs.size(); ++v) threads.emplace_back(work, v);
+  for (auto& t : threads) t.join();
+  for (const auto& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  return runs;
+}
+
+PaperTablesResult runPaperTables(const PaperTablesOptions& options,
+                                 const std::function<void(double, const std::string&)>& progress) {
+  options.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  PaperTablesResult result;
+  result.options = options;
+  std::vector<PaperEnvironment> envs;
+  for (const auto& e : paperEnvironments()) {
+    const bool wanted = options.environments.empty() ||
+                        std::find_if(options.environments.begin(), options.environments.end(),
+                                     [&](const auto& n) { return n == e.label || n == e.world; }) !=
+                            options.environments.end();
+    if (wanted) envs.push_back(e);
+  }
+  fs::create_directories(options.out_dir);
+  // Each environment: simulation (weight 1) and the three pipeline runs (weight 1).
+  const double steps = 2.0 * static_cast<double>(envs.size());
+  auto report = [&](double step, const std::string& note) {
+    if (progress) progress(std::clamp(step / steps, 0.0, 1.0), note);
+  };
+
+  for (std::size_t k = 0; k < envs.size(); ++k) {
+    const auto& env = envs[k];
+    EnvironmentResult er;
+    er.environment = env;
+    const fs::path env_dir = options.out_dir / env.world;
+    er.sequence_dir = env_dir / "sequence";
+
+    sim::SimulateOptions sim_options;
+    sim_options.world = env.world;
+    sim_options.seed = options.seed;
+    sim_options.sensor = env.sensor;
+    sim_options.noise = options.noise;
+    sim_options.length_m =
+        options.length_m.value_or(options.quick ? env.quick_length_m : env.length_m);
+    sim_options.threads = options.sim_threads;
+    er.simulation = sim::simulate(sim_options, er.sequence_dir, [&](std::size_t d, std::size_t t) {
+      report(2.0 * k + (t == 0 ? 0.0 : double(d) / double(t)),
+             env.world + ": simulating " + std::to_string(d) + "/" + std::to_string(t));
+    });
+
+    std::vector<PipelineConfig> configs;
+    for (const auto v : relationVariants()) {
+      PipelineConfig c = options.pipeline;
+      c.graph.relations = v;
+      configs.push_back(c);
+    }
+    const auto runs = runPipelines(er.sequence_dir, configs, [&](std::size_t d, std::size_t t) {
+      report(2.0 * k + 1.0 + (t == 0 ? 0.0 : double(d) / double(t)),
+             env.world + ": building graphs " + std::to_string(d) + "/" + std::to_string(t));
+    });
+
+    const io::SequenceReader reader(er.sequence_dir);
+    const auto gt = reader.groundTruth();
+    if (!gt) throw std::runtime_error(er.sequence_dir.string() + ": no gt/ directory");
+    er.kind = eval::environmentOf(*gt);
+    for (std::size_t v = 0; v < configs.size(); ++v) {
+      const RelationSource source = relationVariants()[v];
+      const fs::path run_dir = env_dir / ("run-" + std::string(toString(source)));
+      fs::create_directories(run_dir);
+      io::writeGraphJson(run_dir / "graph.json", runs[v].graph, LabelSpace::psg());
+      io::writeFileAtomic(run_dir / "observations.jsonl",
+                          eval::formatObservations(runs[v].observations));
+      auto rep =
+          eval::evaluate(*gt, runs[v].graph, runs[v].observations, reader.info().rig, options.eval);
+      io::writeFileAtomic(run_dir / "eval.json", eval::toJson(rep).dump(1) + "\n");
+      er.reports.emplace(source, std::move(rep));
+      er.run_seconds[source] = runs[v].seconds;
+    }
+    result.environments.push_back(std::move(er));
+    report(2.0 * (k + 1), env.world + ": done");
+  }
+
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const fs::path plots_dir = options.out_dir / "plots";
+  result.outputs = writePaperTablesPlots(result, plots_dir);
+  const fs::path json_file = options.out_dir / "results.json";
+  io::writeFileAtomic(json_file, paperTablesJson(result).dump(1) + "\n");
+  const fs::path md_file = options.out_dir / "report.md";
+  io::writeFileAtomic(md_file, paperTablesMarkdown(result));
+  result.outputs.insert(result.outputs.begin(), {md_file, json_file});
+  return result;
+}
+
+PooledRelations poolRelations(const std::vector<const eval::EvalReport*>& reports) {
+  PooledRelations p;
+  double baseline_sum = 0.0;
+  std::size_t graph_on_coobserved = 0;
+  for (const auto* r : reports) {
+    p.relations += r->relations.gt_relations;
+    p.correct += r->relations.correct;
+    if (r->single_frame_2d) {
+      for (const auto& [index, acc] : r->single_frame_2d->per_relation_accuracy) {
+        ++p.coobserved;
+        baseline_sum += acc;
+        if (r->relations.outcomes[index].correct) ++graph_on_coobserved;
+      }
+    }
+  }
+  p.accuracy = p.relations == 0 ? 0.0 : double(p.correct) / double(p.relations);
+  if (p.coobserved > 0) {
+    p.baseline_2d_accuracy = baseline_sum / double(p.coobserved);
+    p.accuracy_on_coobserved = double(graph_on_coobserved) / double(p.coobserved);
+  }
+  return p;
+}
+
+}  // namespace g2n::experiments
