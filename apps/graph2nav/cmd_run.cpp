@@ -12,11 +12,14 @@
 #include "command.hpp"
 #include "g2n/graph/scene_graph_text.hpp"
 #include "g2n/io/atomic_file.hpp"
+#include "g2n/io/datasets.hpp"
 #include "g2n/io/graph_json.hpp"
 #include "g2n/io/keyframe_source.hpp"
 #include "g2n/io/progress.hpp"
 #include "g2n/io/run_output.hpp"
 #include "g2n/io/spark_dsg.hpp"
+#include "g2n/perception/precomputed_psg_model.hpp"
+#include "g2n/perception/torchscript_psg_model.hpp"
 #include "g2n/pipeline/pipeline_config.hpp"
 #include "run_command.hpp"
 
@@ -77,6 +80,10 @@ RunSummary runSequence(const RunOptions& opt) {
   const PipelineConfig config = loadConfig(opt);
   const LabelSpace& labels = LabelSpace::psg();
   auto source = io::openKeyframeSource(opt.sequence, opt.format, labels);
+  if (const auto* ds = dynamic_cast<const io::DatasetSource*>(source.get()); ds && !opt.quiet) {
+    for (const auto& note : ds->notes())
+      std::fprintf(stderr, "graph2nav run: note: %s\n", note.c_str());
+  }
   const auto psg_of = opt.psg_provider ? opt.psg_provider : precomputedPsg;
 
   // Loop-closure batches, applied once their frame has been processed.
@@ -95,8 +102,13 @@ RunSummary runSequence(const RunOptions& opt) {
     try {
       result = pipeline.addKeyframe(kf, psg);
     } catch (const std::invalid_argument& e) {
+      // Name the 2D graph's file where the source has one (g2n-seq/1: psg/NNNNNN.json).
+      const std::string where =
+          source->formatName() == "g2n-seq"
+              ? (opt.sequence / "psg" / io::frameFileName(kf.id, "json")).string()
+              : opt.sequence.string();
       throw std::runtime_error(
-          fmt::format("{}: keyframe {} (id {}): {}", opt.sequence.string(), i, kf.id, e.what()));
+          fmt::format("{}: keyframe {} (id {}): {}", where, i, kf.id, e.what()));
     }
     trajectory.push_back(kf.T_world_sensor.translation());
     for (const auto& cb : opt.on_keyframe) {
@@ -225,6 +237,29 @@ void printRunSummary(const RunSummary& s, std::FILE* out) {
 
 namespace {
 
+// Where the 2D graphs come from instead of the source's psg/ frames (issue 6).
+struct PsgInputOptions {
+  std::optional<fs::path> model;  // --psg-model: TorchScript network
+  std::optional<fs::path> files;  // --psg: precomputed files
+  std::string kind = "auto";      // --psg-kind
+};
+
+void setPsgProvider(const PsgInputOptions& p, RunOptions& run) {
+  std::shared_ptr<perception::PsgModel> model;
+  if (p.model) {
+    perception::TorchScriptPsgConfig cfg;
+    cfg.model_path = *p.model;
+    model = perception::makeTorchScriptPsgModel(cfg);
+  } else if (p.files) {
+    model = perception::openPsgFiles(*p.files, p.kind);
+  } else {
+    return;
+  }
+  run.psg_provider = [model](const io::KeyframeSource&, std::size_t, const Keyframe& kf) {
+    return model->infer(kf);
+  };
+}
+
 const bool registered = registerCommand(
     "run", "Build the 3D scene graph of a sequence and write graph.json and the other exports",
     [](CLI::App& sub) {
@@ -240,7 +275,27 @@ const bool registered = registerCommand(
                    "Single-keyframe baseline: no label check; each pair's relation from the "
                    "latest keyframe that saw both");
       sub.add_flag("--quiet,-q", opts->quiet, "No progress bar or summary");
-      return [opts] {
+      sub.add_option("--format", opts->format,
+                     "Input layout: auto (detect from the files), g2n-seq, tum, redwood, replica, "
+                     "kitti (docs/datasets.md)")
+          ->check(CLI::IsMember({"auto", "g2n-seq", "tum", "redwood", "replica", "kitti"}));
+      auto psg = std::make_shared<PsgInputOptions>();
+      auto* model_opt = sub.add_option(
+          "--psg-model", psg->model,
+          std::string("TorchScript PSG network run on every keyframe instead of reading psg/ "
+                      "(docs/psg_torchscript.md)") +
+              (perception::torchScriptBackendAvailable()
+                   ? ""
+                   : "; NOT AVAILABLE: this build has no LibTorch"));
+      sub.add_option("--psg", psg->files,
+                     "2D scene graph files instead of psg/: COCO panoptic JSON, PSG JSON, OpenPSG "
+                     "folder (relation.json + panseg/) or a folder of per-frame boxes "
+                     "(docs/datasets.md)")
+          ->excludes(model_opt);
+      sub.add_option("--psg-kind", psg->kind,
+                     "Kind of the --psg files: auto, coco, psg, openpsg, boxes");
+      return [opts, psg] {
+        setPsgProvider(*psg, *opts);
         const RunSummary s = runSequence(*opts);
         if (!opts->quiet) printRunSummary(s, stdout);
         return kExitOk;

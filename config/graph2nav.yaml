@@ -1,0 +1,59 @@
+# graph2nav run: the default pipeline configuration (the built-in defaults, spelled out).
+# `graph2nav run --config FILE` reads a file like this one; every key is optional, unknown keys are
+# errors. Each run writes the config it used to <out>/config.yaml (and into run.json).
+projector:
+  pixel_stride: 1            # take every n-th pixel in u and v (RGB-D)
+  lidar_point_stride: 1
+  min_score: 0               # drop points on 2D segments scoring below this
+map:
+  voxel_size_m: 0.05         # 5 cm indoors; 0.1-0.2 m outdoors
+  p_correct: 0.7             # label-fusion confusion model: P(2D label right)
+  scale_by_score: true
+  point_quantum_m: 0         # 0 = voxel_size_m / 16
+  record_instance_evidence: true
+objects:
+  tolerance_voxels: 1
+  min_voxels: 8
+  things_are_objects: true
+  stuff_object_classes: [banner, blanket, cardboard, counter, curtain, door-stuff, flower, fruit, house, light, mirror-stuff, pillow, shelf, stairs, tent, towel, window-blind, window-other, tree-merged, fence-merged, cabinet-merged, table-merged, paper-merged, food-other-merged, rock-merged, rug-merged, building-other-merged]
+  excluded_classes: []
+  min_probability: 0
+  split_instances: true
+  min_split_keyframes: 2
+  split_fraction: 0.5
+graph:
+  relations: fused           # 2d | 3d | fused
+  no_fusion: false           # single-keyframe baseline (see graph_builder.hpp)
+  max_samples_per_segment: 64
+  min_overlap_points: 3
+  min_overlap_fraction: 0.3
+  label_check: true
+  label_check_min_confidence: 0.6
+  label_check_min_observations: 3
+  min_support: 1
+  min_confidence: 0.2
+  tie_margin: 0.1
+  geometry_only_predicates: [on, in]
+  min_observations: 1
+  centroid_from_aabb: true
+  large_min_extent_m: 1
+  geometry:
+    contact_tolerance_m: 0.12
+    min_support_overlap: 0.3
+    in_min_containment: 0.8
+    over_max_gap_m: 2
+    beside_max_gap_m: 0.6
+    beside_max_extent_ratio: 6
+    front_max_gap_m: 1
+    front_lateral_margin_m: 0.3
+  regions:
+    cell_size_m: 0.1
+    door_max_width_m: 1.1
+    min_region_area_m2: 1.5
+    max_object_distance_m: 1
+    indoor_floor_classes: [floor-wood, floor-other-merged, rug-merged, carpet, stairs]
+    outdoor_ground_classes: [pavement-merged, grass-merged, dirt-merged, sand, gravel, playingfield, snow, platform, railroad]
+    road_classes: [road]
+    separator_classes: [wall-brick, wall-stone, wall-tile, wall-wood, wall-other-merged, fence-merged, building-other-merged, house]
+    door_classes: [door-stuff, door]
+region_interval: 50          # keyframes between region updates (0: only at the end)

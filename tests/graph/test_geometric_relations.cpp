@@ -1,0 +1,91 @@
+#include <gtest/gtest.h>
+
+#include "g2n/graph/geometric_relations.hpp"
+
+namespace g2n {
+namespace {
+
+GeometricBox box(Vec3 lo, Vec3 hi, std::optional<Vec2> front = std::nullopt) {
+  GeometricBox b;
+  b.aabb.min = lo;
+  b.aabb.max = hi;
+  b.centroid = b.aabb.center();
+  b.front = front;
+  return b;
+}
+
+class Geometry : public ::testing::Test {
+ protected:
+  const LabelSpace& labels = LabelSpace::psg();
+  GeometricRelations geo{GeometricRelationConfig{}, labels};
+  PredicateId p(const char* n) const { return labels.requirePredicate(n); }
+};
+
+TEST_F(Geometry, OnNeedsContactAndOverlap) {
+  const auto table = box({0, 0, 0}, {1.2, 0.8, 0.75});
+  const auto cup = box({0.5, 0.3, 0.75}, {0.6, 0.4, 0.87});
+  auto v = geo.evaluate(cup, table);
+  EXPECT_TRUE(v.holdsPredicate(p("on")));
+  EXPECT_FALSE(v.rulesOut(p("on")));
+  EXPECT_FALSE(v.holdsPredicate(p("beside")));
+  EXPECT_TRUE(v.rulesOut(p("beside")));
+  // Floating 0.5 m above: no contact → on is impossible, over holds.
+  const auto lamp = box({0.5, 0.3, 1.25}, {0.6, 0.4, 1.4});
+  v = geo.evaluate(lamp, table);
+  EXPECT_TRUE(v.rulesOut(p("on")));
+  EXPECT_TRUE(v.holdsPredicate(p("over")));
+  // Beside the table on the floor: not on, not over.
+  const auto bin = box({1.4, 0.0, 0.0}, {1.7, 0.3, 0.5});
+  v = geo.evaluate(bin, table);
+  EXPECT_TRUE(v.rulesOut(p("on")));
+  EXPECT_TRUE(v.rulesOut(p("over")));
+  EXPECT_TRUE(v.holdsPredicate(p("beside")));
+}
+
+TEST_F(Geometry, InIsContainment) {
+  const auto shelf = box({0, 0, 0}, {1, 0.4, 2});
+  const auto book = box({0.2, 0.1, 1.0}, {0.4, 0.3, 1.25});
+  auto v = geo.evaluate(book, shelf);
+  EXPECT_TRUE(v.holdsPredicate(p("in")));
+  v = geo.evaluate(shelf, book);  // the larger one is never in the smaller
+  EXPECT_TRUE(v.rulesOut(p("in")));
+}
+
+TEST_F(Geometry, BesideNeedsSmallGapAndComparableExtent) {
+  const auto a = box({0, 0, 0}, {0.5, 0.5, 0.9});
+  EXPECT_TRUE(geo.evaluate(box({0.8, 0, 0}, {1.3, 0.5, 0.9}), a).holdsPredicate(p("beside")));
+  EXPECT_FALSE(geo.evaluate(box({2.0, 0, 0}, {2.5, 0.5, 0.9}), a).holdsPredicate(p("beside")));
+  EXPECT_TRUE(geo.evaluate(box({2.0, 0, 0}, {2.5, 0.5, 0.9}), a).rulesOut(p("beside")));
+  // A 20 m wall next to a chair: not comparable.
+  EXPECT_FALSE(geo.evaluate(a, box({0.6, -10, 0}, {0.7, 10, 2.5})).holdsPredicate(p("beside")));
+}
+
+TEST_F(Geometry, InFrontOfUsesTheObjectsFront) {
+  // Desk facing -y (seen from there); chair at its front, another behind it.
+  const auto desk = box({0, 0, 0}, {1.4, 0.7, 0.75}, Vec2(0, -1));
+  const auto front_chair = box({0.5, -0.7, 0}, {1.0, -0.2, 0.9});
+  const auto back_chair = box({0.5, 0.9, 0}, {1.0, 1.4, 0.9});
+  EXPECT_TRUE(geo.evaluate(front_chair, desk).holdsPredicate(p("in front of")));
+  EXPECT_FALSE(geo.evaluate(back_chair, desk).holdsPredicate(p("in front of")));
+  EXPECT_TRUE(geo.evaluate(back_chair, desk).rulesOut(p("in front of")));
+  // Without a known front, neither asserted nor vetoed.
+  const auto plain = box({0, 0, 0}, {1.4, 0.7, 0.75});
+  EXPECT_FALSE(geo.evaluate(front_chair, plain).holdsPredicate(p("in front of")));
+  EXPECT_FALSE(geo.evaluate(front_chair, plain).rulesOut(p("in front of")));
+}
+
+TEST_F(Geometry, ConfigValidation) {
+  GeometricRelationConfig c;
+  c.contact_tolerance_m = 0;
+  EXPECT_THROW(GeometricRelations(c, labels), std::invalid_argument);
+  c = {};
+  c.min_support_overlap = 1.5;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  EXPECT_NEAR(horizontalGap(box({0, 0, 0}, {1, 1, 1}).aabb, box({4, 5, 0}, {5, 6, 1}).aabb), 5.0,
+              1e-12);
+  EXPECT_NEAR(footprintOverlapArea(box({0, 0, 0}, {2, 2, 1}).aabb, box({1, 1, 5}, {3, 3, 6}).aabb),
+              1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace g2n
