@@ -60,7 +60,7 @@ SlamResult emulateSlam(const std::vector<io::StampedPose>& truth, const SlamDrif
   const double yaw_bias_per_m = rng.normal(0.0, 0.5 * o.yaw_sigma_deg_per_m) * kDeg;
   std::vector<Isometry3> best(truth.size());  // current best estimate (after closures)
   best[0] = truth[0].T_world_sensor;
-  result.estimate.push_back({truth[0].frame, truth[0].stamp, best[0]});
+  result.estimate = truth;  // frames and stamps; poses are overwritten below
   std::size_t last_closure = 0;
   bool closed_once = false;
   for (std::size_t i = 1; i < truth.size(); ++i) {
@@ -75,7 +75,7 @@ SlamResult emulateSlam(const std::vector<io::StampedPose>& truth, const SlamDrif
     Isometry3 est = best[i - 1] * delta;
     est = worldPerturbation(best[i - 1].translation(), noise_yaw, noise_t) * est;
     best[i] = est;
-    result.estimate.push_back({truth[i].frame, truth[i].stamp, est});
+    result.estimate[i].T_world_sensor = est;
 
     // Loop closure on revisits.
     if (closed_once && i - last_closure < o.loop_min_gap) continue;

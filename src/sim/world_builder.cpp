@@ -376,7 +376,7 @@ World buildWorldImpl(const WorldSpec& spec, std::uint64_t seed, const LabelSpace
   }
 
   // Floors / ground slabs and ceilings.
-  const double under_walls = spec.indoor ? 0.5 * kWallThickness : 0.0;
+  const double under_walls = 0.0;  // slabs meet at region borders (overlaps would z-fight)
   for (const auto& r : spec.regions) {
     const Vec2 c = 0.5 * (r.min + r.max);
     const Vec3 size(r.max.x() - r.min.x() + 2 * under_walls,
