@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -12,6 +13,11 @@ namespace g2n {
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+// Rounding half away from zero without a libm call; exact for |x| < 2^31.
+inline double roundHalfAway(double x) {
+  return static_cast<double>(static_cast<std::int64_t>(x + (x >= 0.0 ? 0.5 : -0.5)));
+}
 
 // floor() without a libm call (no SSE4.1 assumed); exact for |x| < 2^31.
 inline std::int64_t fastFloor(double x) {
@@ -109,17 +115,19 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
       throw std::invalid_argument("voxel map: labeled point " + std::to_string(i) +
                                   ": score must be in [0, 1]");
     }
-    const double qx = std::nearbyint(static_cast<double>(lp.p_S.x()) * inv_q);
-    const double qy = std::nearbyint(static_cast<double>(lp.p_S.y()) * inv_q);
-    const double qz = std::nearbyint(static_cast<double>(lp.p_S.z()) * inv_q);
+    const double qx = roundHalfAway(static_cast<double>(lp.p_S.x()) * inv_q);
+    const double qy = roundHalfAway(static_cast<double>(lp.p_S.y()) * inv_q);
+    const double qz = roundHalfAway(static_cast<double>(lp.p_S.z()) * inv_q);
     constexpr double kLim = 32767.0;
     if (std::abs(qx) > kLim || std::abs(qy) > kLim || std::abs(qz) > kLim) {
       ++stats.points_out_of_range;
       continue;
     }
-    const std::uint32_t w = fusion_.observationWeight(lp.score);
+    std::uint32_t score_bits;
+    std::memcpy(&score_bits, &lp.score, sizeof score_bits);
     const std::uint64_t seg_key = (static_cast<std::uint64_t>(lp.segment) << 32) ^
-                                  (static_cast<std::uint64_t>(lp.class_id) << 12) ^ w;
+                                  (static_cast<std::uint64_t>(lp.class_id) << 20) ^
+                                  (score_bits * 0x9e3779b1ULL);
     if (seg_key != last_seg_key) {
       auto [it, inserted] =
           seg_index.emplace(seg_key, static_cast<std::uint16_t>(log.segments.size()));
@@ -128,8 +136,9 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
           throw std::invalid_argument(
               "voxel map: more than 65535 distinct segments in one keyframe");
         }
-        log.segments.push_back(
-            StoredSegment{lp.segment, lp.class_id, w, labels_->isThing(lp.class_id)});
+        log.segments.push_back(StoredSegment{lp.segment, lp.class_id,
+                                             fusion_.observationWeight(lp.score),
+                                             labels_->isThing(lp.class_id)});
       }
       last_seg_key = seg_key;
       last_seg = it->second;
@@ -146,6 +155,7 @@ void SemanticVoxelMap::aggregate(const KeyframeLog& log, std::size_t* out_of_ran
   local_voxels_.clear();
   local_contribs_.clear();
   local_index_.clearKeepCapacity();
+  local_cache_.assign(kLocalCacheSize, LocalCacheEntry{PackedVoxelKey::kEmpty, 0});
   local_index_.reserve(std::min<std::size_t>(log.points.size(), 1u << 20) / 4 + 64);
 
   // Sensor quanta -> world voxel units in one affine map.
@@ -420,9 +430,17 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
       const VoxelKey nk{k.x + o[0], k.y + o[1], k.z + o[2]};
       if (!PackedVoxelKey::representable(nk)) continue;
       const std::uint64_t np = PackedVoxelKey::pack(nk);
-      const std::uint32_t* j = local_index_.find(np);
-      if (j == nullptr || dominant[*j] == kNone || dominant[*j] == dominant[i]) continue;
-      const StoredSegment& sj = log.segments[dominant[*j]];
+      const LocalCacheEntry& ce = local_cache_[localCacheSlot(np)];
+      std::uint32_t jj;
+      if (ce.key == np) {
+        jj = ce.index;
+      } else {
+        const std::uint32_t* j = local_index_.find(np);
+        if (j == nullptr) continue;
+        jj = *j;
+      }
+      if (dominant[jj] == kNone || dominant[jj] == dominant[i]) continue;
+      const StoredSegment& sj = log.segments[dominant[jj]];
       if (sj.class_id != si.class_id || sj.id == si.id) continue;
       const EdgeKey e{local_voxels_[i].key, np};  // key(i) < np: forward offsets
       if (sign > 0) {

@@ -266,6 +266,17 @@ class SemanticVoxelMap {
   mutable std::vector<LocalVoxel> local_voxels_;
   mutable std::vector<LocalContribution> local_contribs_;
   mutable std::vector<ClassWeight> scratch_weights_;
+  struct LocalCacheEntry {
+    std::uint64_t key;
+    std::uint32_t index;
+  };
+  static constexpr std::size_t kLocalCacheSize = 4096;
+  // 16^3 slots by the low 4 bits of x, y, z.
+  static std::size_t localCacheSlot(std::uint64_t packed) {
+    return static_cast<std::size_t>(((packed >> 34) & 0xF00) | ((packed >> 17) & 0xF0) |
+                                    (packed & 0xF));
+  }
+  mutable std::vector<LocalCacheEntry> local_cache_;
 };
 
 }  // namespace g2n
