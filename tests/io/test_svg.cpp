@@ -21,11 +21,11 @@ TEST(Svg, RejectsBadSize) {
 TEST(Svg, WritesElementsWithStyles) {
   SvgDocument doc(200, 100);
   doc.setBackground("white");
-  doc.rect(1, 2, 30, 40, {.fill = "#ff0000", .stroke = "none", .stroke_width = 0, .opacity = 0.5});
-  doc.line(0, 0, 10, 10, {.stroke = "blue", .stroke_width = 2, .dash = "4 2"});
+  doc.rect(1, 2, 30, 40, g2n::io::SvgStyle::filled("#ff0000", 0.5));
+  doc.line(0, 0, 10, 10, g2n::io::SvgStyle::stroked("blue", 2, 1.0, "4 2"));
   doc.polyline({{0, 0}, {1.25, 2.5}, {3, 4}});
   doc.circle(5, 6, 7);
-  doc.text(10, 20, "a < b & \"c\"", {.size = 10, .anchor = g2n::io::SvgAnchor::kMiddle});
+  doc.text(10, 20, "a < b & \"c\"", g2n::io::SvgTextStyle::sized(10, g2n::io::SvgAnchor::kMiddle));
   EXPECT_EQ(doc.elementCount(), 5u);
   const std::string s = doc.str();
   EXPECT_NE(s.find(R"(viewBox="0 0 200 100")"), std::string::npos);

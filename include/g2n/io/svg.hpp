@@ -17,6 +17,25 @@ struct SvgStyle {
   double stroke_width = 1.0;
   double opacity = 1.0;  // applied to fill and stroke
   std::string dash;      // stroke-dasharray, e.g. "4 2"; empty = solid
+
+  // Shorthands (designated initializers that skip members warn under -Wextra).
+  static SvgStyle filled(std::string colour, double opacity = 1.0) {
+    SvgStyle s;
+    s.fill = std::move(colour);
+    s.stroke = "none";
+    s.stroke_width = 0.0;
+    s.opacity = opacity;
+    return s;
+  }
+  static SvgStyle stroked(std::string colour, double width = 1.0, double opacity = 1.0,
+                          std::string dash = {}) {
+    SvgStyle s;
+    s.stroke = std::move(colour);
+    s.stroke_width = width;
+    s.opacity = opacity;
+    s.dash = std::move(dash);
+    return s;
+  }
 };
 
 enum class SvgAnchor { kStart, kMiddle, kEnd };
@@ -28,6 +47,15 @@ struct SvgTextStyle {
   bool bold = false;
   double rotate_deg = 0.0;  // about the text's anchor point
   std::string font_family = "sans-serif";
+
+  static SvgTextStyle sized(double size, SvgAnchor anchor = SvgAnchor::kStart,
+                            std::string fill = "black") {
+    SvgTextStyle t;
+    t.size = size;
+    t.anchor = anchor;
+    t.fill = std::move(fill);
+    return t;
+  }
 };
 
 class SvgDocument {

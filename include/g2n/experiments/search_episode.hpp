@@ -1,0 +1,91 @@
+#pragma once
+// One object-search episode in an unknown simulated world (issue 8, the paper's §V-C):
+//   look around (a timed 360° turn) → keyframes are rendered at the robot's camera pose, turned
+//   into emulated 2D panoptic scene graphs and fed to the live Graph2Nav pipeline → the planner
+//   (heuristic or LLM) plans over the scene graph → the robot drives the plan on the occupancy
+//   grid (A*, 0.5 m/s, turn rate) and looks at the planned objects → it replans when the graph
+//   gains large objects, and explores unseen space (nearest frontier) when nothing is left.
+// Success: a keyframe's emulated 2D graph holds a segment of the target class that comes from
+// the target instance. Search time = motion + looking + modelled planning time; LLM latency is
+// reported separately.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "g2n/experiments/search_scenario.hpp"
+#include "g2n/pipeline/graph2nav.hpp"
+#include "g2n/planning/nav_grid.hpp"
+#include "g2n/planning/search_planner.hpp"
+
+namespace g2n::experiments {
+
+struct SearchEpisodeConfig {
+  bool use_relations = true;
+  planning::MotionModel motion;  // 0.5 m/s, 45°/s, 1 s dwell
+  // Camera: the D455 of the simulator scaled to width × height (same field of view). The
+  // emulator's pixel-area thresholds are scaled by the same area ratio, so detection odds match
+  // its 640×480 calibration.
+  int image_width = 320;
+  int image_height = 240;
+  double camera_height_m = 1.0;
+  double camera_pitch_deg = 15.0;  // downwards, to see table tops and the floor near objects
+  std::string noise = "psgformer";
+  double keyframe_distance_m = 0.75;  // a keyframe when moved this far …
+  double keyframe_angle_deg = 30.0;   // … or turned this much
+  double standoff_m = 0.8;            // stop this far from an object's footprint
+  double planning_time_s = 1.0;       // modelled time per (re)plan, counted in the search time
+  double max_time_s = 900.0;          // give up after this much search time
+  double view_range_m = 5.0;          // for marking explored space
+  // Pipeline settings for episodes (cheaper than the mapping defaults; documented in
+  // docs/BENCHMARKS.md): map resolution, depth pixel stride, and how often an object must be
+  // seen before it becomes a graph node (suppresses one-frame false positives).
+  double voxel_size_m = 0.1;
+  int pixel_stride = 2;
+  std::uint32_t min_observations = 2;
+  std::size_t min_voxels = 10;
+  std::size_t region_interval = 0;             // pipeline regions only when the planner needs them
+  planning::HeuristicPlannerConfig heuristic;  // use_relations is overridden
+  void validate() const;                       // throws std::invalid_argument naming the field
+};
+
+struct TrajectoryPoint {
+  double t = 0.0;  // search time so far
+  Vec2 xy = Vec2::Zero();
+  double yaw = 0.0;
+  std::string event;  // "start" | "keyframe" | "stop" | "found" | …
+};
+
+struct SearchEpisodeResult {
+  bool success = false;
+  double time_s = 0.0;  // motion + looking + planning
+  double motion_s = 0.0;
+  double look_s = 0.0;
+  double planning_s = 0.0;
+  double llm_latency_s = 0.0;  // real LLM wall time (not in time_s)
+  double planner_cpu_s = 0.0;  // real wall time inside planner calls (not in time_s)
+  double path_length_m = 0.0;
+  // Wall time of the simulation itself (not search time): rendering + 2D graph emulation, and
+  // the Graph2Nav pipeline.
+  double sim_wall_s = 0.0;
+  double pipeline_wall_s = 0.0;
+  std::size_t keyframes = 0;
+  std::size_t plans = 0;
+  std::size_t stops = 0;         // navigate goals reached
+  std::size_t explorations = 0;  // frontier moves
+  std::size_t large_objects_in_graph = 0;
+  std::size_t relations_in_graph = 0;
+  std::size_t llm_fallbacks = 0;
+  std::string found_by;  // keyframe event that saw the target
+  std::vector<TrajectoryPoint> trajectory;
+  std::vector<std::string> log;  // one line per decision
+};
+
+// Runs one episode. `planner` decides; when null the heuristic planner (with the config's
+// relations switch) is used. Deterministic for the heuristic planner.
+SearchEpisodeResult runSearchEpisode(const SearchScenario& scenario,
+                                     const SearchEpisodeConfig& config,
+                                     planning::SearchPlanner* planner = nullptr);
+
+}  // namespace g2n::experiments

@@ -1,0 +1,63 @@
+#pragma once
+// Object-search scenarios like the paper's §V-C: an unknown indoor world with 13 large objects
+// (tables, chairs, shelves, a couch …) and many small ones, one small target (backpack or bottle)
+// placed next to a large object drawn with the commonsense priors (config/planning/priors.yaml),
+// and a random start pose. Everything is seeded: the same (world, seed) gives the same scenario.
+//
+// Worlds: "lab" (one 12 m × 9 m lab room: three tables with two chairs each, two shelves, a
+// refrigerator, a couch — the paper's layout) and "apartment" (living room, kitchen, bedroom joined
+// by doors). Neither holds other bottles or backpacks, so "found" means the one target. Any other
+// sim preset or world .yaml also works (then other instances of the target class may exist; only
+// the placed one counts).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "g2n/planning/prior_table.hpp"
+#include "g2n/sim/occupancy_grid.hpp"
+#include "g2n/sim/renderer.hpp"
+#include "g2n/sim/world.hpp"
+#include "g2n/sim/world_spec.hpp"
+
+namespace g2n::experiments {
+
+// "lab" and "apartment" as search worlds (13 large objects each); others from sim presets / yaml.
+sim::WorldSpec searchWorldSpec(const std::string& name_or_path);
+const std::vector<std::string>& searchWorldNames();
+
+struct SearchScenario {
+  std::string world_name;
+  std::uint64_t seed = 0;
+  std::string target_class;  // "backpack" | "bottle" | any class in the prior table
+  std::uint64_t target_instance = 0;
+  std::uint64_t anchor_instance = 0;  // the large object it was placed next to
+  std::string anchor_class;
+  std::string placement;  // on | beside | in front of
+  Vec2 start_xy = Vec2::Zero();
+  double start_yaw = 0.0;
+  std::size_t large_objects = 0;
+  std::size_t small_objects = 0;
+
+  // Built world (target added), its renderer and occupancy grid; shared by the two runs.
+  std::shared_ptr<sim::World> world;
+  std::shared_ptr<sim::Renderer> renderer;
+  std::shared_ptr<sim::OccupancyGrid> occupancy;
+};
+
+struct ScenarioOptions {
+  std::string world = "lab";
+  std::uint64_t seed = 1;
+  std::string target_class;           // empty: backpack for even seeds, bottle for odd
+  double min_start_distance_m = 3.0;  // start at least this far from the target
+  double robot_radius_m = 0.3;
+};
+
+// Throws std::invalid_argument on an unknown world/target, std::runtime_error when no placement or
+// start pose can be found.
+SearchScenario makeSearchScenario(
+    const ScenarioOptions& options,
+    const planning::PriorTable& priors = planning::PriorTable::defaults());
+
+}  // namespace g2n::experiments

@@ -1,0 +1,591 @@
+#include "g2n/experiments/search_episode.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "g2n/sim/psg_emulator.hpp"
+#include "g2n/sim/simulate.hpp"
+
+namespace g2n::experiments {
+
+void SearchEpisodeConfig::validate() const {
+  auto bad = [](const std::string& f, const std::string& why) {
+    throw std::invalid_argument("SearchEpisodeConfig." + f + ": " + why);
+  };
+  motion.validate();
+  if (image_width < 32 || image_height < 24) bad("image_width/height", "must be at least 32 × 24");
+  if (!(camera_height_m > 0)) bad("camera_height_m", "must be > 0");
+  if (!(keyframe_distance_m > 0)) bad("keyframe_distance_m", "must be > 0");
+  if (!(keyframe_angle_deg > 0 && keyframe_angle_deg <= 180))
+    bad("keyframe_angle_deg", "must be in (0, 180]");
+  if (!(standoff_m > 0)) bad("standoff_m", "must be > 0");
+  if (!(planning_time_s >= 0)) bad("planning_time_s", "must be >= 0");
+  if (!(max_time_s > 0)) bad("max_time_s", "must be > 0");
+  if (!(view_range_m > 0)) bad("view_range_m", "must be > 0");
+  if (!(voxel_size_m > 0)) bad("voxel_size_m", "must be > 0");
+  if (pixel_stride < 1) bad("pixel_stride", "must be >= 1");
+  heuristic.validate();
+}
+
+namespace {
+
+using planning::PlanAction;
+using Clock = std::chrono::steady_clock;
+
+thread_local char buf[256];  // log line formatting
+
+std::string fmtXY(const Vec2& p) {
+  char b[64];
+  std::snprintf(b, sizeof b, "(%.2f, %.2f)", p.x(), p.y());
+  return b;
+}
+
+PinholeIntrinsics scaledIntrinsics(int w, int h) {
+  const sim::RgbdSensorSpec d455;
+  PinholeIntrinsics k = d455.intrinsics;
+  const double sx = static_cast<double>(w) / k.width, sy = static_cast<double>(h) / k.height;
+  k.fx *= sx;
+  k.fy *= sy;
+  k.cx = (k.cx + 0.5) * sx - 0.5;
+  k.cy = (k.cy + 0.5) * sy - 0.5;
+  k.width = w;
+  k.height = h;
+  return k;
+}
+
+sim::NoiseProfile scaledProfile(const std::string& name, int w, int h) {
+  sim::NoiseProfile p = sim::NoiseProfile::named(name);
+  const double a = static_cast<double>(w) * h / (640.0 * 480.0);
+  p.visible_min_pixels = std::max(1, static_cast<int>(std::lround(p.visible_min_pixels * a)));
+  p.min_segment_pixels = std::max(1, static_cast<int>(std::lround(p.min_segment_pixels * a)));
+  p.detect_area_half_px *= a;
+  p.false_positive_min_area_px *= a;
+  p.false_positive_max_area_px *= a;
+  p.spurious_max_gap_px *= std::sqrt(a);
+  return p;
+}
+
+class Episode {
+ public:
+  Episode(const SearchScenario& s, const SearchEpisodeConfig& c, planning::SearchPlanner* planner)
+      : s_(s),
+        c_(c),
+        intrinsics_(scaledIntrinsics(c.image_width, c.image_height)),
+        rig_(makeRig(intrinsics_)),
+        g2n_(makePipelineConfig(c), rig_),
+        profile_(scaledProfile(c.noise, c.image_width, c.image_height)),
+        emulator_(profile_, LabelSpace::psg(), s.seed * 7919 + 3),
+        gt_(s.world->groundTruth()),
+        T_base_camera_(sim::baseToCamera(c.camera_height_m, c.camera_pitch_deg)),
+        target_class_id_(LabelSpace::psg().requireClass(s.target_class)),
+        planner_(planner) {
+    const auto& occ = *s.occupancy;
+    nav_ = planning::NavGrid(occ.origin(), occ.resolution(), occ.width(), occ.height());
+    obstacle_.assign(static_cast<std::size_t>(occ.width()) * occ.height(), 0);
+    seen_.assign(obstacle_.size(), 0);
+    for (int y = 0; y < occ.height(); ++y) {
+      for (int x = 0; x < occ.width(); ++x) {
+        nav_.setBlocked(x, y, occ.blocked({x, y}));
+        obstacle_[idx(x, y)] = occ.obstacle({x, y}) ? 1 : 0;
+      }
+    }
+    if (!planner_) {
+      planning::HeuristicPlannerConfig hc = c.heuristic;
+      hc.use_relations = c.use_relations;
+      hc.speed_mps = c.motion.speed_mps;
+      own_planner_ = std::make_unique<planning::HeuristicSearchPlanner>(
+          planning::HeuristicPlanner(hc, planning::PriorTable::defaults()));
+      planner_ = own_planner_.get();
+    }
+    xy_ = s.start_xy;
+    yaw_ = s.start_yaw;
+  }
+
+  SearchEpisodeResult run() {
+    log("start at " + fmtXY(xy_) + ", target " + s_.target_class + " " +
+        (c_.use_relations ? "with" : "without") + " relations, planner " + planner_->name());
+    point("start");
+    keyframe("start");
+    if (!found_) lookAround("look around");
+    int passes = 0, idle_plans = 0;
+    while (!found_ && !outOfTime()) {
+      const std::size_t progress_before = inspected_.size() + r_.stops + r_.explorations;
+      const planning::Plan plan = makePlan();
+      if (found_ || outOfTime()) break;
+      if (plan.empty()) {
+        if (explore()) continue;
+        if (passes++ == 0 && !inspected_.empty()) {
+          log("everything inspected and explored: searching the known objects again");
+          inspected_.clear();
+          inspected_xy_.clear();
+          continue;
+        }
+        log("nothing left to search");
+        break;
+      }
+      execute(plan);
+      const std::size_t progress_after = inspected_.size() + r_.stops + r_.explorations;
+      idle_plans = progress_after == progress_before ? idle_plans + 1 : 0;
+      if (idle_plans >= 2 && !found_) {
+        log("plans make no progress: exploring");
+        if (!explore()) break;
+        idle_plans = 0;
+      }
+    }
+    r_.success = found_;
+    r_.time_s = now();
+    r_.large_objects_in_graph = 0;
+    for (const auto& [id, o] : g2n_.graph().objects())
+      r_.large_objects_in_graph += o.is_large ? 1 : 0;
+    r_.relations_in_graph = g2n_.graph().relations().size();
+    point(found_ ? "found" : "end");
+    std::snprintf(buf, sizeof buf,
+                  "%s after %.1f s (motion %.1f, look %.1f, planning %.1f), %zu keyframes",
+                  found_ ? "found" : "not found", r_.time_s, r_.motion_s, r_.look_s, r_.planning_s,
+                  r_.keyframes);
+    log(buf);
+    return std::move(r_);
+  }
+
+ private:
+  static SensorRig makeRig(const PinholeIntrinsics& k) {
+    SensorRig rig;
+    rig.kind = SensorKind::kRgbd;
+    rig.camera = k;
+    return rig;
+  }
+  static PipelineConfig makePipelineConfig(const SearchEpisodeConfig& c) {
+    PipelineConfig p;
+    p.map.voxel_size_m = c.voxel_size_m;
+    p.projector.pixel_stride = c.pixel_stride;
+    p.graph.min_observations = c.min_observations;
+    p.objects.min_voxels = c.min_voxels;
+    p.region_interval = c.region_interval;
+    return p;
+  }
+  std::size_t idx(int x, int y) const {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(nav_.width()) +
+           static_cast<std::size_t>(x);
+  }
+  double now() const { return r_.motion_s + r_.look_s + r_.planning_s; }
+  bool outOfTime() const { return now() >= c_.max_time_s; }
+  void log(const std::string& line) {
+    std::snprintf(buf, sizeof buf, "[%7.1f s] ", now());
+    r_.log.push_back(buf + line);
+  }
+  void point(const std::string& event) { r_.trajectory.push_back({now(), xy_, yaw_, event}); }
+
+  // ---- sensing ----
+  void keyframe(const std::string& event) {
+    const Isometry3 T_world_camera = makePoseXYYaw(xy_.x(), xy_.y(), 0.0, yaw_) * T_base_camera_;
+    const KeyframeId id = next_id_++;
+    const auto t0 = Clock::now();
+    sim::RgbdSensorSpec spec;
+    spec.intrinsics = intrinsics_;
+    const sim::RgbdFrame frame = s_.renderer->renderRgbd(spec, T_world_camera, id, s_.seed);
+    const sim::TrueFrame truth = sim::makeTrueFrame(frame, intrinsics_, T_world_camera, id);
+    const sim::EmulationResult em = emulator_.emulateWithStats(truth, gt_);
+    const auto t1 = Clock::now();
+    r_.sim_wall_s += std::chrono::duration<double>(t1 - t0).count();
+    ++r_.keyframes;
+    since_dist_ = since_angle_ = 0.0;
+    for (std::size_t i = 0; i < em.graph.segments.size(); ++i) {
+      if (em.graph.segments[i].class_id == target_class_id_ && i < em.sources.size() &&
+          em.sources[i].instance == s_.target_instance) {
+        found_ = true;
+        r_.found_by = event;
+      }
+    }
+    Keyframe kf;
+    kf.id = id;
+    kf.stamp = now();
+    kf.T_world_sensor = T_world_camera;
+    kf.rgb = frame.rgb;
+    kf.depth = frame.depth_m;
+    try {
+      g2n_.addKeyframe(kf, em.graph);
+    } catch (const std::invalid_argument& e) {
+      log(std::string("keyframe rejected by the pipeline: ") + e.what());
+    }
+    r_.pipeline_wall_s += std::chrono::duration<double>(Clock::now() - t1).count();
+    markSeen(T_world_camera);
+    point(found_ ? "found" : event);
+    if (found_) log("target detected in keyframe " + std::to_string(id) + " (" + event + ")");
+  }
+
+  // 2D visibility sweep over the horizontal field of view, stopped by obstacles.
+  void markSeen(const Isometry3& T_world_camera) {
+    const Vec3 fwd = T_world_camera.linear() * Vec3::UnitZ();
+    const double heading = std::atan2(fwd.y(), fwd.x());
+    const double half_fov = std::atan2(0.5 * intrinsics_.width, intrinsics_.fx);
+    const Vec2 o = T_world_camera.translation().head<2>();
+    const double step = 0.5 * nav_.resolution();
+    for (double a = -half_fov; a <= half_fov + 1e-9; a += 2.0 * M_PI / 180.0) {
+      const Vec2 d(std::cos(heading + a), std::sin(heading + a));
+      for (double t = 0; t <= c_.view_range_m; t += step) {
+        const auto [x, y] = nav_.cellOf(o + t * d);
+        if (!nav_.inside(x, y)) break;
+        seen_[idx(x, y)] = 1;
+        if (obstacle_[idx(x, y)]) break;
+      }
+    }
+  }
+
+  // ---- motion ----
+  void turnTo(double yaw_goal, double& bucket) {
+    double remaining = planning::wrapAngle(yaw_goal - yaw_);
+    const double max_step = c_.keyframe_angle_deg * M_PI / 180.0;
+    while (std::abs(remaining) > 1e-6 && !found_) {
+      const double step = std::clamp(remaining, -max_step, max_step);
+      yaw_ = planning::wrapAngle(yaw_ + step);
+      remaining -= step;
+      bucket += c_.motion.turnTime(step);
+      since_angle_ += std::abs(step);
+      if (since_angle_ >= max_step - 1e-9) keyframe("turn");
+    }
+  }
+
+  void moveAlong(const std::vector<Vec2>& waypoints) {
+    for (std::size_t k = 1; k < waypoints.size() && !found_ && !outOfTime(); ++k) {
+      const Vec2 d = waypoints[k] - xy_;
+      const double len = d.norm();
+      if (len < 1e-6) continue;
+      turnTo(std::atan2(d.y(), d.x()), r_.motion_s);
+      if (found_) return;
+      const Vec2 dir = d / len;
+      double left = len;
+      while (left > 1e-9 && !found_) {
+        const double step = std::min(left, c_.keyframe_distance_m - since_dist_);
+        xy_ += dir * step;
+        left -= step;
+        since_dist_ += step;
+        r_.motion_s += step / c_.motion.speed_mps;
+        r_.path_length_m += step;
+        if (since_dist_ >= c_.keyframe_distance_m - 1e-9) keyframe("move");
+      }
+      xy_ = found_ ? xy_ : waypoints[k];
+    }
+  }
+
+  void lookAround(const std::string& why) {
+    const double step = c_.keyframe_angle_deg * M_PI / 180.0;
+    const int n = static_cast<int>(std::ceil(2.0 * M_PI / step - 1e-9));
+    for (int i = 0; i < n && !found_; ++i) {
+      yaw_ = planning::wrapAngle(yaw_ + step);
+      r_.look_s += c_.motion.turnTime(step);
+      keyframe(why);
+    }
+  }
+
+  // Faces each point in turn (nearest turn first) and dwells there.
+  void lookAt(std::vector<Vec2> points) {
+    while (!points.empty() && !found_) {
+      std::size_t best = 0;
+      double best_turn = 1e9;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const Vec2 d = points[i] - xy_;
+        const double t = std::abs(planning::wrapAngle(std::atan2(d.y(), d.x()) - yaw_));
+        if (t < best_turn) best_turn = t, best = i;
+      }
+      const Vec2 d = points[best] - xy_;
+      turnTo(std::atan2(d.y(), d.x()), r_.look_s);
+      points.erase(points.begin() + static_cast<std::ptrdiff_t>(best));
+      if (found_) return;
+      r_.look_s += c_.motion.look_dwell_s;
+      keyframe("look");
+    }
+  }
+
+  bool goTo(const Vec2& goal, const std::string& what) {
+    const auto path = planning::planGridPath(nav_, xy_, goal, 1.5);
+    if (!path) {
+      log("no path to " + what + " " + fmtXY(goal));
+      return false;
+    }
+    moveAlong(path->waypoints);
+    return true;
+  }
+
+  // Where to stand to look at `objects` (the first is the stop's anchor): a free, reachable spot
+  // standoff_m beyond the anchor's footprint, close to the robot and to the covered objects.
+  std::optional<Vec2> standoff(const std::vector<const ObjectNode*>& objects,
+                               const Vec2& fallback) {
+    if (objects.empty()) return nav_.nearestFree(fallback, 2.0);
+    const ObjectNode& a = *objects.front();
+    const Vec2 c = a.centroid.head<2>();
+    const double radius = 0.5 * std::hypot(a.aabb.size().x(), a.aabb.size().y());
+    struct Cand {
+      double score;
+      Vec2 p;
+    };
+    std::vector<Cand> cands;
+    for (const double extra : {c_.standoff_m, c_.standoff_m + 0.4, c_.standoff_m + 0.9}) {
+      for (int k = 0; k < 24; ++k) {
+        const double ang = 2.0 * M_PI * k / 24.0;
+        const Vec2 p = c + (radius + extra) * Vec2(std::cos(ang), std::sin(ang));
+        if (!nav_.freeAt(p)) continue;
+        double score = (p - xy_).norm();
+        for (std::size_t i = 1; i < objects.size(); ++i) {
+          score += 1.5 * std::max(0.0, (objects[i]->centroid.head<2>() - p).norm() - 1.5);
+        }
+        cands.push_back({score + 0.5 * extra, p});
+      }
+    }
+    std::sort(cands.begin(), cands.end(),
+              [](const Cand& x, const Cand& y) { return x.score < y.score; });
+    for (std::size_t i = 0; i < cands.size() && i < 6; ++i) {
+      if (planning::planGridPath(nav_, xy_, cands[i].p, 0.2)) return cands[i].p;
+    }
+    return nav_.nearestFree(c, radius + 2.0);
+  }
+
+  // ---- planning ----
+  std::set<ObjectId> inspectedNow() const {
+    std::set<ObjectId> out;
+    for (const auto& [id, o] : g2n_.graph().objects()) {
+      if (!o.is_large) continue;
+      if (inspected_.count(id)) {
+        out.insert(id);
+        continue;
+      }
+      for (const auto& [cls, p] : inspected_xy_) {
+        if (cls == o.class_name && (o.centroid.head<2>() - p).norm() < 1.0) {
+          out.insert(id);
+          break;
+        }
+      }
+    }
+    return out;
+  }
+
+  void markInspected(const ObjectNode& o) {
+    inspected_.insert(o.id);
+    inspected_xy_.push_back({o.class_name, o.centroid.head<2>()});
+  }
+
+  std::set<ObjectId> largeIds() const {
+    std::set<ObjectId> out;
+    for (const auto& [id, o] : g2n_.graph().objects())
+      if (o.is_large) out.insert(id);
+    return out;
+  }
+
+  planning::Plan makePlan() {
+    planning::SearchState st{s_.target_class, xy_, yaw_, inspectedNow()};
+    if (planner_->name() != "heuristic") g2n_.updateRegions();
+    const auto t0 = Clock::now();
+    planning::PlanOutcome out = planner_->plan(g2n_.graph(), st);
+    r_.planner_cpu_s +=
+        std::chrono::duration<double>(Clock::now() - t0).count() - out.llm_latency_s;
+    ++r_.plans;
+    r_.planning_s += c_.planning_time_s;
+    r_.llm_latency_s += out.llm_latency_s;
+    if (out.source == "fallback-heuristic") ++r_.llm_fallbacks;
+    planned_large_ = largeIds();
+    std::snprintf(buf, sizeof buf, "plan %zu (%s): %zu steps over %zu large objects, %zu inspected",
+                  r_.plans, out.source.c_str(), out.plan.steps.size(), planned_large_.size(),
+                  st.inspected.size());
+    log(buf);
+    for (const auto& n : out.notes) log("  planner: " + n);
+    return std::move(out.plan);
+  }
+
+  const ObjectNode* byName(const std::string& name) const {
+    for (const auto& [id, o] : g2n_.graph().objects())
+      if (o.name == name) return &o;
+    return nullptr;
+  }
+
+  // Objects a stop is about: graph objects named in the following look step (or its comment);
+  // else the large object nearest to the goal.
+  std::vector<const ObjectNode*> stopObjects(const planning::Plan& plan,
+                                             std::size_t nav_index) const {
+    std::vector<const ObjectNode*> out;
+    const Vec2 goal = *plan.steps[nav_index].target;
+    auto add = [&](const ObjectNode* o) {
+      if (o && std::find(out.begin(), out.end(), o) == out.end()) out.push_back(o);
+    };
+    if (nav_index + 1 < plan.steps.size() &&
+        plan.steps[nav_index + 1].action == PlanAction::kLook) {
+      const auto& look = plan.steps[nav_index + 1];
+      for (const auto& n : look.objects) add(byName(n));
+      for (const auto& [id, o] : g2n_.graph().objects()) {
+        if (o.is_large && look.comment.find(o.name) != std::string::npos) add(&o);
+      }
+    }
+    // The anchor (nearest to the goal) first.
+    const ObjectNode* nearest = nullptr;
+    double best = 1.5;
+    for (const auto& [id, o] : g2n_.graph().objects()) {
+      if (!o.is_large) continue;
+      const double d = (o.centroid.head<2>() - goal).norm();
+      if (d < best) best = d, nearest = &o;
+    }
+    if (nearest) {
+      out.erase(std::remove(out.begin(), out.end(), nearest), out.end());
+      out.insert(out.begin(), nearest);
+    }
+    return out;
+  }
+
+  void execute(const planning::Plan& plan) {
+    std::vector<const ObjectNode*> pending;  // objects of the last navigate
+    // Object pointers stay valid only while the graph does not change: keep ids and re-find.
+    std::vector<ObjectId> pending_ids;
+    for (std::size_t i = 0; i < plan.steps.size() && !found_ && !outOfTime(); ++i) {
+      const auto& step = plan.steps[i];
+      if (step.action == PlanAction::kNavigate) {
+        if (!step.target) continue;
+        const auto objs = stopObjects(plan, i);
+        pending_ids.clear();
+        for (const auto* o : objs) pending_ids.push_back(o->id);
+        const auto goal = standoff(objs, *step.target);
+        std::string what = objs.empty() ? "point" : objs.front()->name;
+        if (!goal || !goTo(*goal, what)) {
+          for (const ObjectId id : pending_ids)
+            if (const auto* o = g2n_.graph().findObject(id)) markInspected(*o);
+          continue;
+        }
+        ++r_.stops;
+        point("stop");
+        log("at " + what + " " + fmtXY(xy_));
+        if (i + 1 >= plan.steps.size() || plan.steps[i + 1].action != PlanAction::kLook) {
+          lookAtPending(pending_ids);
+        }
+      } else {
+        lookAtPending(pending_ids, &step);
+        pending_ids.clear();
+        if (found_) return;
+        // New large objects since this plan was made: replan with them.
+        const auto now_large = largeIds();
+        std::size_t fresh = 0;
+        for (const ObjectId id : now_large) fresh += planned_large_.count(id) ? 0 : 1;
+        if (fresh > 0) {
+          log("graph grew by " + std::to_string(fresh) + " large objects: replanning");
+          return;
+        }
+      }
+    }
+  }
+
+  void lookAtPending(const std::vector<ObjectId>& ids, const planning::PlanStep* look = nullptr) {
+    std::vector<Vec2> points;
+    std::vector<ObjectId> seen_ids;
+    for (const ObjectId id : ids) {
+      if (const auto* o = g2n_.graph().findObject(id)) {
+        points.push_back(o->centroid.head<2>());
+        seen_ids.push_back(id);
+      }
+    }
+    if (look) {
+      for (const auto& n : look->objects) {
+        if (const auto* o = byName(n);
+            o && std::find(seen_ids.begin(), seen_ids.end(), o->id) == seen_ids.end()) {
+          points.push_back(o->centroid.head<2>());
+          seen_ids.push_back(o->id);
+        }
+      }
+    }
+    if (points.empty()) {
+      lookAround("look around");
+    } else {
+      lookAt(points);
+    }
+    for (const ObjectId id : seen_ids)
+      if (const auto* o = g2n_.graph().findObject(id)) markInspected(*o);
+  }
+
+  // Nearest unseen free space (a frontier with some unseen area behind it), then a look around.
+  bool explore() {
+    const auto [sx, sy] = nav_.cellOf(xy_);
+    std::vector<std::uint8_t> visited(seen_.size(), 0);
+    std::deque<std::pair<int, int>> q;
+    auto start = nav_.nearestFree(xy_, 1.0);
+    if (!start) return false;
+    const auto [fx, fy] = nav_.cellOf(*start);
+    (void)sx, (void)sy;
+    q.push_back({fx, fy});
+    visited[idx(fx, fy)] = 1;
+    while (!q.empty()) {
+      const auto [x, y] = q.front();
+      q.pop_front();
+      if (!seen_[idx(x, y)]) {
+        int unseen = 0;
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dx = -2; dx <= 2; ++dx)
+            if (nav_.inside(x + dx, y + dy) && !nav_.blocked(x + dx, y + dy) &&
+                !seen_[idx(x + dx, y + dy)])
+              ++unseen;
+        if (unseen >= 8) {
+          const Vec2 goal = nav_.centerOf(x, y);
+          ++r_.explorations;
+          log("exploring unseen space at " + fmtXY(goal));
+          if (!goTo(goal, "frontier")) {
+            // Unreachable: mark it seen so it is not chosen again.
+            seen_[idx(x, y)] = 1;
+            return true;
+          }
+          if (!found_) lookAround("explore");
+          for (int dy = -2; dy <= 2; ++dy)
+            for (int dx = -2; dx <= 2; ++dx)
+              if (nav_.inside(x + dx, y + dy)) seen_[idx(x + dx, y + dy)] = 1;
+          return true;
+        }
+      }
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if ((!dx && !dy) || nav_.blocked(nx, ny) || visited[idx(nx, ny)]) continue;
+          visited[idx(nx, ny)] = 1;
+          q.push_back({nx, ny});
+        }
+      }
+    }
+    return false;
+  }
+
+  const SearchScenario& s_;
+  SearchEpisodeConfig c_;
+  PinholeIntrinsics intrinsics_;
+  SensorRig rig_;
+  Graph2Nav g2n_;
+  sim::NoiseProfile profile_;
+  sim::PsgEmulator emulator_;
+  io::GroundTruth gt_;
+  Isometry3 T_base_camera_;
+  ClassId target_class_id_;
+  planning::SearchPlanner* planner_;
+  std::unique_ptr<planning::SearchPlanner> own_planner_;
+  planning::NavGrid nav_;
+  std::vector<std::uint8_t> obstacle_, seen_;
+  Vec2 xy_ = Vec2::Zero();
+  double yaw_ = 0.0;
+  double since_dist_ = 0.0, since_angle_ = 0.0;
+  KeyframeId next_id_ = 1;
+  bool found_ = false;
+  std::set<ObjectId> inspected_;
+  std::vector<std::pair<std::string, Vec2>> inspected_xy_;
+  std::set<ObjectId> planned_large_;
+  SearchEpisodeResult r_;
+};
+
+}  // namespace
+
+SearchEpisodeResult runSearchEpisode(const SearchScenario& scenario,
+                                     const SearchEpisodeConfig& config,
+                                     planning::SearchPlanner* planner) {
+  config.validate();
+  if (!scenario.world || !scenario.renderer || !scenario.occupancy) {
+    throw std::invalid_argument("runSearchEpisode: scenario has no built world");
+  }
+  Episode e(scenario, config, planner);
+  return e.run();
+}
+
+}  // namespace g2n::experiments

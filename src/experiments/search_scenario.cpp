@@ -1,0 +1,215 @@
+#include "g2n/experiments/search_scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "g2n/sim/world_builder.hpp"
+
+namespace g2n::experiments {
+
+namespace {
+
+sim::ChildSpec child(std::string cls, std::string rel, int count = 1, double p = 1.0) {
+  sim::ChildSpec c;
+  c.class_name = std::move(cls);
+  c.relation = std::move(rel);
+  c.count = count;
+  c.probability = p;
+  return c;
+}
+
+sim::GroupSpec group(std::string cls, int count, std::string placement,
+                     std::vector<sim::ChildSpec> children = {},
+                     std::optional<Vec3> size = std::nullopt, double clearance = 0.4) {
+  sim::GroupSpec g;
+  g.class_name = std::move(cls);
+  g.count = count;
+  g.placement = std::move(placement);
+  g.children = std::move(children);
+  g.size = size;
+  g.clearance_m = clearance;
+  return g;
+}
+
+sim::RegionSpec room(std::string name, Vec2 min, Vec2 max, std::string ground,
+                     std::vector<sim::GroupSpec> groups) {
+  sim::RegionSpec r;
+  r.name = std::move(name);
+  r.min = min;
+  r.max = max;
+  r.ground = std::move(ground);
+  r.groups = std::move(groups);
+  return r;
+}
+
+// Tables with two chairs in front and desk clutter (no bottles or backpacks: those are targets).
+sim::GroupSpec tablesWithChairs(int count, Vec3 size) {
+  return group(
+      "dining table", count, "center",
+      {child("chair", "in front of", 2), child("laptop", "on", 1, 0.6), child("cup", "on", 1, 0.6),
+       child("book", "on", 2, 0.5), child("keyboard", "on", 1, 0.5), child("mouse", "on", 1, 0.4)},
+      size, 0.9);
+}
+
+sim::WorldSpec searchLab() {
+  sim::WorldSpec w;
+  w.name = "search_lab";
+  w.regions = {room(
+      "lab", {0, 0}, {12, 9}, "floor-other-merged",
+      {tablesWithChairs(3, Vec3(0.8, 1.6, 0.75)),
+       group("shelf", 2, "wall", {child("book", "in", 3, 0.7)}), group("refrigerator", 1, "wall"),
+       group("couch", 1, "wall", {child("pillow", "on", 1, 0.7)})})};
+  return w;
+}
+
+sim::WorldSpec searchApartment() {
+  sim::WorldSpec w;
+  w.name = "search_apartment";
+  w.regions = {
+      room("living room", {0, 0}, {7, 6}, "floor-wood",
+           {group("couch", 1, "wall",
+                  {child("pillow", "on", 2, 0.8), child("remote", "on", 1, 0.5)}),
+            tablesWithChairs(1, Vec3(0.8, 1.4, 0.75)),
+            group("cabinet-merged", 1, "wall", {child("vase", "on", 1, 0.6)},
+                  Vec3(0.45, 1.2, 0.6))}),
+      room("kitchen", {7, 0}, {12, 6}, "wall-tile",
+           {group("counter", 1, "wall", {child("bowl", "on", 1, 0.7), child("cup", "on", 1, 0.6)}),
+            group("refrigerator", 1, "wall"), tablesWithChairs(1, Vec3(0.8, 1.2, 0.75))}),
+      room("bedroom", {0, 6}, {7, 10}, "floor-wood",
+           {group("bed", 1, "wall", {child("pillow", "on", 2)}),
+            group("shelf", 1, "wall", {child("book", "in", 3, 0.8)}),
+            group("cabinet-merged", 1, "wall", {child("book", "on", 1, 0.6)},
+                  Vec3(0.45, 0.6, 0.55))}),
+  };
+  sim::DoorSpec d1;
+  d1.region_a = "living room";
+  d1.region_b = "kitchen";
+  d1.width_m = 1.2;
+  d1.offset = 0.5;
+  sim::DoorSpec d2;
+  d2.region_a = "living room";
+  d2.region_b = "bedroom";
+  d2.width_m = 1.2;
+  d2.offset = 0.7;
+  w.doors = {d1, d2};
+  return w;
+}
+
+}  // namespace
+
+const std::vector<std::string>& searchWorldNames() {
+  static const std::vector<std::string> names = {"lab", "apartment"};
+  return names;
+}
+
+sim::WorldSpec searchWorldSpec(const std::string& name_or_path) {
+  if (name_or_path == "lab") return searchLab();
+  if (name_or_path == "apartment") return searchApartment();
+  return sim::resolveWorldSpec(name_or_path);
+}
+
+SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::PriorTable& priors) {
+  const auto& labels = LabelSpace::psg();
+  SearchScenario s;
+  s.world_name = o.world;
+  s.seed = o.seed;
+  s.target_class =
+      o.target_class.empty() ? (o.seed % 2 == 0 ? "backpack" : "bottle") : o.target_class;
+  if (!labels.classId(s.target_class)) {
+    throw std::invalid_argument("search target: unknown PSG class '" + s.target_class + "'");
+  }
+  if (!priors.hasTarget(labels.className(*labels.classId(s.target_class)))) {
+    throw std::invalid_argument("search target '" + s.target_class +
+                                "' has no entry in the prior table (config/planning/priors.yaml)");
+  }
+  s.target_class = labels.className(*labels.classId(s.target_class));
+  auto world =
+      std::make_shared<sim::World>(sim::buildWorld(searchWorldSpec(o.world), o.seed, labels));
+  std::mt19937_64 rng(o.seed * 0x9E3779B97F4A7C15ull + 17);
+
+  // Anchor drawn with the prior weights over the large objects present.
+  std::vector<std::uint64_t> anchors;
+  std::vector<double> weights;
+  for (const auto& obj : world->objects) {
+    if (!obj.gt.is_large || obj.is_ground || obj.is_overhead) continue;
+    const double w = priors.weight(s.target_class, obj.gt.class_name);
+    bool listed = false;
+    for (const auto& e : priors.entries(s.target_class))
+      listed = listed || e.anchor_class == obj.gt.class_name;
+    if (!listed || w <= 0) continue;  // only anchors the table names
+    anchors.push_back(obj.gt.instance);
+    weights.push_back(w);
+  }
+  if (anchors.empty()) {
+    throw std::runtime_error("world '" + o.world +
+                             "' has no large object the prior table lists for " + s.target_class);
+  }
+  bool placed = false;
+  for (int attempt = 0; attempt < 20 && !placed; ++attempt) {
+    std::discrete_distribution<std::size_t> pick(weights.begin(), weights.end());
+    const std::size_t k = pick(rng);
+    const auto* anchor = world->find(anchors[k]);
+    std::string place = "beside";
+    for (const auto& e : priors.entries(s.target_class)) {
+      if (e.anchor_class == anchor->gt.class_name) place = e.place;
+    }
+    try {
+      s.target_instance =
+          sim::placeObject(*world, s.target_class, place, anchors[k], rng(), labels);
+      s.anchor_instance = anchors[k];
+      s.anchor_class = anchor->gt.class_name;
+      s.placement = place;
+      placed = true;
+    } catch (const std::runtime_error&) {
+      weights[k] = 0.0;  // no room there: try another anchor
+      if (std::all_of(weights.begin(), weights.end(), [](double v) { return v <= 0; })) break;
+    }
+  }
+  if (!placed)
+    throw std::runtime_error("cannot place the " + s.target_class + " in world '" + o.world + "'");
+
+  for (const auto& obj : world->objects) {
+    if (obj.is_ground || obj.is_overhead || obj.gt.class_name == "door-stuff") continue;
+    if (obj.gt.is_large) {
+      ++s.large_objects;
+    } else if (labels.isThing(obj.gt.class_id)) {
+      ++s.small_objects;
+    }
+  }
+  sim::OccupancyOptions occ;
+  occ.robot_radius_m = o.robot_radius_m;
+  auto grid = std::make_shared<sim::OccupancyGrid>(sim::buildOccupancyGrid(*world, occ));
+  // Start: a free cell far enough from the target, seeded.
+  const Vec2 target_xy = world->find(s.target_instance)->gt.centroid.head<2>();
+  // Prefer starts from which the target is hidden (or far): the search should need a plan.
+  sim::Renderer probe(*world);
+  const Vec3 target_c = world->find(s.target_instance)->gt.centroid;
+  std::vector<Vec2> starts, hidden_starts;
+  for (int y = 0; y < grid->height(); y += 3) {
+    for (int x = 0; x < grid->width(); x += 3) {
+      const sim::GridCell c{x, y};
+      if (grid->blocked(c)) continue;
+      const Vec2 p = grid->centerOf(c);
+      const double d = (p - target_xy).norm();
+      if (d < o.min_start_distance_m) continue;
+      starts.push_back(p);
+      const Vec3 eye(p.x(), p.y(), 1.0);
+      const auto hit = probe.castRay(eye, target_c - eye, (target_c - eye).norm() + 0.5);
+      if (d >= 7.0 || (hit && hit->instance != s.target_instance)) hidden_starts.push_back(p);
+    }
+  }
+  if (starts.empty()) throw std::runtime_error("world '" + o.world + "': no free start pose");
+  if (!hidden_starts.empty()) starts = std::move(hidden_starts);
+  std::uniform_int_distribution<std::size_t> pick_start(0, starts.size() - 1);
+  std::uniform_real_distribution<double> pick_yaw(-M_PI, M_PI);
+  s.start_xy = starts[pick_start(rng)];
+  s.start_yaw = pick_yaw(rng);
+  s.renderer = std::make_shared<sim::Renderer>(*world);
+  s.occupancy = std::move(grid);
+  s.world = std::move(world);
+  return s;
+}
+
+}  // namespace g2n::experiments
