@@ -7,6 +7,7 @@
 // Counters: p50/p95/max of the per-keyframe total over all keyframes, and the medians of
 // keyframes [50,150) and of the last 100, with their ratio ("growth", target <= 1.3).
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -17,6 +18,13 @@
 namespace {
 
 using namespace g2n;
+
+// This thread's CPU time: on the shared 2-core machine wall time is inflated by other jobs.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -38,13 +46,23 @@ void BM_PipelineRgbd640(benchmark::State& state) {
     PipelineConfig config;
     config.map.voxel_size_m = 0.05;
     Graph2Nav pipeline(config, rig, labels);
+    std::vector<double> cpu;
     for (std::size_t k = 0; k < keyframes; ++k) {
       const std::size_t view = k % frames.size();
       const double lap = static_cast<double>(k / frames.size());
       Isometry3 shift = Isometry3::Identity();
       shift.translation() = Vec3(12.0 * lap, 0, 0);
       const Keyframe kf = test::makeKeyframe(scene, k, frames[view], shift * scene.poses[view]);
+      const double c0 = threadCpuMs();
       pipeline.addKeyframe(kf, frames[view].psg);
+      cpu.push_back(threadCpuMs() - c0);
+    }
+    state.counters["cpu_p50_ms"] = percentile(cpu, 0.5);
+    state.counters["cpu_p95_ms"] = percentile(cpu, 0.95);
+    state.counters["cpu_max_ms"] = *std::max_element(cpu.begin(), cpu.end());
+    if (cpu.size() >= 250) {
+      state.counters["cpu_growth"] =
+          median({cpu.end() - 100, cpu.end()}) / median({cpu.begin() + 50, cpu.begin() + 150});
     }
     const auto& total = pipeline.latency().samples("total");
     const auto s = pipeline.latency().summary("total");
