@@ -1,6 +1,7 @@
 #include "g2n/io/live_view_server.hpp"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <atomic>
 #include <condition_variable>
@@ -121,6 +122,12 @@ LiveViewServer::LiveViewServer(LiveViewConfig config) : impl_(std::make_unique<I
   impl_->config = std::move(config);
   impl_->index_html = readFile(impl_->config.viewer_dir / "index.html");
   impl_->server.set_keep_alive_timeout(1);
+  // httplib's default also sets SO_REUSEPORT, which lets a second server share a busy port
+  // silently; SO_REUSEADDR alone still allows a quick restart on the same port.
+  impl_->server.set_socket_options([](int sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   impl_->routes();
 }
 

@@ -4,6 +4,9 @@ import {Vector3} from 'three';
 
 const MAX_LABELS = 220;
 const CELL = 6;
+const MAX_TRIES = 4000;  // candidates looked at per frame, nearest first
+const FONTS = {predicate: 'italic 11px sans-serif', object: '12px sans-serif', region: 'bold 13px sans-serif',
+               site: 'bold 13px sans-serif'};
 
 export class LabelOverlay {
   constructor(container) {
@@ -15,6 +18,7 @@ export class LabelOverlay {
     this.height = 1;
     this.ratio = 1;
     this.scratch = new Vector3();
+    this.widths = new Map();
   }
 
   resize(w, h, ratio) {
@@ -77,11 +81,13 @@ export class LabelOverlay {
     ctx.textBaseline = 'middle';
     ctx.textAlign = 'center';
     let placed = 0;
+    let tried = 0;
+    let font = null;
     for (const c of candidates) {
-      if (placed >= MAX_LABELS) break;
-      ctx.font = c.style === 'predicate' ? 'italic 11px sans-serif' : c.style === 'object' ? '12px sans-serif'
-                                                                    : 'bold 13px sans-serif';
-      const w = ctx.measureText(c.text).width + 6;
+      if (placed >= MAX_LABELS || ++tried > MAX_TRIES) break;
+      const want = FONTS[c.style];
+      if (want !== font) ctx.font = font = want;
+      const w = this.textWidth(c.style, c.text) + 6;
       const h = 14;
       const x0 = Math.max(0, Math.floor((c.sx - w / 2) / CELL));
       const x1 = Math.min(cols - 1, Math.floor((c.sx + w / 2) / CELL));
@@ -99,6 +105,18 @@ export class LabelOverlay {
       ++placed;
     }
     this.placed = placed;
+  }
+
+  // measureText is the costly part with thousands of candidates; names repeat across frames.
+  textWidth(style, text) {
+    const key = `${style}\u0000${text}`;
+    let w = this.widths.get(key);
+    if (w === undefined) {
+      if (this.widths.size > 50000) this.widths.clear();
+      w = this.ctx.measureText(text).width;
+      this.widths.set(key, w);
+    }
+    return w;
   }
 }
 

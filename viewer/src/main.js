@@ -15,6 +15,7 @@ const hook = {
   error: null,
   notice: null,
   loadMs: null,
+  timings: {},
   version: 0,
   updates: 0,
   live: false,
@@ -377,9 +378,11 @@ async function start() {
       return;
     }
   }
+  hook.timings.textMs = performance.now();
   let model;
   try {
     model = parseGraphText(text, source);
+    hook.timings.parsedMs = performance.now();
   } catch (e) {
     showError(e.message, 'The file does not follow the graph2nav/1 format (docs/formats/graph2nav-1.md).');
     return;
@@ -398,6 +401,7 @@ async function start() {
   };
   wireInput();
   applyModel(model, {keepView: false});
+  hook.timings.builtMs = performance.now();
   // Only graph2nav's server streams updates (it marks graph.json with X-G2N-Live).
   if (url && live && params.get('live') !== '0') followLive(url);
 }

@@ -41,10 +41,25 @@ function disposeTree(root) {
   });
 }
 
+function isSoftwareWebGL() {
+  try {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    const info = gl && gl.getExtension('WEBGL_debug_renderer_info');
+    const name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
+    gl?.getExtension('WEBGL_lose_context')?.loseContext();
+    return /swiftshader|llvmpipe|software/i.test(name);
+  } catch {
+    return false;
+  }
+}
+
 export class GraphScene {
   constructor(container) {
     this.container = container;
-    this.renderer = new THREE.WebGLRenderer({antialias: true, preserveDrawingBuffer: true});
+    // Multisampling costs SwiftShader (software WebGL, as in headless test browsers) about 4x per
+    // frame, so it is used only on a real GPU.
+    this.software = isSoftwareWebGL();
+    this.renderer = new THREE.WebGLRenderer({antialias: !this.software, preserveDrawingBuffer: true});
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     this.renderer.setClearColor(0x12151c);
     container.appendChild(this.renderer.domElement);
@@ -164,7 +179,7 @@ export class GraphScene {
 
   buildObjects() {
     const objects = this.model.objects;
-    const material = new THREE.MeshLambertMaterial({transparent: true, opacity: 0.82});
+    const material = new THREE.MeshLambertMaterial();
     const mesh = new THREE.InstancedMesh(new THREE.BoxGeometry(1, 1, 1), material, Math.max(1, objects.length));
     mesh.count = objects.length;
     const matrix = new THREE.Matrix4();

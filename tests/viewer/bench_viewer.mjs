@@ -1,0 +1,106 @@
+// Viewer benchmark (not a test): a generated graph of 2,000 objects and 10,000 relation edges in
+// headless Chromium with SwiftShader (software WebGL). Prints load time (navigation start → first
+// frame drawn: fetch, parse, check, build, render) and orbit frame times. Run: cd viewer && npm run bench
+import {writeFileSync} from 'node:fs';
+
+import {artefactPath, launchBrowser, newPage, requireBuiltViewer, serveStatic, waitReady} from './helpers.mjs';
+
+const OBJECTS = Number(process.env.G2N_BENCH_OBJECTS || 2000);
+const EDGES = Number(process.env.G2N_BENCH_EDGES || 10000);
+const RUNS = Number(process.env.G2N_BENCH_RUNS || 3);
+
+// Deterministic generator (mulberry32) so every run draws the same scene.
+function rng(seed) {
+  return () => {
+    seed |= 0;
+    seed = (seed + 0x6d2b79f5) | 0;
+    let t = Math.imul(seed ^ (seed >>> 15), 1 | seed);
+    t = (t + Math.imul(t ^ (t >>> 7), 61 | t)) ^ t;
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}
+
+export function generateGraph(objects, edges, seed = 7) {
+  const rand = rng(seed);
+  const classes = ['chair', 'table', 'cup', 'bottle', 'couch', 'bed', 'tv', 'laptop', 'book', 'plant', 'door', 'sink'];
+  const predicates = ['on', 'beside', 'in front of', 'over', 'under', 'in', 'behind', 'near'];
+  const side = Math.ceil(Math.sqrt(objects / 4));  // a campus of rooms, 4 objects per 2x2 m cell
+  const regions = [];
+  const roomsPerSide = Math.max(1, Math.ceil(side / 5));
+  const roomSize = (side * 2) / roomsPerSide;
+  for (let i = 0; i < roomsPerSide * roomsPerSide; ++i) {
+    const x0 = (i % roomsPerSide) * roomSize;
+    const y0 = Math.floor(i / roomsPerSide) * roomSize;
+    regions.push({id: i + 1, kind: 'room', name: `room_${i + 1}`, objects: [],
+                  polygon: [[x0, y0], [x0 + roomSize, y0], [x0 + roomSize, y0 + roomSize], [x0, y0 + roomSize]],
+                  centroid: [x0 + roomSize / 2, y0 + roomSize / 2, 0]});
+  }
+  const objs = [];
+  for (let i = 0; i < objects; ++i) {
+    const c = Math.floor(rand() * classes.length);
+    const x = rand() * side * 2;
+    const y = rand() * side * 2;
+    const sx = 0.2 + rand() * 0.8;
+    const sy = 0.2 + rand() * 0.8;
+    const sz = 0.2 + rand() * 1.5;
+    const region = regions[Math.min(roomsPerSide - 1, Math.floor(x / roomSize)) +
+                           Math.min(roomsPerSide - 1, Math.floor(y / roomSize)) * roomsPerSide];
+    const id = i + 1;
+    region.objects.push(id);
+    objs.push({id, name: `${classes[c]}_${id}`, class: classes[c], class_id: c, confidence: 0.5 + rand() * 0.5,
+               centroid: [x, y, sz / 2], aabb: {min: [x - sx / 2, y - sy / 2, 0], max: [x + sx / 2, y + sy / 2, sz]},
+               size: [sx, sy, sz], voxel_count: 100, observations: 1 + Math.floor(rand() * 30),
+               first_seen: {keyframe: 0, stamp: 0}, last_seen: {keyframe: 10, stamp: 5}, region: region.id,
+               layer: sz > 1 ? 'large' : 'small'});
+  }
+  const relations = [];
+  for (let i = 0; i < edges; ++i) {
+    const s = Math.floor(rand() * objects);
+    // Relations join nearby objects, as in a real graph.
+    const o = Math.min(objects - 1, Math.max(0, s + 1 + Math.floor(rand() * 20) - 10));
+    relations.push({subject: objs[s].id, object: objs[o === s ? (s + 1) % objects : o].id,
+                    predicate: predicates[Math.floor(rand() * predicates.length)], confidence: rand(), support: 3,
+                    source: 'fused'});
+  }
+  return {format: 'graph2nav/1', site: {id: 'site', name: 'campus', regions: regions.map((r) => r.id)}, regions,
+          objects: objs, relations};
+}
+
+async function main() {
+  requireBuiltViewer();
+  const graph = generateGraph(OBJECTS, EDGES);
+  const text = JSON.stringify(graph);
+  const server = await serveStatic(text);
+  const browser = await launchBrowser();
+  const loads = [];
+  let orbit = null;
+  let counts = null;
+  try {
+    for (let run = 0; run < RUNS; ++run) {
+      const page = await newPage(browser, {width: 1280, height: 800});
+      const t0 = Date.now();
+      await page.goto(server.url);
+      await waitReady(page, 60000);
+      const wall = Date.now() - t0;
+      const loadMs = await page.evaluate(() => window.__g2n.loadMs);
+      loads.push({loadMs, wallMs: wall});
+      if (run === RUNS - 1) {
+        counts = await page.evaluate(() => window.__g2n.counts);
+        await page.evaluate(() => window.__g2n.benchOrbit(20));  // warm-up
+        orbit = await page.evaluate(() => window.__g2n.benchOrbit(120));
+        await page.screenshot({path: artefactPath('bench_2000_objects.png')});
+      }
+      await page.close();
+    }
+  } finally {
+    await browser.close();
+    await server.close();
+  }
+  const sorted = loads.map((l) => l.loadMs).sort((a, b) => a - b);
+  const result = {objects: OBJECTS, edges: EDGES, jsonBytes: text.length, counts, loads,
+                  loadMedianMs: sorted[Math.floor(sorted.length / 2)], orbit, date: new Date().toISOString()};
+  writeFileSync(artefactPath('bench_viewer.json'), JSON.stringify(result, null, 1));
+  console.log(JSON.stringify(result, null, 1));
+}
+
+if (import.meta.url === `file://${process.argv[1]}`) await main();
