@@ -8,6 +8,7 @@ import {artefactPath, launchBrowser, newPage, requireBuiltViewer, serveStatic, w
 const OBJECTS = Number(process.env.G2N_BENCH_OBJECTS || 2000);
 const EDGES = Number(process.env.G2N_BENCH_EDGES || 10000);
 const RUNS = Number(process.env.G2N_BENCH_RUNS || 3);
+const FRAMES = Number(process.env.G2N_BENCH_FRAMES || 120);
 
 // Deterministic generator (mulberry32) so every run draws the same scene.
 function rng(seed) {
@@ -82,12 +83,12 @@ async function main() {
       await page.goto(server.url);
       await waitReady(page, 60000);
       const wall = Date.now() - t0;
-      const loadMs = await page.evaluate(() => window.__g2n.loadMs);
-      loads.push({loadMs, wallMs: wall});
+      const {loadMs, timings} = await page.evaluate(() => ({loadMs: window.__g2n.loadMs, timings: window.__g2n.timings}));
+      loads.push({loadMs, wallMs: wall, timings});
       if (run === RUNS - 1) {
         counts = await page.evaluate(() => window.__g2n.counts);
         await page.evaluate(() => window.__g2n.benchOrbit(20));  // warm-up
-        orbit = await page.evaluate(() => window.__g2n.benchOrbit(120));
+        orbit = await page.evaluate((n) => window.__g2n.benchOrbit(n), FRAMES);
         await page.screenshot({path: artefactPath('bench_2000_objects.png')});
       }
       await page.close();
