@@ -3,6 +3,4 @@ target_link_libraries(g2n_perception PRIVATE nlohmann_json::nlohmann_json)
 if(G2N_HAVE_TORCH)
   target_link_libraries(g2n_perception PUBLIC ${TORCH_LIBRARIES})
   target_compile_definitions(g2n_perception PUBLIC G2N_HAVE_TORCH=1)
-  # Binaries that never call the backend should not load libtorch at start-up.
-  target_link_options(g2n_perception INTERFACE "LINKER:--as-needed")
 endif()
