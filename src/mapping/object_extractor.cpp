@@ -315,6 +315,19 @@ ObjectUpdate ObjectExtractor::recluster(const SemanticVoxelMap& map,
     // A changed cut edge at a neighbour (its boundary status) changes links one voxel further.
     const int reach = tol + (config_.split_instances ? 1 : 0);
     for (const std::uint64_t k : *seeds) {
+      // A dirty voxel that takes no part now and belonged to no cluster before cannot change any
+      // link: skip its neighbourhood (most dirty floor / wall voxels).
+      const ObjectId* old = voxel_object_.find(k);
+      bool takes_part = false;
+      if (const auto* d = table.find(k)) {
+        CVoxel c;
+        if (makeRecord(k, *d, c)) {
+          vox.push_back(c);
+          takes_part = true;
+        }
+      }
+      if (old == nullptr && !takes_part) continue;
+      if (old != nullptr) old_ids.insert(*old);
       const VoxelKey c = PackedVoxelKey::unpack(k);
       for (int dx = -reach; dx <= reach; ++dx) {
         for (int dy = -reach; dy <= reach; ++dy) {
@@ -333,7 +346,6 @@ ObjectUpdate ObjectExtractor::recluster(const SemanticVoxelMap& map,
       CVoxel c;
       if (makeRecord(k, *d, c)) vox.push_back(c);
     };
-    for (const std::uint64_t k : *seeds) addVoxel(k);
     for (const ObjectId id : old_ids) {
       const std::vector<VoxelKey>& keys =
           (id & kFragmentBit) ? fragments_.at(id).voxels : objects_.at(id).voxels;
