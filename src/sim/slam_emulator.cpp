@@ -71,7 +71,8 @@ SlamResult emulateSlam(const std::vector<io::StampedPose>& truth, const SlamDrif
                        rng.normal(0.0, 0.1 * o.translation_sigma_per_m * dist));
     const double turn = Eigen::AngleAxisd(delta.linear()).angle();
     const double noise_yaw =
-        rng.normal(0.0, o.yaw_sigma_deg_per_m * kDeg * dist + 0.005 * turn) + yaw_bias_per_m * dist;
+        rng.normal(0.0, o.yaw_sigma_deg_per_m * kDeg * (dist + 0.02 * turn / kDeg)) +
+        yaw_bias_per_m * dist;
     Isometry3 est = best[i - 1] * delta;
     est = worldPerturbation(best[i - 1].translation(), noise_yaw, noise_t) * est;
     best[i] = est;

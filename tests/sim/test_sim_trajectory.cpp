@@ -114,6 +114,8 @@ TEST(SlamEmulator, WithoutNoiseTheEstimateIsTheTruth) {
   SlamDriftOptions o;
   o.translation_sigma_per_m = 0;
   o.yaw_sigma_deg_per_m = 0;
+  o.residual_translation_m = 0;
+  o.residual_yaw_deg = 0;
   const SlamResult r = emulateSlam(truth, o, 1);
   ASSERT_EQ(r.estimate.size(), truth.size());
   for (std::size_t i = 0; i < truth.size(); ++i) {
