@@ -1,15 +1,12 @@
 #include "g2n/experiments/paper_tables.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <map>
-#include <mutex>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
-#include <thread>
 
 #include "g2n/io/atomic_file.hpp"
 #include "g2n/io/graph_json.hpp"
@@ -24,10 +21,10 @@ const std::vector<PaperEnvironment>& paperEnvironments() {
   // Lengths follow §V-B: "roughly from a half kilometer to a kilometer ... except the second
   // indoor environment (around 250 meters)". Table I values are the paper's.
   static const std::vector<PaperEnvironment> envs = {
-      {"Indoor1", "cafeteria", SensorKind::kRgbd, 500.0, 60.0, 0.5898, 0.3867},
-      {"Indoor2", "lab", SensorKind::kRgbd, 250.0, 50.0, 0.2530, 0.2236},
-      {"Outdoor1", "courtyard", SensorKind::kLidarCamera, 600.0, 120.0, 0.5755, 0.3619},
-      {"Outdoor2", "parking", SensorKind::kLidarCamera, 800.0, 150.0, 1.0403, 0.8407},
+      {"Indoor1", "cafeteria", SensorKind::kRgbd, 500.0, 40.0, 0.5898, 0.3867},
+      {"Indoor2", "lab", SensorKind::kRgbd, 250.0, 30.0, 0.2530, 0.2236},
+      {"Outdoor1", "courtyard", SensorKind::kLidarCamera, 600.0, 80.0, 0.5755, 0.3619},
+      {"Outdoor2", "parking", SensorKind::kLidarCamera, 800.0, 100.0, 1.0403, 0.8407},
   };
   return envs;
 }
@@ -69,54 +66,48 @@ std::vector<SequenceRun> runPipelines(
   }
   const std::size_t n = reader.size();
   std::vector<SequenceRun> runs(configs.size());
-  std::atomic<std::size_t> done{0};
-  std::mutex progress_mutex;
-  std::vector<std::exception_ptr> errors(configs.size());
-
-  // One thread per pipeline: the pipelines are independent, each reads the keyframes itself.
-  auto work = [&](std::size_t v) {
-    try {
-      const auto t0 = std::chrono::steady_clock::now();
-      Graph2Nav pipeline(configs[v], reader.info().rig);
-      std::multimap<KeyframeId, const io::PoseUpdateBatch*> pending;
-      for (const auto& b : reader.poseUpdates()) pending.emplace(b.after_frame, &b);
-      for (std::size_t i = 0; i < n; ++i) {
-        const Keyframe kf = reader.keyframe(i);
-        const PanopticGraph2D psg = reader.psg(i);
-        try {
-          pipeline.addKeyframe(kf, psg);
-        } catch (const std::invalid_argument& e) {
-          throw std::runtime_error(sequence_dir.string() + ": keyframe " + std::to_string(kf.id) +
-                                   ": " + e.what());
-        }
-        while (!pending.empty() && pending.begin()->first <= kf.id) {
-          std::map<KeyframeId, Isometry3> poses;
-          for (const auto& p : pending.begin()->second->poses) poses[p.frame] = p.T_world_sensor;
-          pipeline.applyPoseUpdates(poses);
-          pending.erase(pending.begin());
-        }
-        const std::size_t d = ++done;
-        if (progress) {
-          std::lock_guard lock(progress_mutex);
-          progress(d, n * configs.size());
-        }
-      }
-      pipeline.finalize();
-      runs[v].graph = pipeline.graph();
-      runs[v].observations =
-          eval::parseObservations(io::observationsJsonl(pipeline.builder()), "observations");
-      runs[v].keyframes = n;
-      runs[v].seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    } catch (...) {
-      errors[v] = std::current_exception();
+  // One pass: each keyframe is read once and given to every pipeline in turn. (The pipelines are
+  // independent but run on this thread: Graph2Nav makes no promise about running several
+  // instances concurrently.)
+  std::vector<std::unique_ptr<Graph2Nav>> pipelines;
+  std::vector<double> seconds(configs.size(), 0.0);
+  for (const auto& c : configs)
+    pipelines.push_back(std::make_unique<Graph2Nav>(c, reader.info().rig));
+  std::multimap<KeyframeId, const io::PoseUpdateBatch*> pending;
+  for (const auto& b : reader.poseUpdates()) pending.emplace(b.after_frame, &b);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Keyframe kf = reader.keyframe(i);
+    const PanopticGraph2D psg = reader.psg(i);
+    std::vector<std::map<KeyframeId, Isometry3>> updates;
+    while (!pending.empty() && pending.begin()->first <= kf.id) {
+      std::map<KeyframeId, Isometry3> poses;
+      for (const auto& p : pending.begin()->second->poses) poses[p.frame] = p.T_world_sensor;
+      updates.push_back(std::move(poses));
+      pending.erase(pending.begin());
     }
-  };
-  std::vector<std::thread> threads;
-  for (std::size_t v = 0; v < configs.size(); ++v) threads.emplace_back(work, v);
-  for (auto& t : threads) t.join();
-  for (const auto& e : errors) {
-    if (e) std::rethrow_exception(e);
+    for (std::size_t v = 0; v < pipelines.size(); ++v) {
+      const auto t0 = std::chrono::steady_clock::now();
+      try {
+        pipelines[v]->addKeyframe(kf, psg);
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(sequence_dir.string() + ": keyframe " + std::to_string(kf.id) +
+                                 ": " + e.what());
+      }
+      for (const auto& poses : updates) pipelines[v]->applyPoseUpdates(poses);
+      seconds[v] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    if (progress) progress(i + 1, n);
+  }
+  for (std::size_t v = 0; v < pipelines.size(); ++v) {
+    const auto t0 = std::chrono::steady_clock::now();
+    pipelines[v]->finalize();
+    runs[v].graph = pipelines[v]->graph();
+    runs[v].observations =
+        eval::parseObservations(io::observationsJsonl(pipelines[v]->builder()), "observations");
+    runs[v].keyframes = n;
+    runs[v].seconds =
+        seconds[v] + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    pipelines[v].reset();  // free the map before the next one is finalized
   }
   return runs;
 }

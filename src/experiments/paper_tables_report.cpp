@@ -233,12 +233,16 @@ std::string paperTablesMarkdown(const PaperTablesResult& r) {
   const auto& o = r.options;
   std::string s;
   s += "# Graph2Nav accuracy tables, reproduced on simulated environments\n\n";
+  const std::string length_flag = o.length_m ? format(" --length-m %g", *o.length_m) : "";
+  const std::string mode = o.length_m ? format("every trajectory %g m", *o.length_m)
+                           : o.quick  ? std::string("quick (short trajectories)")
+                                      : std::string("full-length trajectories");
   s += format(
-      "`graph2nav paper-tables --out %s%s --seed %llu` — %s, noise profile `%s`, "
+      "`graph2nav paper-tables --out %s%s%s --seed %llu` — %s, noise profile `%s`, "
       "%s; %.0f s in all.\n\n",
-      o.out_dir.string().c_str(), o.quick ? " --quick" : "",
-      static_cast<unsigned long long>(o.seed), utcNow().c_str(), o.noise.c_str(),
-      o.quick ? "quick (short trajectories)" : "full-length trajectories", r.seconds);
+      o.out_dir.string().c_str(), o.quick ? " --quick" : "", length_flag.c_str(),
+      static_cast<unsigned long long>(o.seed), utcNow().c_str(), o.noise.c_str(), mode.c_str(),
+      r.seconds);
   s += "Protocol: docs/RESULTS.md. Objects evaluated: " +
        std::string(eval::toString(o.eval.selection)) +
        " objects in view of the trajectory; matching gate " +

@@ -139,8 +139,9 @@ TEST(EvalCli, BadInputGivesOneClearError) {
   expectError("eval " + f.args(), "graph.json");
   fs::remove(f.run / "graph.json");
   expectError("eval " + f.args(), "graph.json: file not found");
-  io::writeFileAtomic(f.gt / "relations.json", "{\"relations\": [{\"subject\": 1}]}");
-  expectError("eval " + f.args(), "relations.json");
+  Fixture g;
+  io::writeFileAtomic(g.gt / "relations.json", "{\"relations\": [{\"subject\": 1}]}");
+  expectError("eval " + g.args(), "relations.json");
 }
 
 TEST(PaperTablesCli, BadFlags) {

@@ -73,7 +73,7 @@ struct SequenceRun {
 };
 // Runs one pipeline per entry of `configs` over the g2n-seq/1 directory in a single pass
 // (keyframes are read once), applying pose_updates.jsonl as the batches arrive, then finalizes.
-// progress(done, total) per keyframe.
+// progress(done, total) per keyframe (all pipelines).
 std::vector<SequenceRun> runPipelines(
     const std::filesystem::path& sequence_dir, const std::vector<PipelineConfig>& configs,
     const std::function<void(std::size_t, std::size_t)>& progress);
