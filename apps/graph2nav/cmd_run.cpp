@@ -21,6 +21,7 @@
 #include "g2n/perception/precomputed_psg_model.hpp"
 #include "g2n/perception/torchscript_psg_model.hpp"
 #include "g2n/pipeline/pipeline_config.hpp"
+#include "live_view_cli.hpp"
 #include "run_command.hpp"
 
 namespace g2n::cli {
@@ -294,10 +295,14 @@ const bool registered = registerCommand(
           ->excludes(model_opt);
       sub.add_option("--psg-kind", psg->kind,
                      "Kind of the --psg files: auto, coco, psg, openpsg, boxes");
-      return [opts, psg] {
+      auto view = std::make_shared<LiveViewOptions>();
+      addLiveViewFlags(sub, *view);
+      return [opts, psg, view] {
         setPsgProvider(*psg, *opts);
+        const auto live = startLiveView(*view, *opts);
         const RunSummary s = runSequence(*opts);
         if (!opts->quiet) printRunSummary(s, stdout);
+        finishLiveView(live, *view, opts->out_dir / "graph.json");
         return kExitOk;
       };
     });

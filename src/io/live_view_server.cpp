@@ -4,6 +4,7 @@
 #include <sys/socket.h>
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <stdexcept>
@@ -148,6 +149,12 @@ void LiveViewServer::start() {
                              " (port in use or not permitted); choose another with --port");
   }
   impl_->thread = std::thread([impl = impl_.get()] { impl->server.listen_after_bind(); });
+  // httplib's stop() does nothing until the server loop runs, so a stop() right after start()
+  // would leave the thread listening forever: wait for the loop here.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!impl_->server.is_running() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
 }
 
 void LiveViewServer::stop() {
