@@ -125,8 +125,16 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
                                 "' has no entry in the prior table (config/planning/priors.yaml)");
   }
   s.target_class = labels.className(*labels.classId(s.target_class));
-  auto world =
-      std::make_shared<sim::World>(sim::buildWorld(searchWorldSpec(o.world), o.seed, labels));
+  // A random layout may not fit (the builder refuses overlaps): retry with derived layout seeds.
+  const sim::WorldSpec spec = searchWorldSpec(o.world);
+  std::shared_ptr<sim::World> world;
+  for (std::uint64_t k = 0; !world; ++k) {
+    try {
+      world = std::make_shared<sim::World>(sim::buildWorld(spec, o.seed + k * 1000003ull, labels));
+    } catch (const std::invalid_argument&) {
+      if (k >= 20) throw;
+    }
+  }
   std::mt19937_64 rng(o.seed * 0x9E3779B97F4A7C15ull + 17);
 
   // Anchor drawn with the prior weights over the large objects present.

@@ -43,7 +43,7 @@ struct SearchEpisodeConfig {
   // seen before it becomes a graph node (suppresses one-frame false positives).
   double voxel_size_m = 0.1;
   int pixel_stride = 2;
-  std::uint32_t min_observations = 2;
+  std::uint32_t min_observations = 3;
   std::size_t min_voxels = 10;
   std::size_t region_interval = 0;             // pipeline regions only when the planner needs them
   planning::HeuristicPlannerConfig heuristic;  // use_relations is overridden
