@@ -36,15 +36,7 @@ void writeIntrinsics(const fs::path& dir, double depth_scale) {
                 std::to_string(depth_scale) + "}");
 }
 
-template <typename F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using ::g2n::test::errorOf;
 
 // ---------------------------------------------------------------------------------- selection
 

@@ -29,15 +29,7 @@ std::string replaced(const std::string& text, const std::string& from, const std
   return std::string(text).replace(at, from.size(), to);
 }
 
-template <typename F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using ::g2n::test::errorOf;
 
 // --------------------------------------------------------------------------- COCO, real sample
 

@@ -13,15 +13,7 @@ using namespace g2n;
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-template <typename F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using ::g2n::test::errorOf;
 
 Keyframe keyframe(KeyframeId id, int w, int h) {
   Keyframe kf;

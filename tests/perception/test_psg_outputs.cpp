@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "g2n/perception/torchscript_psg_model.hpp"
+#include "support/test_support.hpp"
 
 namespace {
 
@@ -21,15 +22,7 @@ perception::PsgNetworkOutputs threeSegments() {
   return o;
 }
 
-template <typename F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using ::g2n::test::errorOf;
 
 TEST(PsgOutputs, ThresholdsReindexAndSortRelations) {
   perception::TorchScriptPsgConfig cfg;

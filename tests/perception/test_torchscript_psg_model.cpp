@@ -17,15 +17,7 @@ namespace {
 using namespace g2n;
 using ::testing::HasSubstr;
 
-template <typename F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using ::g2n::test::errorOf;
 
 #ifdef G2N_HAVE_TORCH
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <exception>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -36,13 +37,24 @@ CommandResult runCli(const std::string& args);
 
 void writeText(const std::filesystem::path& path, const std::string& text);
 
+// The message of the exception `f` throws, or "(no error)" when it throws none.
+template <typename F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
 }  // namespace g2n::test
 
 // Skips the current test with a clear message when ../shared/data (or a folder in it) is absent.
-#define G2N_REQUIRE_SHARED_DATA(subdir, var)                                                   \
-  const auto var##_root = ::g2n::test::sharedDataDir();                                        \
-  if (!var##_root || !std::filesystem::exists(*var##_root / (subdir))) {                       \
-    GTEST_SKIP() << "shared sample data '" << (subdir)                                         \
+#define G2N_REQUIRE_SHARED_DATA(subdir, var)                                                  \
+  const auto var##_root = ::g2n::test::sharedDataDir();                                       \
+  if (!var##_root || !std::filesystem::exists(*var##_root / (subdir))) {                      \
+    GTEST_SKIP() << "shared sample data '" << (subdir)                                        \
                  << "' not found (expected ../shared/data next to the repository); skipping"; \
-  }                                                                                            \
+  }                                                                                           \
   const std::filesystem::path var = *var##_root / (subdir)
