@@ -19,7 +19,9 @@ struct DemoOptions {
   std::string world = "lab";
   std::uint64_t seed = 1;
   std::string noise = "psgformer";
-  std::optional<std::size_t> max_keyframes;
+  // The first part of the lab tour (about 40 m through both rooms) keeps the demo short on a
+  // 2-core machine; --max-keyframes 0 runs the whole tour.
+  std::size_t max_keyframes = 120;
   std::optional<std::filesystem::path> config_file;
 };
 
@@ -31,7 +33,7 @@ int runDemo(const DemoOptions& opt) {
   sim_opt.world = opt.world;
   sim_opt.seed = opt.seed;
   sim_opt.noise = opt.noise;
-  sim_opt.max_keyframes = opt.max_keyframes;
+  if (opt.max_keyframes > 0) sim_opt.max_keyframes = opt.max_keyframes;
   std::printf("graph2nav demo: simulating the '%s' world (seed %llu, noise '%s') into %s\n",
               opt.world.c_str(), static_cast<unsigned long long>(opt.seed), opt.noise.c_str(),
               seq_dir.string().c_str());
@@ -80,7 +82,9 @@ const bool registered = registerCommand(
       sub.add_option("--world", opts->world, "World preset or spec .yaml")->capture_default_str();
       sub.add_option("--seed", opts->seed, "Simulation seed")->capture_default_str();
       sub.add_option("--noise", opts->noise, "2D PSG noise profile")->capture_default_str();
-      sub.add_option("--max-keyframes", opts->max_keyframes, "Cut the sequence (quick looks)");
+      sub.add_option("--max-keyframes", opts->max_keyframes,
+                     "Keyframes to simulate (0 = the whole tour)")
+          ->capture_default_str();
       sub.add_option("--config", opts->config_file, "Pipeline config YAML");
       return [opts] { return runDemo(*opts); };
     });
