@@ -390,8 +390,17 @@ PanopticGraph2D readPsgFrame(const fs::path& dir, KeyframeId frame, const LabelS
                      " does not occur in " + png.filename().string());
     }
   }
+  // The pixel scan above already has every id in the image, so validate() need not scan again.
+  std::unordered_set<SegmentId> listed;
+  for (const auto& s : g.segments) listed.insert(s.id);
+  for (const SegmentId id : present) {
+    if (id != kVoidSegment && !listed.count(id)) {
+      fail(file, "panoptic image: pixel id " + std::to_string(id) +
+                     " is not listed in segments_info (" + png.filename().string() + ")");
+    }
+  }
   try {
-    g.validate(labels, /*check_pixels=*/true);
+    g.validate(labels, /*check_pixels=*/false);
   } catch (const std::invalid_argument& e) {
     fail(file, e.what());
   }
