@@ -158,16 +158,17 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
   for (int attempt = 0; attempt < 20 && !placed; ++attempt) {
     std::discrete_distribution<std::size_t> pick(weights.begin(), weights.end());
     const std::size_t k = pick(rng);
-    const auto* anchor = world->find(anchors[k]);
+    // Copied: placeObject grows world->objects, which would leave a pointer into it dangling.
+    const std::string anchor_class = world->find(anchors[k])->gt.class_name;
     std::string place = "beside";
     for (const auto& e : priors.entries(s.target_class)) {
-      if (e.anchor_class == anchor->gt.class_name) place = e.place;
+      if (e.anchor_class == anchor_class) place = e.place;
     }
     try {
       s.target_instance =
           sim::placeObject(*world, s.target_class, place, anchors[k], rng(), labels);
       s.anchor_instance = anchors[k];
-      s.anchor_class = anchor->gt.class_name;
+      s.anchor_class = anchor_class;
       s.placement = place;
       placed = true;
     } catch (const std::runtime_error&) {
