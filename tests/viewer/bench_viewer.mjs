@@ -3,7 +3,7 @@
 // frame drawn: fetch, parse, check, build, render) and orbit frame times. Run: cd viewer && npm run bench
 import {writeFileSync} from 'node:fs';
 
-import {artefactPath, launchBrowser, newPage, requireBuiltViewer, serveStatic, waitReady} from './helpers.mjs';
+import {artefactPath, closeBrowser, closePage, launchBrowser, newPage, requireBuiltViewer, serveStatic, waitReady} from './helpers.mjs';
 
 const OBJECTS = Number(process.env.G2N_BENCH_OBJECTS || 2000);
 const EDGES = Number(process.env.G2N_BENCH_EDGES || 10000);
@@ -91,10 +91,10 @@ async function main() {
         orbit = await page.evaluate((n) => window.__g2n.benchOrbit(n), FRAMES);
         await page.screenshot({path: artefactPath('bench_2000_objects.png')});
       }
-      await page.close();
+      await closePage(page);
     }
   } finally {
-    await browser.close();
+    await closeBrowser(browser);
     await server.close();
   }
   const sorted = loads.map((l) => l.loadMs).sort((a, b) => a - b);

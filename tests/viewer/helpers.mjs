@@ -56,8 +56,25 @@ export async function launchBrowser() {
   });
 }
 
+// A page in its own context; closePage() closes both, so no context (and none of its sockets to
+// the fixture server) outlives its test.
+// Closes the browser but gives up waiting after a while: a wedged Chromium must not keep the
+// test process (and so the ctest entry) alive after every test has reported.
+export async function closeBrowser(browser, waitMs = 15000) {
+  if (!browser) return;
+  let timer;
+  const gaveUp = new Promise((ok) => { timer = setTimeout(() => ok('timeout'), waitMs); });
+  const outcome = await Promise.race([browser.close().then(() => 'closed'), gaveUp]);
+  clearTimeout(timer);
+  if (outcome === 'timeout') {
+    console.error(`Chromium did not close within ${waitMs} ms; killing it`);
+    try { browser.process?.()?.kill('SIGKILL'); } catch {}
+  }
+}
+
 export async function newPage(browser, {width = 1200, height = 800} = {}) {
   const context = await browser.newContext({viewport: {width, height}});
+  context.setDefaultTimeout(30000);
   const page = await context.newPage();
   const logs = [];
   page.on('console', (m) => logs.push(`${m.type()}: ${m.text()}`));
@@ -65,6 +82,14 @@ export async function newPage(browser, {width = 1200, height = 800} = {}) {
   page.logs = logs;
   return page;
 }
+
+export async function closePage(page) {
+  await page.context().close();
+}
+
+// Every browser test gets this bound, so a hung Chromium fails one test with a message instead of
+// stalling the whole ctest entry until its timeout.
+export const browserTestTimeoutMs = 90000;
 
 export async function waitReady(page, timeout = 20000) {
   await page.waitForFunction(() => window.__g2n && (window.__g2n.ready || window.__g2n.error), null, {timeout});
@@ -89,7 +114,14 @@ export async function serveStatic(graphText) {
     }
   });
   await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
-  return {url: `http://127.0.0.1:${server.address().port}/`, close: () => new Promise((ok) => server.close(ok))};
+  server.unref();  // a fixture server never keeps the test process alive on its own
+  // Chromium keeps keep-alive and speculative (preconnect) sockets open; close() alone would wait
+  // for them, so drop every connection first.
+  const close = () => new Promise((ok) => {
+    server.close(ok);
+    server.closeAllConnections();
+  });
+  return {url: `http://127.0.0.1:${server.address().port}/`, close};
 }
 
 // Starts `graph2nav view ...` and resolves with the URL it prints.

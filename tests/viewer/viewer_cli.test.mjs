@@ -7,7 +7,7 @@ import {join} from 'node:path';
 import {after, before, test} from 'node:test';
 import {pathToFileURL} from 'node:url';
 
-import {artefactPath, canvasStats, fixture, launchBrowser, newPage, readFixture, requireBuiltViewer, runCli,
+import {artefactPath, browserTestTimeoutMs, canvasStats, closeBrowser, closePage, fixture, launchBrowser, newPage, readFixture, requireBuiltViewer, runCli,
         screenshotStats, startView, viewerDir, waitReady} from './helpers.mjs';
 
 let browser;
@@ -18,11 +18,11 @@ before(async () => {
   work = mkdtempSync(join(tmpdir(), 'g2n-viewer-'));
 });
 after(async () => {
-  await browser?.close();
+  await closeBrowser(browser);
   if (work) rmSync(work, {recursive: true, force: true});
 });
 
-test('graph2nav view serves the page on 127.0.0.1 and the live view receives an update', async () => {
+test('graph2nav view serves the page on 127.0.0.1 and the live view receives an update', {timeout: browserTestTimeoutMs}, async () => {
   const runDir = join(work, 'run');
   const graphPath = join(runDir, 'graph.json');
   rmSync(runDir, {recursive: true, force: true});
@@ -54,13 +54,13 @@ test('graph2nav view serves the page on 127.0.0.1 and the live view receives an 
     assert.equal(await page.evaluate(() => window.__g2n.counts.objects), 10);
     await screenshotStats(page, 'viewer_live_after_update.png');
   } finally {
-    await page.close();
+    await closePage(page);
     const code = await view.stop();
     assert.equal(code, 0, 'graph2nav view exits 0 on Ctrl-C');
   }
 });
 
-test('export-html writes one self-contained page that works from file://', async () => {
+test('export-html writes one self-contained page that works from file://', {timeout: browserTestTimeoutMs}, async () => {
   const out = artefactPath('exported_small_graph.html');
   const result = await runCli(['export-html', fixture('small_graph.json'), '-o', out, '--viewer-dir', viewerDir]);
   assert.equal(result.code, 0, result.stderr);
@@ -85,11 +85,11 @@ test('export-html writes one self-contained page that works from file://', async
                      'nothing is fetched from the network');
     await screenshotStats(page, 'viewer_exported_file_url.png');
   } finally {
-    await page.close();
+    await closePage(page);
   }
 });
 
-test('export-html keeps script-like text in names inert', async () => {
+test('export-html keeps script-like text in names inert', {timeout: browserTestTimeoutMs}, async () => {
   const graph = JSON.parse(readFixture('small_graph.json'));
   graph.objects[0].name = '</script><script>window.__pwned = 1</script>';
   const input = join(work, 'hostile.json');
@@ -104,6 +104,6 @@ test('export-html keeps script-like text in names inert', async () => {
     assert.equal(await page.evaluate(() => window.__pwned), undefined);
     assert.equal(await page.evaluate(() => window.__g2n.counts.objects), graph.objects.length);
   } finally {
-    await page.close();
+    await closePage(page);
   }
 });

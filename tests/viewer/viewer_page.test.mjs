@@ -2,7 +2,7 @@
 import assert from 'node:assert/strict';
 import {after, before, test} from 'node:test';
 
-import {canvasStats, launchBrowser, newPage, readFixture, requireBuiltViewer, screenshotStats, serveStatic,
+import {browserTestTimeoutMs, canvasStats, closeBrowser, closePage, launchBrowser, newPage, readFixture, requireBuiltViewer, screenshotStats, serveStatic,
         waitReady} from './helpers.mjs';
 
 let browser;
@@ -11,17 +11,26 @@ before(async () => {
   browser = await launchBrowser();
 });
 after(async () => {
-  await browser?.close();
+  await closeBrowser(browser);
 });
 
 async function openWith(graphText) {
   const server = await serveStatic(graphText);
-  const page = await newPage(browser);
-  await page.goto(server.url);
-  return {page, server};
+  let page;
+  try {
+    page = await newPage(browser);
+    await page.goto(server.url);
+    return {page, server};
+  } catch (e) {
+    if (page) await closePage(page);
+    await server.close();
+    throw e;
+  }
 }
 
-test('drawn node and edge counts equal the graph and the screenshot is not blank', async () => {
+const limits = {timeout: browserTestTimeoutMs};
+
+test('drawn node and edge counts equal the graph and the screenshot is not blank', limits, async () => {
   const text = readFixture('small_graph.json');
   const graph = JSON.parse(text);
   const {page, server} = await openWith(text);
@@ -58,12 +67,12 @@ test('drawn node and edge counts equal the graph and the screenshot is not blank
     const empty = await canvasStats(page);
     assert.ok(empty.variance < canvas.variance / 3, 'hiding every layer visibly empties the canvas');
   } finally {
-    await page.close();
+    await closePage(page);
     await server.close();
   }
 });
 
-test('clicking an object opens its attribute panel; clicking empty space closes it', async () => {
+test('clicking an object opens its attribute panel; clicking empty space closes it', limits, async () => {
   const {page, server} = await openWith(readFixture('small_graph.json'));
   try {
     await waitReady(page);
@@ -85,12 +94,12 @@ test('clicking an object opens its attribute panel; clicking empty space closes 
     await page.mouse.click(1190, 790);
     await page.waitForSelector('#panel', {state: 'hidden'});
   } finally {
-    await page.close();
+    await closePage(page);
     await server.close();
   }
 });
 
-test('predicate toggles and search filter what is drawn', async () => {
+test('predicate toggles and search filter what is drawn', limits, async () => {
   const {page, server} = await openWith(readFixture('small_graph.json'));
   try {
     await waitReady(page);
@@ -111,7 +120,7 @@ test('predicate toggles and search filter what is drawn', async () => {
     await page.fill('#search', 'zebra');
     assert.equal(await page.textContent('#search-info'), 'no match');
   } finally {
-    await page.close();
+    await closePage(page);
     await server.close();
   }
 });
@@ -121,7 +130,7 @@ for (const [name, pattern] of [
   ['missing_centroid.json', /objects\[1\]\.centroid: expected an array of 3 numbers/],
   ['dangling_relation.json', /relations\[0\]\.object: no object with id 999/],
 ]) {
-  test(`${name} shows a readable message instead of a blank canvas`, async () => {
+  test(`${name} shows a readable message instead of a blank canvas`, limits, async () => {
     const {page, server} = await openWith(readFixture(name));
     try {
       await page.waitForFunction(() => window.__g2n && window.__g2n.error);
@@ -132,7 +141,7 @@ for (const [name, pattern] of [
       assert.equal(await page.evaluate(() => window.__g2n.ready), false);
       await screenshotStats(page, `viewer_error_${name.replace('.json', '')}.png`);
     } finally {
-      await page.close();
+      await closePage(page);
       await server.close();
     }
   });
