@@ -14,18 +14,30 @@ namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
-// Rounding half away from zero without a libm call; exact for |x| < 2^31.
-inline double roundHalfAway(double x) {
-  return static_cast<double>(static_cast<std::int64_t>(x + (x >= 0.0 ? 0.5 : -0.5)));
-}
-
-// floor() without a libm call (no SSE4.1 assumed); exact for |x| < 2^31.
-inline std::int64_t fastFloor(double x) {
-  const auto i = static_cast<std::int64_t>(x);
-  return i - static_cast<std::int64_t>(x < static_cast<double>(i));
+// Sensor-frame quantisation: round half away from zero (|s| < 32767.5 checked by the caller).
+inline std::int16_t quantise(double s) {
+  return static_cast<std::int16_t>(static_cast<std::int32_t>(s + std::copysign(0.5, s)));
 }
 
 std::string kfName(KeyframeId id) { return "keyframe " + std::to_string(id); }
+
+// Out of the hot loop: says which check the point failed (class, then coordinates, then score).
+[[noreturn, gnu::cold, gnu::noinline]] void throwInvalidPoint(const LabelSpace& labels,
+                                                              const LabeledPoint& lp,
+                                                              std::size_t i) {
+  if (!labels.validClass(lp.class_id)) {
+    throw std::invalid_argument("voxel map: labeled point " + std::to_string(i) + " (segment " +
+                                std::to_string(lp.segment) + "): unknown class id " +
+                                std::to_string(lp.class_id) + " (label space has " +
+                                std::to_string(labels.numClasses()) + " classes)");
+  }
+  if (!lp.p_S.allFinite()) {
+    throw std::invalid_argument("voxel map: labeled point " + std::to_string(i) +
+                                ": non-finite coordinate");
+  }
+  throw std::invalid_argument("voxel map: labeled point " + std::to_string(i) +
+                              ": score must be in [0, 1]");
+}
 
 // The 13 "forward" 26-neighbour offsets (lexicographically > 0): each unordered pair once.
 constexpr std::array<std::array<int, 3>, 13> kForwardOffsets = {{{0, 0, 1},
@@ -94,32 +106,30 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
                                                         IntegrationStats& stats) const {
   KeyframeLog log;
   log.T_world_sensor = T_world_sensor;
-  log.points.reserve(cloud.points.size());
+  const std::size_t n = cloud.points.size();
+  log.points.resize(n);
+  StoredPoint* out = log.points.data();
+  std::size_t kept = 0;
   std::unordered_map<std::uint64_t, std::uint16_t> seg_index;
   std::uint64_t last_seg_key = ~0ULL;
   std::uint16_t last_seg = 0;
   const double inv_q = 1.0 / quantum_;
-  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+  const auto num_classes = static_cast<std::uint32_t>(labels_->numClasses());
+  // |q| <= 32767 after rounding half away from zero <=> |p / quantum| < 32767.5.
+  constexpr double kLim = 32767.5;
+  for (std::size_t i = 0; i < n; ++i) {
     const LabeledPoint& lp = cloud.points[i];
-    if (!labels_->validClass(lp.class_id)) {
-      throw std::invalid_argument("voxel map: labeled point " + std::to_string(i) + " (segment " +
-                                  std::to_string(lp.segment) + "): unknown class id " +
-                                  std::to_string(lp.class_id) + " (label space has " +
-                                  std::to_string(labels_->numClasses()) + " classes)");
+    const float x = lp.p_S.x(), y = lp.p_S.y(), z = lp.p_S.z();
+    // x - x == 0 is false exactly for NaN and +-inf; NaN scores fail both comparisons.
+    const bool valid = static_cast<std::uint32_t>(lp.class_id) < num_classes && (x - x) == 0.0f &&
+                       (y - y) == 0.0f && (z - z) == 0.0f && lp.score >= 0.0f && lp.score <= 1.0f;
+    if (!valid) [[unlikely]] {
+      throwInvalidPoint(*labels_, lp, i);
     }
-    if (!lp.p_S.allFinite()) {
-      throw std::invalid_argument("voxel map: labeled point " + std::to_string(i) +
-                                  ": non-finite coordinate");
-    }
-    if (!std::isfinite(lp.score) || lp.score < 0.0f || lp.score > 1.0f) {
-      throw std::invalid_argument("voxel map: labeled point " + std::to_string(i) +
-                                  ": score must be in [0, 1]");
-    }
-    const double qx = roundHalfAway(static_cast<double>(lp.p_S.x()) * inv_q);
-    const double qy = roundHalfAway(static_cast<double>(lp.p_S.y()) * inv_q);
-    const double qz = roundHalfAway(static_cast<double>(lp.p_S.z()) * inv_q);
-    constexpr double kLim = 32767.0;
-    if (std::abs(qx) > kLim || std::abs(qy) > kLim || std::abs(qz) > kLim) {
+    const double sx = static_cast<double>(x) * inv_q;
+    const double sy = static_cast<double>(y) * inv_q;
+    const double sz = static_cast<double>(z) * inv_q;
+    if (!(std::abs(sx) < kLim && std::abs(sy) < kLim && std::abs(sz) < kLim)) [[unlikely]] {
       ++stats.points_out_of_range;
       continue;
     }
@@ -128,7 +138,7 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
     const std::uint64_t seg_key = (static_cast<std::uint64_t>(lp.segment) << 32) ^
                                   (static_cast<std::uint64_t>(lp.class_id) << 20) ^
                                   (score_bits * 0x9e3779b1ULL);
-    if (seg_key != last_seg_key) {
+    if (seg_key != last_seg_key) [[unlikely]] {
       auto [it, inserted] =
           seg_index.emplace(seg_key, static_cast<std::uint16_t>(log.segments.size()));
       if (inserted) {
@@ -143,77 +153,125 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
       last_seg_key = seg_key;
       last_seg = it->second;
     }
-    log.points.push_back(StoredPoint{static_cast<std::int16_t>(qx), static_cast<std::int16_t>(qy),
-                                     static_cast<std::int16_t>(qz), last_seg});
+    out[kept++] = StoredPoint{quantise(sx), quantise(sy), quantise(sz), last_seg};
   }
-  log.points.shrink_to_fit();
-  stats.points_stored = log.points.size();
+  if (kept != n) {
+    log.points.resize(kept);
+    log.points.shrink_to_fit();
+  }
+  stats.points_stored = kept;
   return log;
+}
+
+// The voxel-key pass over a log's points. Sensor quanta map to world voxel units by one affine
+// map whose translation carries the packing offset -kMin, so floor() is a truncation of a
+// non-negative number and the truncated coordinates are the packed fields directly. This is the
+// only place keys of stored points are computed, so integration and de-integration agree exactly.
+template <bool kCheckRange>
+void SemanticVoxelMap::aggregatePoints(const KeyframeLog& log, const double* m,
+                                       std::size_t* dropped) const {
+  const double r00 = m[0], r01 = m[1], r02 = m[2], tx = m[3];
+  const double r10 = m[4], r11 = m[5], r12 = m[6], ty = m[7];
+  const double r20 = m[8], r21 = m[9], r22 = m[10], tz = m[11];
+  constexpr double kSpan = static_cast<double>(1ULL << 21);
+  const StoredSegment* segments = log.segments.data();
+  LocalCacheEntry* cache = local_cache_.data();
+
+  std::uint64_t prev_key = PackedVoxelKey::kEmpty;
+  std::uint32_t prev_voxel = kNone;
+  std::uint16_t prev_seg = 0;
+  std::uint32_t prev_contrib = kNone;
+  for (const StoredPoint& sp : log.points) {
+    const double x = sp.x, y = sp.y, z = sp.z;
+    const double vx = r00 * x + r01 * y + r02 * z + tx;
+    const double vy = r10 * x + r11 * y + r12 * z + ty;
+    const double vz = r20 * x + r21 * y + r22 * z + tz;
+    if constexpr (kCheckRange) {
+      if (!(vx >= 0.0 && vx < kSpan && vy >= 0.0 && vy < kSpan && vz >= 0.0 && vz < kSpan)) {
+        ++*dropped;
+        continue;
+      }
+    }
+    const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::int64_t>(vx)) << 42) |
+                              (static_cast<std::uint64_t>(static_cast<std::int64_t>(vy)) << 21) |
+                              static_cast<std::uint64_t>(static_cast<std::int64_t>(vz));
+    const std::uint16_t seg = sp.segment;
+    const std::uint32_t w = segments[seg].weight;
+    std::uint32_t voxel;
+    if (key == prev_key) {
+      if (seg == prev_seg) {
+        local_contribs_[prev_contrib].weight += w;
+        continue;
+      }
+      voxel = prev_voxel;
+    } else {
+      LocalCacheEntry& ce = cache[localCacheSlot(key)];
+      if (ce.key == key) {
+        voxel = ce.index;
+      } else {
+        auto [slot, inserted] = local_index_.findOrInsert(key);
+        if (inserted) {
+          *slot = static_cast<std::uint32_t>(local_voxels_.size());
+          local_voxels_.push_back(
+              LocalVoxel{key, static_cast<std::uint32_t>(local_contribs_.size()), 1});
+          local_contribs_.push_back(LocalContribution{seg, w, kNone});
+          ce = LocalCacheEntry{key, *slot};
+          prev_key = key;
+          prev_voxel = *slot;
+          prev_seg = seg;
+          prev_contrib = static_cast<std::uint32_t>(local_contribs_.size() - 1);
+          continue;
+        }
+        voxel = *slot;
+        ce = LocalCacheEntry{key, voxel};
+      }
+    }
+    // The voxel's contributions, one per segment (usually one or two).
+    LocalVoxel& lv = local_voxels_[voxel];
+    std::uint32_t c = lv.first;
+    std::uint32_t last = kNone;
+    while (c != kNone && local_contribs_[c].segment != seg) {
+      last = c;
+      c = local_contribs_[c].next;
+    }
+    if (c == kNone) {
+      c = static_cast<std::uint32_t>(local_contribs_.size());
+      local_contribs_.push_back(LocalContribution{seg, 0, kNone});
+      local_contribs_[last].next = c;
+      ++lv.count;
+    }
+    local_contribs_[c].weight += w;
+    prev_key = key;
+    prev_voxel = voxel;
+    prev_seg = seg;
+    prev_contrib = c;
+  }
 }
 
 void SemanticVoxelMap::aggregate(const KeyframeLog& log, std::size_t* out_of_range) const {
   local_voxels_.clear();
   local_contribs_.clear();
   local_index_.clearKeepCapacity();
-  local_cache_.assign(kLocalCacheSize, LocalCacheEntry{PackedVoxelKey::kEmpty, 0});
-  local_index_.reserve(std::min<std::size_t>(log.points.size(), 1u << 20) / 4 + 64);
+  local_cache_.assign(kLocalCacheSize, LocalCacheEntry{PackedVoxelKey::kEmpty, kNone});
 
-  // Sensor quanta -> world voxel units in one affine map.
   const Mat3 R = log.T_world_sensor.linear() * (quantum_ * inv_voxel_size_);
-  const Vec3 t = log.T_world_sensor.translation() * inv_voxel_size_;
-  const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2);
-  const double r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2);
-  const double r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2);
-  const double tx = t.x(), ty = t.y(), tz = t.z();
-  constexpr double kLo = PackedVoxelKey::kMin, kHi = PackedVoxelKey::kMax;
-
-  std::uint64_t prev_key = PackedVoxelKey::kEmpty;
-  std::uint16_t prev_seg = 0;
-  std::uint32_t prev_contrib = kNone;
+  const Vec3 t = log.T_world_sensor.translation() * inv_voxel_size_ -
+                 Vec3::Constant(static_cast<double>(PackedVoxelKey::kMin));
+  const double m[12] = {R(0, 0), R(0, 1), R(0, 2), t.x(),   R(1, 0), R(1, 1),
+                        R(1, 2), t.y(),   R(2, 0), R(2, 1), R(2, 2), t.z()};
+  // Stored coordinates are within +-32767 quanta, so the whole keyframe fits the key range when
+  // its bounding box does; the per-point range test is needed only near the edge of the range.
+  constexpr double kSpan = static_cast<double>(1ULL << 21);
+  bool inside = true;
+  for (int a = 0; a < 3; ++a) {
+    const double extent = 32767.0 * (std::abs(R(a, 0)) + std::abs(R(a, 1)) + std::abs(R(a, 2)));
+    inside = inside && t(a) - extent >= 1.0 && t(a) + extent < kSpan - 1.0;
+  }
   std::size_t dropped = 0;
-  for (const StoredPoint& sp : log.points) {
-    const double x = sp.x, y = sp.y, z = sp.z;
-    const double vx = r00 * x + r01 * y + r02 * z + tx;
-    const double vy = r10 * x + r11 * y + r12 * z + ty;
-    const double vz = r20 * x + r21 * y + r22 * z + tz;
-    if (!(vx >= kLo && vx < kHi && vy >= kLo && vy < kHi && vz >= kLo && vz < kHi)) {
-      ++dropped;
-      continue;
-    }
-    const std::uint64_t key = PackedVoxelKey::pack(static_cast<std::int32_t>(fastFloor(vx)),
-                                                   static_cast<std::int32_t>(fastFloor(vy)),
-                                                   static_cast<std::int32_t>(fastFloor(vz)));
-    const std::uint32_t w = log.segments[sp.segment].weight;
-    if (key == prev_key && sp.segment == prev_seg) {
-      local_contribs_[prev_contrib].weight += w;
-      continue;
-    }
-    auto [slot, inserted] = local_index_.findOrInsert(key);
-    if (inserted) {
-      *slot = static_cast<std::uint32_t>(local_voxels_.size());
-      local_voxels_.push_back(
-          LocalVoxel{key, static_cast<std::uint32_t>(local_contribs_.size()), 1});
-      local_contribs_.push_back(LocalContribution{sp.segment, w, kNone});
-      prev_contrib = static_cast<std::uint32_t>(local_contribs_.size() - 1);
-    } else {
-      LocalVoxel& lv = local_voxels_[*slot];
-      std::uint32_t c = lv.first;
-      std::uint32_t last = kNone;
-      while (c != kNone && local_contribs_[c].segment != sp.segment) {
-        last = c;
-        c = local_contribs_[c].next;
-      }
-      if (c == kNone) {
-        c = static_cast<std::uint32_t>(local_contribs_.size());
-        local_contribs_.push_back(LocalContribution{sp.segment, 0, kNone});
-        local_contribs_[last].next = c;
-        ++lv.count;
-      }
-      local_contribs_[c].weight += w;
-      prev_contrib = c;
-    }
-    prev_key = key;
-    prev_seg = sp.segment;
+  if (inside) {
+    aggregatePoints<false>(log, m, &dropped);
+  } else {
+    aggregatePoints<true>(log, m, &dropped);
   }
   if (out_of_range != nullptr) *out_of_range = dropped;
 }
@@ -347,9 +405,8 @@ void SemanticVoxelMap::markRemoved(std::uint64_t packed, const VoxelData& d) {
 // Applying one keyframe's aggregate
 
 bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign) {
-  constexpr std::size_t kPrefetch = 8;
+  constexpr std::size_t kPrefetch = 16;
   const std::size_t n = local_voxels_.size();
-  if (sign > 0) voxels_.reserve(voxels_.size() + n);
   for (std::size_t i = 0; i < n; ++i) {
     if (i + kPrefetch < n) voxels_.prefetch(local_voxels_[i + kPrefetch].key);
     const LocalVoxel& lv = local_voxels_[i];
@@ -402,10 +459,20 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign) {
   return true;
 }
 
+std::uint32_t SemanticVoxelMap::findLocal(std::uint64_t packed) const {
+  LocalCacheEntry& ce = local_cache_[localCacheSlot(packed)];
+  if (ce.key != packed) {
+    const std::uint32_t* j = local_index_.find(packed);
+    ce = LocalCacheEntry{packed, j == nullptr ? kNone : *j};
+  }
+  return ce.index;
+}
+
 void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
   if (!config_.record_instance_evidence) return;
   // Dominant segment per local voxel (kNone unless it is a thing segment).
-  std::vector<std::uint32_t> dominant(local_voxels_.size(), kNone);
+  std::vector<std::uint32_t>& dominant = local_dominant_;
+  dominant.assign(local_voxels_.size(), kNone);
   bool any_thing = false;
   for (std::size_t i = 0; i < local_voxels_.size(); ++i) {
     std::uint32_t best = kNone, best_w = 0;
@@ -422,6 +489,8 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
     }
   }
   if (!any_thing) return;
+  // The cache now serves neighbour lookups; start it empty so it holds hits and misses alike.
+  local_cache_.assign(kLocalCacheSize, LocalCacheEntry{PackedVoxelKey::kEmpty, kNone});
   for (std::size_t i = 0; i < local_voxels_.size(); ++i) {
     if (dominant[i] == kNone) continue;
     const StoredSegment& si = log.segments[dominant[i]];
@@ -430,16 +499,8 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
       const VoxelKey nk{k.x + o[0], k.y + o[1], k.z + o[2]};
       if (!PackedVoxelKey::representable(nk)) continue;
       const std::uint64_t np = PackedVoxelKey::pack(nk);
-      const LocalCacheEntry& ce = local_cache_[localCacheSlot(np)];
-      std::uint32_t jj;
-      if (ce.key == np) {
-        jj = ce.index;
-      } else {
-        const std::uint32_t* j = local_index_.find(np);
-        if (j == nullptr) continue;
-        jj = *j;
-      }
-      if (dominant[jj] == kNone || dominant[jj] == dominant[i]) continue;
+      const std::uint32_t jj = findLocal(np);
+      if (jj == kNone || dominant[jj] == kNone || dominant[jj] == dominant[i]) continue;
       const StoredSegment& sj = log.segments[dominant[jj]];
       if (sj.class_id != si.class_id || sj.id == si.id) continue;
       const EdgeKey e{local_voxels_[i].key, np};  // key(i) < np: forward offsets

@@ -5,6 +5,7 @@
 // not be a power of two (grows by 1.5x, max load 0.8: the load stays in [0.53, 0.8]), deletion by
 // backward shift (no tombstones).
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -79,7 +80,9 @@ class FlatKeyMap {
 
   void reserve(std::size_t n) {
     const std::size_t want = static_cast<std::size_t>(static_cast<double>(n) / kMaxLoad) + 16;
-    if (want > slots_.size()) rehash(want);
+    // Geometric growth: a map reserved a little more before every insert batch must not rehash
+    // every time (that made growing the voxel map quadratic in its size).
+    if (want > slots_.size()) rehash(std::max(want, slots_.size() + slots_.size() / 2));
   }
 
   std::size_t bucketOf(std::uint64_t key) const {

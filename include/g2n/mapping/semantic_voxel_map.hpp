@@ -234,6 +234,11 @@ class SemanticVoxelMap {
                       IntegrationStats& stats) const;
   // Aggregates the log's points at its pose into local_voxels_ / local_contribs_.
   void aggregate(const KeyframeLog& log, std::size_t* out_of_range) const;
+  // The point loop of aggregate(); m = the row-major 3x4 quanta -> offset voxel units map.
+  template <bool kCheckRange>
+  void aggregatePoints(const KeyframeLog& log, const double* m, std::size_t* dropped) const;
+  // Index into local_voxels_ of a key of this keyframe, or kNone; through local_cache_.
+  std::uint32_t findLocal(std::uint64_t packed) const;
   // Applies the aggregate with sign +1 / -1. Returns false (after undoing itself) on overflow.
   bool applyAggregate(const KeyframeLog& log, int sign);
   void applySplitEvidence(const KeyframeLog& log, int sign);
@@ -266,16 +271,19 @@ class SemanticVoxelMap {
   mutable std::vector<LocalVoxel> local_voxels_;
   mutable std::vector<LocalContribution> local_contribs_;
   mutable std::vector<ClassWeight> scratch_weights_;
+  // A direct-mapped cache in front of local_index_: consecutive points (raster or scan order)
+  // revisit the same few hundred voxels, which then stay in L1/L2 instead of probing a table of
+  // the whole frame. Also caches misses ("not in this keyframe") for the neighbour scan.
   struct LocalCacheEntry {
     std::uint64_t key;
     std::uint32_t index;
   };
-  static constexpr std::size_t kLocalCacheSize = 4096;
-  // 16^3 slots by the low 4 bits of x, y, z.
+  static constexpr std::size_t kLocalCacheBits = 12;
+  static constexpr std::size_t kLocalCacheSize = std::size_t{1} << kLocalCacheBits;
   static std::size_t localCacheSlot(std::uint64_t packed) {
-    return static_cast<std::size_t>(((packed >> 34) & 0xF00) | ((packed >> 17) & 0xF0) |
-                                    (packed & 0xF));
+    return static_cast<std::size_t>((packed * 0x9E3779B97F4A7C15ULL) >> (64 - kLocalCacheBits));
   }
+  mutable std::vector<std::uint32_t> local_dominant_;  // dominant thing segment per local voxel
   mutable std::vector<LocalCacheEntry> local_cache_;
 };
 
