@@ -75,6 +75,8 @@ async function main() {
   const browser = await launchBrowser();
   const loads = [];
   let orbit = null;
+  let still = null;
+  let emptyFrame = null;
   let counts = null;
   try {
     for (let run = 0; run < RUNS; ++run) {
@@ -88,7 +90,18 @@ async function main() {
       if (run === RUNS - 1) {
         counts = await page.evaluate(() => window.__g2n.counts);
         await page.evaluate(() => window.__g2n.benchOrbit(20));  // warm-up
-        orbit = await page.evaluate((n) => window.__g2n.benchOrbit(n), FRAMES);
+        // As during a user's drag (level of detail on), then full-detail frames as when still.
+        orbit = await page.evaluate((n) => window.__g2n.benchOrbit(n, {moving: true}), FRAMES);
+        still = await page.evaluate((n) => window.__g2n.benchOrbit(n, {moving: false}), FRAMES);
+        const floor = await page.evaluate(async (n) => {
+          for (const l of ['objects', 'relations', 'regions', 'site', 'hierarchy', 'connections', 'labels',
+                           'edgeLabels']) window.__g2n.setLayer(l, false);
+          const r = await window.__g2n.benchOrbit(n, {moving: false});
+          for (const l of ['objects', 'relations', 'regions', 'site', 'hierarchy', 'connections', 'labels',
+                           'edgeLabels']) window.__g2n.setLayer(l, true);
+          return r;
+        }, Math.min(FRAMES, 40));
+        emptyFrame = floor.render;
         await page.screenshot({path: artefactPath('bench_2000_objects.png')});
       }
       await closePage(page);
@@ -99,7 +112,8 @@ async function main() {
   }
   const sorted = loads.map((l) => l.loadMs).sort((a, b) => a - b);
   const result = {objects: OBJECTS, edges: EDGES, jsonBytes: text.length, counts, loads,
-                  loadMedianMs: sorted[Math.floor(sorted.length / 2)], orbit, date: new Date().toISOString()};
+                  loadMedianMs: sorted[Math.floor(sorted.length / 2)], orbit, still, emptyFrame,
+                  load: (await import('node:os')).loadavg().map((x) => +x.toFixed(2)), date: new Date().toISOString()};
   writeFileSync(artefactPath('bench_viewer.json'), JSON.stringify(result, null, 1));
   console.log(JSON.stringify(result, null, 1));
 }

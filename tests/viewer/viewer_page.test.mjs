@@ -125,6 +125,38 @@ test('predicate toggles and search filter what is drawn', limits, async () => {
   }
 });
 
+test('a big graph drops arrowheads and predicate labels while the camera moves, and restores them', limits,
+     async () => {
+  const {generateGraph} = await import('./bench_viewer.mjs');
+  const graph = generateGraph(400, 2500);
+  const {page, server} = await openWith(JSON.stringify(graph));
+  try {
+    await waitReady(page);
+    const still = await page.evaluate(() => window.__g2n.detail);
+    assert.equal(still.reduced, false);
+    assert.equal(still.cones, true);
+    const counts = await page.evaluate(() => window.__g2n.counts);
+    assert.equal(counts.objects, 400);
+    assert.equal(counts.relations, 2500);
+    // A real drag through OrbitControls: start → reduced detail, end → full detail again.
+    await page.mouse.move(600, 400);
+    await page.mouse.down();
+    await page.mouse.move(660, 420, {steps: 4});
+    const moving = await page.evaluate(() => window.__g2n.detail);
+    assert.equal(moving.moving, true);
+    assert.equal(moving.reduced, true);
+    assert.equal(moving.cones, false);
+    if (moving.software) assert.equal(moving.pixelRatio, still.pixelRatio / 2);
+    await page.mouse.up();
+    const after = await page.evaluate(() => window.__g2n.detail);
+    assert.deepEqual(after, still);
+    assert.deepEqual(await page.evaluate(() => window.__g2n.counts), counts);
+  } finally {
+    await closePage(page);
+    await server.close();
+  }
+});
+
 for (const [name, pattern] of [
   ['truncated.json', /malformed JSON.*line \d+.*column \d+.*cut short/s],
   ['missing_centroid.json', /objects\[1\]\.centroid: expected an array of 3 numbers/],

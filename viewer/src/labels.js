@@ -66,7 +66,7 @@ export class LabelOverlay {
         }
       }
     }
-    if (v.edgeLabels && v.relations) {
+    if (v.edgeLabels && v.relations && !view.reducedDetail()) {
       for (const r of view.drawnRelations) {
         const a = r.subject.centroid;
         const b = r.object.centroid;

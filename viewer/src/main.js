@@ -35,8 +35,13 @@ const hook = {
   select: (id) => selectObject(state.model?.objectIndex.get(id) ?? null),
   setLayer: (layer, on) => setLayer(layer, on),
   setPredicate: (predicate, on) => setPredicate(predicate, on),
-  benchOrbit: (frames) => state.scene.benchOrbit(frames),
+  benchOrbit: (frames, options) => state.scene.benchOrbit(frames, options),
   labelsPlaced: () => state.scene?.labels.placed ?? 0,
+  get detail() {
+    const s = state.scene;
+    return s ? {moving: s.moving, reduced: s.reducedDetail(), cones: s.relationCones?.visible ?? false,
+                pixelRatio: s.renderer.getPixelRatio(), software: s.software} : null;
+  },
 };
 window.__g2n = hook;
 

@@ -19,6 +19,8 @@ export function predicateColor(predicate) {
   return new THREE.Color().setHSL((hashString(predicate) % 360) / 360, 0.85, 0.5);
 }
 
+export const MOTION_DETAIL_LIMIT = 2000;
+
 const BOX_EDGES = [[0, 1], [1, 3], [3, 2], [2, 0], [4, 5], [5, 7], [7, 6], [6, 4], [0, 4], [1, 5], [2, 6], [3, 7]];
 
 function boxCorner(min, max, c) {
@@ -32,6 +34,51 @@ function lineSegments(positions, colors, opacity = 1) {
   const material = new THREE.LineBasicMaterial({vertexColors: !!colors, transparent: opacity < 1, opacity,
                                                 color: colors ? 0xffffff : 0x9aa4b2});
   return new THREE.LineSegments(geometry, material);
+}
+
+const ARROWHEAD = new THREE.ConeGeometry(1, 1, 6).rotateX(Math.PI / 2);
+const UNIT_BOX = new THREE.BoxGeometry(1, 1, 1);
+
+// One static geometry holding `count` transformed copies of `template`, with per-copy colours.
+// Software WebGL (SwiftShader) draws an InstancedMesh instance by instance, so thousands of
+// instances cost far more there than the same triangles in one buffer; on a GPU both are cheap.
+// Copy i owns triangles [i * trianglesPerCopy, (i + 1) * trianglesPerCopy).
+function mergedCopies(template, count, matrixAt, colorAt) {
+  const src = template.attributes.position;
+  const srcNormal = template.attributes.normal;
+  const index = template.index.array;
+  const n = src.count;
+  const positions = new Float32Array(count * n * 3);
+  const normals = srcNormal ? new Float32Array(count * n * 3) : null;
+  const colors = new Float32Array(count * n * 3);
+  const IndexArray = count * n > 65535 ? Uint32Array : Uint16Array;
+  const indices = new IndexArray(count * index.length);
+  const v = new THREE.Vector3();
+  const normalMatrix = new THREE.Matrix3();
+  for (let i = 0; i < count; ++i) {
+    const m = matrixAt(i);
+    const c = colorAt(i);
+    if (normals) normalMatrix.getNormalMatrix(m);
+    for (let k = 0; k < n; ++k) {
+      const o = (i * n + k) * 3;
+      v.fromBufferAttribute(src, k).applyMatrix4(m).toArray(positions, o);
+      if (normals) v.fromBufferAttribute(srcNormal, k).applyMatrix3(normalMatrix).normalize().toArray(normals, o);
+      colors[o] = c.r;
+      colors[o + 1] = c.g;
+      colors[o + 2] = c.b;
+    }
+    for (let k = 0; k < index.length; ++k) indices[i * index.length + k] = index[k] + i * n;
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+  if (normals) geometry.setAttribute('normal', new THREE.BufferAttribute(normals, 3));
+  geometry.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+  geometry.setIndex(new THREE.BufferAttribute(indices, 1));
+  geometry.userData.trianglesPerCopy = index.length / 3;
+  geometry.userData.verticesPerCopy = n;
+  if (count > 0) geometry.computeBoundingSphere();
+  else geometry.boundingSphere = new THREE.Sphere();
+  return geometry;
 }
 
 function disposeTree(root) {
@@ -70,6 +117,10 @@ export class GraphScene {
     this.camera.up.set(0, 0, 1);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.addEventListener('change', () => this.requestRender());
+    // While the camera moves, big graphs drop their costly details (see setMoving).
+    this.controls.addEventListener('start', () => this.setMoving(true));
+    this.controls.addEventListener('end', () => this.setMoving(false));
+    this.moving = false;
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x445566, 2.2));
     const sun = new THREE.DirectionalLight(0xffffff, 1.2);
     sun.position.set(3, -5, 10);
@@ -94,7 +145,7 @@ export class GraphScene {
     const w = Math.max(1, this.container.clientWidth);
     const h = Math.max(1, this.container.clientHeight);
     this.renderer.setSize(w, h);
-    this.labels.resize(w, h, this.renderer.getPixelRatio());
+    this.labels.resize(w, h, Math.min(window.devicePixelRatio || 1, 2));
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
   }
@@ -179,20 +230,15 @@ export class GraphScene {
 
   buildObjects() {
     const objects = this.model.objects;
-    const material = new THREE.MeshLambertMaterial();
-    const mesh = new THREE.InstancedMesh(new THREE.BoxGeometry(1, 1, 1), material, Math.max(1, objects.length));
-    mesh.count = objects.length;
-    const matrix = new THREE.Matrix4();
+    const boxMatrices = [];
     const edgePositions = new Float32Array(objects.length * 24 * 3);
     const edgeColors = new Float32Array(objects.length * 24 * 3);
     objects.forEach((o, i) => {
       const size = o.max.map((v, k) => Math.max(0.02, v - o.min[k]));
       const mid = o.min.map((v, k) => (v + o.max[k]) / 2);
-      matrix.makeScale(size[0], size[1], size[2]).setPosition(mid[0], mid[1], mid[2]);
-      mesh.setMatrixAt(i, matrix);
+      boxMatrices.push(new THREE.Matrix4().makeScale(size[0], size[1], size[2]).setPosition(mid[0], mid[1], mid[2]));
       const color = classColor(o.classId, o.className);
       o.color = color;
-      mesh.setColorAt(i, color);
       const edgeColor = color.clone().multiplyScalar(0.6);
       BOX_EDGES.forEach(([a, b], e) => {
         edgePositions.set(boxCorner(o.min, o.max, a), (i * 24 + e * 2) * 3);
@@ -201,9 +247,8 @@ export class GraphScene {
         edgeColor.toArray(edgeColors, (i * 24 + e * 2 + 1) * 3);
       });
     });
-    mesh.instanceMatrix.needsUpdate = true;
-    if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
-    mesh.computeBoundingSphere();
+    const mesh = new THREE.Mesh(mergedCopies(UNIT_BOX, objects.length, (i) => boxMatrices[i], (i) => objects[i].color),
+                                new THREE.MeshLambertMaterial({vertexColors: true}));
     this.objectMesh = mesh;
     this.objectGroup = new THREE.Group();
     this.objectGroup.add(mesh, lineSegments(edgePositions, edgeColors));
@@ -302,10 +347,8 @@ export class GraphScene {
     this.drawnRelations = rels;
     const positions = new Float32Array(rels.length * 6);
     const colors = new Float32Array(rels.length * 6);
-    const cones = new THREE.InstancedMesh(new THREE.ConeGeometry(1, 1, 6).rotateX(Math.PI / 2),
-                                          new THREE.MeshBasicMaterial(), Math.max(1, rels.length));
-    cones.count = rels.length;
-    const matrix = new THREE.Matrix4();
+    const coneMatrices = [];
+    const coneColors = [];
     const a = new THREE.Vector3();
     const b = new THREE.Vector3();
     const q = new THREE.Quaternion();
@@ -328,15 +371,16 @@ export class GraphScene {
       else q.identity();
       const s = Math.min(this.nodeRadius * 0.9, Math.max(len, 0.05) * 0.25);
       scale.set(s * 0.5, s * 0.5, s);
-      matrix.compose(a.lerp(b, 0.66), q, scale);
-      cones.setMatrixAt(i, matrix);
-      cones.setColorAt(i, c);
+      coneMatrices.push(new THREE.Matrix4().compose(a.lerp(b, 0.66), q, scale));
+      coneColors.push(c);
     });
-    cones.instanceMatrix.needsUpdate = true;
-    if (cones.instanceColor) cones.instanceColor.needsUpdate = true;
+    const cones = new THREE.Mesh(mergedCopies(ARROWHEAD, rels.length, (i) => coneMatrices[i], (i) => coneColors[i]),
+                                 new THREE.MeshBasicMaterial({vertexColors: true}));
     this.relationGroup = new THREE.Group();
-    this.relationGroup.add(lineSegments(positions, colors, 0.9));
+    this.relationGroup.add(lineSegments(positions, colors));
     if (rels.length) this.relationGroup.add(cones);
+    this.relationCones = rels.length ? cones : null;
+    this.applyMotionDetail();
     this.relationGroup.visible = this.visible.relations;
     this.root.add(this.relationGroup);
   }
@@ -416,7 +460,7 @@ export class GraphScene {
     if (!m) return null;
     const v = this.visible;
     return {
-      objects: v.objects ? this.objectMesh.count : 0,
+      objects: v.objects ? this.objectMesh.geometry.index.count / (3 * this.objectMesh.geometry.userData.trianglesPerCopy) : 0,
       regions: v.regions ? this.regionMesh.count : 0,
       site: v.site && this.siteMesh ? 1 : 0,
       relations: v.relations ? this.drawnRelations.length : 0,
@@ -435,10 +479,13 @@ export class GraphScene {
 
   applyHighlight() {
     const grey = new THREE.Color(0x3a404c);
+    const colors = this.objectMesh.geometry.attributes.color;
+    const perCopy = this.objectMesh.geometry.userData.verticesPerCopy;
     this.model.objects.forEach((o, i) => {
-      this.objectMesh.setColorAt(i, !this.highlight || this.highlight.has(i) ? o.color : grey);
+      const c = !this.highlight || this.highlight.has(i) ? o.color : grey;
+      for (let k = i * perCopy; k < (i + 1) * perCopy; ++k) colors.setXYZ(k, c.r, c.g, c.b);
     });
-    if (this.objectMesh.instanceColor) this.objectMesh.instanceColor.needsUpdate = true;
+    colors.needsUpdate = true;
   }
 
   select(obj) {
@@ -494,7 +541,10 @@ export class GraphScene {
     if (this.visible.site && this.siteMesh) targets.push(this.siteMesh);
     const hit = ray.intersectObjects(targets, false)[0];
     if (!hit) return null;
-    if (hit.object === this.objectMesh) return {kind: 'object', item: this.model.objects[hit.instanceId]};
+    if (hit.object === this.objectMesh) {
+      const copy = Math.floor(hit.faceIndex / this.objectMesh.geometry.userData.trianglesPerCopy);
+      return {kind: 'object', item: this.model.objects[copy]};
+    }
     if (hit.object === this.regionMesh) return {kind: 'region', item: this.model.regions[hit.instanceId]};
     return {kind: 'site', item: this.model.site};
   }
@@ -522,6 +572,33 @@ export class GraphScene {
             visible: p.z > -1 && p.z < 1 && Math.abs(p.x) <= 1 && Math.abs(p.y) <= 1};
   }
 
+  // Level of detail while the camera moves: with more drawn relations than MOTION_DETAIL_LIMIT the
+  // direction cones and the predicate labels are left out until the camera stops, because they
+  // cost most of a frame in software WebGL (arrowheads: one instance per edge; labels: one
+  // projected, sorted candidate per edge). Lines, boxes and object labels stay.
+  setMoving(moving) {
+    if (this.moving === moving) return;
+    this.moving = moving;
+    this.applyMotionDetail();
+    this.requestRender();
+  }
+
+  reducedDetail() {
+    return this.moving && (this.drawnRelations?.length ?? 0) > MOTION_DETAIL_LIMIT;
+  }
+
+  applyMotionDetail() {
+    const reduced = this.reducedDetail();
+    if (this.relationCones) this.relationCones.visible = !reduced;
+    // Software WebGL is bound by fragments (long relation lines): render moving frames at half
+    // resolution, upscaled by the browser, and sharp again once the camera stops.
+    const ratio = Math.min(window.devicePixelRatio || 1, 2) * (reduced && this.software ? 0.5 : 1);
+    if (this.renderer.getPixelRatio() !== ratio) {
+      this.renderer.setPixelRatio(ratio);
+      this.resize();
+    }
+  }
+
   requestRender() {
     if (this.renderPending) return;
     this.renderPending = true;
@@ -539,7 +616,9 @@ export class GraphScene {
 
   // Turns the camera once around the target, one step per animation frame, and times each frame
   // (render + labels + a 1-pixel read-back that waits for the GPU, here SwiftShader).
-  async benchOrbit(frames = 120) {
+  // `moving` draws as during a user's drag (level of detail on); false times full-detail frames.
+  async benchOrbit(frames = 120, {moving = true} = {}) {
+    this.setMoving(moving);
     const gl = this.renderer.getContext();
     const pixel = new Uint8Array(4);
     const offset = this.camera.position.clone().sub(this.controls.target);
@@ -559,12 +638,13 @@ export class GraphScene {
       gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
       renderMs.push(performance.now() - t0);
     }
+    this.setMoving(false);
     this.controls.update();
     const stats = (xs) => {
       const s = [...xs].sort((x, y) => x - y);
       return {mean: s.reduce((a, b) => a + b, 0) / Math.max(1, s.length), p50: s[Math.floor(s.length * 0.5)] ?? 0,
               p95: s[Math.min(s.length - 1, Math.floor(s.length * 0.95))] ?? 0};
     };
-    return {frames, render: stats(renderMs), interval: stats(intervalMs)};
+    return {frames, moving, render: stats(renderMs), interval: stats(intervalMs)};
   }
 }
