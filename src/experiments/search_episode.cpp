@@ -167,6 +167,7 @@ class Episode {
     p.graph.min_observations = c.min_observations;
     p.objects.min_voxels = c.min_voxels;
     p.region_interval = c.region_interval;
+    p.graph.geometry_only_predicates = c.geometry_only_predicates;
     return p;
   }
   std::size_t idx(int x, int y) const {
@@ -283,20 +284,44 @@ class Episode {
     }
   }
 
-  // Faces each point in turn (nearest turn first) and dwells there.
+  // Faces the points view by view (nearest turn first) and dwells once per view: points within
+  // the middle of the field of view of one heading share a look.
   void lookAt(std::vector<Vec2> points) {
+    const double half_view = 0.7 * std::atan2(0.5 * intrinsics_.width, intrinsics_.fx);
     while (!points.empty() && !found_) {
+      std::vector<double> bearing(points.size());
       std::size_t best = 0;
       double best_turn = 1e9;
       for (std::size_t i = 0; i < points.size(); ++i) {
         const Vec2 d = points[i] - xy_;
-        const double t = std::abs(planning::wrapAngle(std::atan2(d.y(), d.x()) - yaw_));
+        bearing[i] = std::atan2(d.y(), d.x());
+        const double t = std::abs(planning::wrapAngle(bearing[i] - yaw_));
         if (t < best_turn) best_turn = t, best = i;
       }
-      const Vec2 d = points[best] - xy_;
-      turnTo(std::atan2(d.y(), d.x()), r_.look_s);
-      points.erase(points.begin() + static_cast<std::ptrdiff_t>(best));
+      // Centre the view on the nearest point's side of the group it starts.
+      double lo = 0.0, hi = 0.0;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const double rel = planning::wrapAngle(bearing[i] - bearing[best]);
+        if (std::abs(rel) <= 2.0 * half_view) lo = std::min(lo, rel), hi = std::max(hi, rel);
+      }
+      const double span = hi - lo;
+      double center = bearing[best];
+      if (span <= 2.0 * half_view) {
+        center = planning::wrapAngle(bearing[best] + 0.5 * (lo + hi));
+      } else {
+        const double toward = planning::wrapAngle(center - yaw_) >= 0 ? 1.0 : -1.0;
+        center = planning::wrapAngle(center + toward * half_view);
+      }
+      turnTo(center, r_.look_s);
       if (found_) return;
+      std::vector<Vec2> rest;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        if (std::abs(planning::wrapAngle(bearing[i] - center)) > half_view + 1e-9)
+          rest.push_back(points[i]);
+      }
+      if (rest.size() == points.size())
+        rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(best));
+      points = std::move(rest);
       r_.look_s += c_.motion.look_dwell_s;
       keyframe("look");
     }
@@ -501,53 +526,61 @@ class Episode {
       if (const auto* o = g2n_.graph().findObject(id)) markInspected(*o);
   }
 
-  // Nearest unseen free space (a frontier with some unseen area behind it), then a look around.
+  // Unseen free space worth a trip (a frontier with unseen area behind it), then a look around.
+  // Among the reachable candidates the one with the most unseen free space within 1 m per metre
+  // of travel wins, so small unseen pockets do not pull the robot away from an unseen room.
   bool explore() {
-    const auto [sx, sy] = nav_.cellOf(xy_);
-    std::vector<std::uint8_t> visited(seen_.size(), 0);
+    std::vector<int> depth(seen_.size(), -1);
     std::deque<std::pair<int, int>> q;
     auto start = nav_.nearestFree(xy_, 1.0);
     if (!start) return false;
     const auto [fx, fy] = nav_.cellOf(*start);
-    (void)sx, (void)sy;
     q.push_back({fx, fy});
-    visited[idx(fx, fy)] = 1;
+    depth[idx(fx, fy)] = 0;
+    auto unseenAround = [&](int x, int y, int r) {
+      int n = 0;
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx)
+          if (nav_.inside(x + dx, y + dy) && !nav_.blocked(x + dx, y + dy) &&
+              !seen_[idx(x + dx, y + dy)])
+            ++n;
+      return n;
+    };
+    const int r_cells = std::max(2, static_cast<int>(std::lround(1.0 / nav_.resolution())));
+    double best_score = 0.0;
+    std::optional<std::pair<int, int>> best;
     while (!q.empty()) {
       const auto [x, y] = q.front();
       q.pop_front();
-      if (!seen_[idx(x, y)]) {
-        int unseen = 0;
-        for (int dy = -2; dy <= 2; ++dy)
-          for (int dx = -2; dx <= 2; ++dx)
-            if (nav_.inside(x + dx, y + dy) && !nav_.blocked(x + dx, y + dy) &&
-                !seen_[idx(x + dx, y + dy)])
-              ++unseen;
-        if (unseen >= 8) {
-          const Vec2 goal = nav_.centerOf(x, y);
-          ++r_.explorations;
-          log("exploring unseen space at " + fmtXY(goal));
-          if (!goTo(goal, "frontier")) {
-            // Unreachable: mark it seen so it is not chosen again.
-            seen_[idx(x, y)] = 1;
-            return true;
-          }
-          if (!found_) lookAround("explore");
-          for (int dy = -2; dy <= 2; ++dy)
-            for (int dx = -2; dx <= 2; ++dx)
-              if (nav_.inside(x + dx, y + dy)) seen_[idx(x + dx, y + dy)] = 1;
-          return true;
-        }
+      if (!seen_[idx(x, y)] && unseenAround(x, y, 2) >= 8) {
+        const double dist_m = depth[idx(x, y)] * nav_.resolution();
+        const double score = unseenAround(x, y, r_cells) / (dist_m + 2.0);
+        if (score > best_score) best_score = score, best = std::make_pair(x, y);
       }
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           const int nx = x + dx, ny = y + dy;
-          if ((!dx && !dy) || nav_.blocked(nx, ny) || visited[idx(nx, ny)]) continue;
-          visited[idx(nx, ny)] = 1;
+          if ((!dx && !dy) || nav_.blocked(nx, ny) || depth[idx(nx, ny)] >= 0) continue;
+          depth[idx(nx, ny)] = depth[idx(x, y)] + 1;
           q.push_back({nx, ny});
         }
       }
     }
-    return false;
+    if (!best) return false;
+    const auto [x, y] = *best;
+    const Vec2 goal = nav_.centerOf(x, y);
+    ++r_.explorations;
+    log("exploring unseen space at " + fmtXY(goal));
+    if (!goTo(goal, "frontier")) {
+      // Unreachable: mark it seen so it is not chosen again.
+      seen_[idx(x, y)] = 1;
+      return true;
+    }
+    if (!found_) lookAround("explore");
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx)
+        if (nav_.inside(x + dx, y + dy)) seen_[idx(x + dx, y + dy)] = 1;
+    return true;
   }
 
   const SearchScenario& s_;

@@ -64,36 +64,46 @@ sim::WorldSpec searchLab() {
   return w;
 }
 
+// Four rooms in a row of doors (kitchen – living room – bedroom – bathroom), 13 large objects:
+// from most starts the target's room is out of sight, so the search has to choose where to go.
 sim::WorldSpec searchApartment() {
   sim::WorldSpec w;
   w.name = "search_apartment";
+  auto table = [](Vec3 size, double clearance, std::vector<sim::ChildSpec> clutter) {
+    clutter.insert(clutter.begin(), child("chair", "in front of", 2));
+    return group("dining table", 1, "center", std::move(clutter), size, clearance);
+  };
   w.regions = {
       room("living room", {0, 0}, {7, 6}, "floor-wood",
            {group("couch", 1, "wall",
                   {child("pillow", "on", 2, 0.8), child("remote", "on", 1, 0.5)}),
-            tablesWithChairs(1, Vec3(0.8, 1.4, 0.75)),
-            group("cabinet-merged", 1, "wall", {child("vase", "on", 1, 0.6)},
-                  Vec3(0.45, 1.2, 0.6))}),
+            table(Vec3(0.8, 1.4, 0.75), 0.8,
+                  {child("book", "on", 2, 0.6), child("laptop", "on", 1, 0.5),
+                   child("remote", "on", 1, 0.4)})}),
       room("kitchen", {7, 0}, {12, 6}, "wall-tile",
-           {group("counter", 1, "wall", {child("bowl", "on", 1, 0.7), child("cup", "on", 1, 0.6)}),
-            group("refrigerator", 1, "wall"), tablesWithChairs(1, Vec3(0.8, 1.2, 0.75))}),
+           {group("counter", 1, "wall",
+                  {child("bowl", "on", 1, 0.7), child("cup", "on", 1, 0.6),
+                   child("microwave", "on", 1, 0.6)}),
+            group("refrigerator", 1, "wall"),
+            table(Vec3(0.8, 1.2, 0.75), 0.5,
+                  {child("cup", "on", 1, 0.6), child("bowl", "on", 1, 0.5)})}),
       room("bedroom", {0, 6}, {7, 10}, "floor-wood",
            {group("bed", 1, "wall", {child("pillow", "on", 2)}),
-            group("shelf", 1, "wall", {child("book", "in", 3, 0.8)}),
-            group("cabinet-merged", 1, "wall", {child("book", "on", 1, 0.6)},
-                  Vec3(0.45, 0.6, 0.55))}),
+            group("shelf", 1, "wall", {child("book", "in", 3, 0.8)})}),
+      room("bathroom", {7, 6}, {10.5, 10}, "wall-tile",
+           {group("toilet", 1, "wall", {}, std::nullopt, 0.2),
+            group("sink", 1, "wall", {}, Vec3(0.5, 0.7, 0.85), 0.2)}),
   };
-  sim::DoorSpec d1;
-  d1.region_a = "living room";
-  d1.region_b = "kitchen";
-  d1.width_m = 1.2;
-  d1.offset = 0.5;
-  sim::DoorSpec d2;
-  d2.region_a = "living room";
-  d2.region_b = "bedroom";
-  d2.width_m = 1.2;
-  d2.offset = 0.7;
-  w.doors = {d1, d2};
+  auto door = [](std::string a, std::string b, double width, double offset) {
+    sim::DoorSpec d;
+    d.region_a = std::move(a);
+    d.region_b = std::move(b);
+    d.width_m = width;
+    d.offset = offset;
+    return d;
+  };
+  w.doors = {door("living room", "kitchen", 1.0, 0.5), door("living room", "bedroom", 1.0, 0.3),
+             door("bedroom", "bathroom", 0.9, 0.5)};
   return w;
 }
 
@@ -192,9 +202,16 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
   auto grid = std::make_shared<sim::OccupancyGrid>(sim::buildOccupancyGrid(*world, occ));
   // Start: a free cell far enough from the target, seeded.
   const Vec2 target_xy = world->find(s.target_instance)->gt.centroid.head<2>();
-  // Prefer starts from which the target is hidden (or far): the search should need a plan.
+  // Prefer starts from which the target is hidden (every sight line to its box blocked) or beyond
+  // the camera's useful range: the first look-around must not find it, the search needs a plan.
   sim::Renderer probe(*world);
-  const Vec3 target_c = world->find(s.target_instance)->gt.centroid;
+  const Aabb target_box = world->find(s.target_instance)->gt.aabb;
+  std::vector<Vec3> target_points = {target_box.center()};
+  for (const double fx : {0.2, 0.8})
+    for (const double fy : {0.2, 0.8})
+      target_points.push_back(Vec3(target_box.min.x() + fx * target_box.size().x(),
+                                   target_box.min.y() + fy * target_box.size().y(),
+                                   target_box.max.z() - 0.05 * target_box.size().z()));
   std::vector<Vec2> starts, hidden_starts;
   for (int y = 0; y < grid->height(); y += 3) {
     for (int x = 0; x < grid->width(); x += 3) {
@@ -205,8 +222,12 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
       if (d < o.min_start_distance_m) continue;
       starts.push_back(p);
       const Vec3 eye(p.x(), p.y(), 1.0);
-      const auto hit = probe.castRay(eye, target_c - eye, (target_c - eye).norm() + 0.5);
-      if (d >= 7.0 || (hit && hit->instance != s.target_instance)) hidden_starts.push_back(p);
+      bool hidden = true;
+      for (const Vec3& q : target_points) {
+        const auto hit = probe.castRay(eye, q - eye, (q - eye).norm() + 0.5);
+        hidden = hidden && hit && hit->instance != s.target_instance;
+      }
+      if (d >= o.hidden_distance_m || hidden) hidden_starts.push_back(p);
     }
   }
   if (starts.empty()) throw std::runtime_error("world '" + o.world + "': no free start pose");

@@ -18,6 +18,8 @@ void HeuristicPlannerConfig::validate() const {
     bad("coverage_radius_m", "must be >= 0");
   if (!(speed_mps > 0) || !std::isfinite(speed_mps)) bad("speed_mps", "must be > 0");
   if (!(look_time_s >= 0) || !std::isfinite(look_time_s)) bad("look_time_s", "must be >= 0");
+  if (!(duplicate_merge_m >= 0) || !std::isfinite(duplicate_merge_m))
+    bad("duplicate_merge_m", "must be >= 0");
   if (!(min_relation_confidence >= 0 && min_relation_confidence <= 1)) {
     bad("min_relation_confidence", "must be in [0, 1]");
   }
@@ -30,27 +32,69 @@ HeuristicPlanner::HeuristicPlanner(HeuristicPlannerConfig config, const PriorTab
 
 namespace {
 Vec2 xy(const ObjectNode& o) { return o.centroid.head<2>(); }
+
+bool footprintsOverlap(const ObjectNode& a, const ObjectNode& b) {
+  return a.aabb.min.x() <= b.aabb.max.x() && b.aabb.min.x() <= a.aabb.max.x() &&
+         a.aabb.min.y() <= b.aabb.max.y() && b.aabb.min.y() <= a.aabb.max.y();
+}
 }  // namespace
+
+bool HeuristicPlanner::sameObject(const ObjectNode& a, const ObjectNode& b) const {
+  if (a.id == b.id) return true;
+  if (!a.is_large || !b.is_large || a.class_name != b.class_name) return false;
+  const double d = (xy(a) - xy(b)).norm();
+  return d <= config_.duplicate_merge_m ||
+         (d <= 2.0 * config_.duplicate_merge_m && footprintsOverlap(a, b));
+}
+
+std::vector<ObjectId> HeuristicPlanner::duplicatesOf(const SceneGraph& graph, ObjectId id) const {
+  std::vector<ObjectId> out;
+  const ObjectNode* a = graph.findObject(id);
+  if (!a) return out;
+  for (const auto& [other, o] : graph.objects()) {
+    if (other != id && sameObject(*a, o)) out.push_back(other);
+  }
+  return out;
+}
 
 std::vector<ObjectId> HeuristicPlanner::coverageOf(const SceneGraph& graph, ObjectId anchor,
                                                    const std::set<ObjectId>& inspected) const {
   std::vector<ObjectId> out{anchor};
-  if (!config_.use_relations) return out;
   const ObjectNode* a = graph.findObject(anchor);
   if (!a) return out;
   std::set<ObjectId> seen{anchor};
-  for (const RelationEdge* r : graph.relationsOf(anchor)) {
-    if (r->confidence < config_.min_relation_confidence) continue;
-    if (std::find(config_.coverage_predicates.begin(), config_.coverage_predicates.end(),
-                  r->predicate_name) == config_.coverage_predicates.end()) {
-      continue;
+  auto take = [&](ObjectId id) {
+    if (inspected.count(id) || !seen.insert(id).second) return false;
+    out.push_back(id);
+    return true;
+  };
+  // Fragments of the same physical object are inspected with it (in both modes: this is map
+  // quality, not relational knowledge).
+  for (const ObjectId d : duplicatesOf(graph, anchor)) take(d);
+  if (config_.use_relations) {
+    // The relation group around the anchor: objects linked by coverage predicates, transitively
+    // (chair – table – chair), as long as they stay within the camera's reach of the anchor.
+    std::vector<ObjectId> frontier(out.begin(), out.end());
+    while (!frontier.empty()) {
+      const ObjectId cur = frontier.back();
+      frontier.pop_back();
+      for (const RelationEdge* r : graph.relationsOf(cur)) {
+        if (r->confidence < config_.min_relation_confidence) continue;
+        if (std::find(config_.coverage_predicates.begin(), config_.coverage_predicates.end(),
+                      r->predicate_name) == config_.coverage_predicates.end()) {
+          continue;
+        }
+        const ObjectId other = r->subject == cur ? r->object : r->subject;
+        const ObjectNode* b = graph.findObject(other);
+        if (!b || !b->is_large) continue;
+        if ((xy(*b) - xy(*a)).norm() > config_.coverage_radius_m) continue;
+        if (take(other)) {
+          frontier.push_back(other);
+          for (const ObjectId d : duplicatesOf(graph, other))
+            if (take(d)) frontier.push_back(d);
+        }
+      }
     }
-    const ObjectId other = r->subject == anchor ? r->object : r->subject;
-    const ObjectNode* b = graph.findObject(other);
-    if (!b || !b->is_large || inspected.count(other) || seen.count(other)) continue;
-    if ((xy(*b) - xy(*a)).norm() > config_.coverage_radius_m) continue;
-    seen.insert(other);
-    out.push_back(other);
   }
   std::sort(out.begin() + 1, out.end());
   return out;
@@ -72,7 +116,10 @@ std::vector<SearchStop> HeuristicPlanner::rankStops(const SceneGraph& graph,
     if (cls && labels.isStuff(*cls) && !listed) continue;
     weight[id] = priors_.weight(state.target_class, o.class_name);
   }
+  // A fragment of an inspected object is inspected too.
   std::set<ObjectId> covered = state.inspected;
+  for (const ObjectId id : state.inspected)
+    for (const ObjectId d : duplicatesOf(graph, id)) covered.insert(d);
   std::vector<SearchStop> stops;
   Vec2 at = state.robot_xy;
   while (true) {
@@ -83,9 +130,19 @@ std::vector<SearchStop> HeuristicPlanner::rankStops(const SceneGraph& graph,
       SearchStop s;
       s.anchor = id;
       s.covers = coverageOf(graph, id, covered);
-      for (const ObjectId c : s.covers) s.prior += weight.count(c) ? weight.at(c) : 0.0;
+      // Prior mass and looking time per physical object: fragments count once.
+      std::vector<const ObjectNode*> distinct;
+      for (const ObjectId c : s.covers) {
+        const ObjectNode* co = graph.findObject(c);
+        if (!co) continue;
+        bool dup = false;
+        for (const ObjectNode* d : distinct) dup = dup || sameObject(*d, *co);
+        if (dup) continue;
+        distinct.push_back(co);
+        s.prior += weight.count(c) ? weight.at(c) : 0.0;
+      }
       s.cost_s = (xy(*o) - at).norm() / config_.speed_mps +
-                 config_.look_time_s * static_cast<double>(s.covers.size());
+                 config_.look_time_s * static_cast<double>(distinct.size());
       s.score = s.prior / std::max(s.cost_s, 1e-6);
       if (!best || s.score > best->score + 1e-12) best = std::move(s);
     }

@@ -45,7 +45,12 @@ struct SearchEpisodeConfig {
   int pixel_stride = 2;
   std::uint32_t min_observations = 3;
   std::size_t min_voxels = 10;
-  std::size_t region_interval = 0;             // pipeline regions only when the planner needs them
+  std::size_t region_interval = 0;  // pipeline regions only when the planner needs them
+  // Predicates the pipeline also takes from the 3D map's geometry when no 2D vote names the pair
+  // (GraphBuilderConfig::geometry_only_predicates; its default is on, in). The search episodes
+  // add the proximity predicates, so objects that stand together are related even when the 2D
+  // graphs of the few keyframes seen so far did not vote for the pair.
+  std::vector<std::string> geometry_only_predicates = {"on", "in", "beside", "in front of"};
   planning::HeuristicPlannerConfig heuristic;  // use_relations is overridden
   void validate() const;                       // throws std::invalid_argument naming the field
 };

@@ -5,10 +5,10 @@
 // and a random start pose. Everything is seeded: the same (world, seed) gives the same scenario.
 //
 // Worlds: "lab" (one 12 m × 9 m lab room: three tables with two chairs each, two shelves, a
-// refrigerator, a couch — the paper's layout) and "apartment" (living room, kitchen, bedroom joined
-// by doors). Neither holds other bottles or backpacks, so "found" means the one target. Any other
-// sim preset or world .yaml also works (then other instances of the target class may exist; only
-// the placed one counts).
+// refrigerator, a couch — the paper's layout) and "apartment" (kitchen – living room – bedroom –
+// bathroom joined by doors, 13 large objects). Neither holds other bottles or backpacks, so "found"
+// means the one target. Any other sim preset or world .yaml also works (then other instances of the
+// target class may exist; only the placed one counts).
 
 #include <cstdint>
 #include <memory>
@@ -50,7 +50,10 @@ struct ScenarioOptions {
   std::string world = "lab";
   std::uint64_t seed = 1;
   std::string target_class;           // empty: backpack for even seeds, bottle for odd
-  double min_start_distance_m = 3.0;  // start at least this far from the target
+  double min_start_distance_m = 4.0;  // start at least this far from the target
+  // Starts are drawn among those from which the target is hidden or at least this far away
+  // (when there are any).
+  double hidden_distance_m = 10.0;
   double robot_radius_m = 0.3;
 };
 

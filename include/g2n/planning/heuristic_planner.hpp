@@ -5,10 +5,13 @@
 //   P(stop) = sum of the prior weights (PriorTable) of the objects the stop inspects,
 //   cost = straight-line travel from the previous stop at the robot's speed + looking time.
 // Without relations a stop inspects one object. With relations a stop at object A also inspects
-// every uninspected large object B related to A by a coverage predicate ("beside", "in front of",
-// "on", …) within coverage_radius_m, so such a group is visited once (the paper's
-// Fig. 5: visiting the table covers the two chairs beside it). Stops are chained greedily from the
-// robot's position; ties break on object id, so plans are deterministic.
+// every uninspected large object B linked to A by coverage predicates ("beside", "in front of",
+// "on", …; transitively, chair – table – chair) within coverage_radius_m of A, so such a group is
+// visited once (the paper's Fig. 5: visiting the table covers the two chairs beside it).
+// In both modes, fragments of one physical object (same class, overlapping footprints: the map
+// may split a table in two) are one candidate, inspected together and counted once. Stops are
+// chained greedily from the robot's position; ties break on object id, so plans are
+// deterministic.
 
 #include <functional>
 #include <set>
@@ -36,8 +39,11 @@ struct HeuristicPlannerConfig {
   std::vector<std::string> coverage_predicates = {"beside",     "in front of", "on",
                                                   "leaning on", "standing on", "sitting on"};
   double min_relation_confidence = 0.0;
-  double speed_mps = 0.5;     // for the travel cost
-  double look_time_s = 3.0;   // per inspected object
+  double speed_mps = 0.5;    // for the travel cost
+  double look_time_s = 3.0;  // per inspected object
+  // Same-class large objects this close (or closer than twice this with overlapping footprints)
+  // are taken as fragments of one object.
+  double duplicate_merge_m = 0.6;
   std::size_t max_stops = 0;  // 0 = all candidates
   void validate() const;      // throws std::invalid_argument naming the field
 };
@@ -59,9 +65,13 @@ class HeuristicPlanner {
   // The stops as a SayNav plan: "navigate; (x, y); Go to A" + "look; (target, A, B …); …" per stop.
   Plan plan(const SceneGraph& graph, const SearchState& state) const;
   // Which uninspected large objects a stop at `anchor` inspects (anchor first). Without
-  // relations: just the anchor.
+  // relations: the anchor and its fragments.
   std::vector<ObjectId> coverageOf(const SceneGraph& graph, ObjectId anchor,
                                    const std::set<ObjectId>& inspected) const;
+
+  // Whether two graph objects look like fragments of one physical object (see above).
+  bool sameObject(const ObjectNode& a, const ObjectNode& b) const;
+  std::vector<ObjectId> duplicatesOf(const SceneGraph& graph, ObjectId id) const;
 
   const HeuristicPlannerConfig& config() const { return config_; }
   HeuristicPlannerConfig& mutableConfig() { return config_; }
