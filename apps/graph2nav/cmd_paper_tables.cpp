@@ -22,6 +22,7 @@ struct PaperTablesCliOptions {
   std::vector<std::string> environments;
   std::optional<double> length_m;
   std::string objects = "large";
+  int threads = 0;
 };
 
 int runPaperTablesCommand(const PaperTablesCliOptions& cli) {
@@ -37,6 +38,8 @@ int runPaperTablesCommand(const PaperTablesCliOptions& cli) {
     throw std::invalid_argument("--objects: expected 'large' or 'all', got '" + cli.objects + "'");
   }
   opts.eval.selection = *selection;
+  if (cli.threads < 0) throw std::invalid_argument("--threads: must be >= 0");
+  opts.threads = cli.threads;
   if (cli.length_m && !(std::isfinite(*cli.length_m) && *cli.length_m > 0.0)) {
     throw std::invalid_argument("--length-m: must be > 0");
   }
@@ -80,6 +83,8 @@ const bool registered = g2n::cli::registerCommand(
                      "Outdoor2|parking); repeatable");
       sub.add_option("--length-m", opts->length_m, "Trajectory length for every environment");
       sub.add_option("--objects", opts->objects, "Evaluated objects: large (default) or all");
+      sub.add_option("--threads", opts->threads,
+                     "Worker threads for simulation and pipelines (0 = all cores, default)");
       return [opts] { return runPaperTablesCommand(*opts); };
     });
 

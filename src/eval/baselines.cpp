@@ -54,42 +54,35 @@ SingleImageBaseline singleImageBaseline(const std::vector<KeyframeObservations>&
 }
 
 SingleFrameRelationBaseline singleFrameRelationBaseline(
-    const std::vector<KeyframeObservations>& observations, const RelationMetrics& relations) {
+    const std::vector<KeyframeRelations2D>& keyframes, const RelationMetrics& relations) {
   SingleFrameRelationBaseline b;
   b.gt_relations = relations.outcomes.size();
   std::map<std::string, std::vector<double>> per_predicate;
   double sum = 0.0;
   for (std::size_t i = 0; i < relations.outcomes.size(); ++i) {
-    const auto& out = relations.outcomes[i];
-    if (!out.subject || !out.object) continue;
-    const ObjectId a = *out.subject;
-    const ObjectId c = *out.object;
-    const bool symmetric = isSymmetricPredicate(out.gt.predicate_name);
+    const io::GtRelation& t = relations.outcomes[i].gt;
+    const bool symmetric = isSymmetricPredicate(t.predicate_name);
     std::size_t appear = 0, right = 0;
-    for (const auto& kf : observations) {
-      bool has_a = false, has_c = false;
-      for (const auto& s : kf.segments) {
-        if (s.object == a) has_a = true;
-        if (s.object == c) has_c = true;
-      }
-      if (!has_a || !has_c) continue;
+    for (const auto& kf : keyframes) {
+      if (!kf.visible.count(t.subject) || !kf.visible.count(t.object)) continue;
       ++appear;
-      const RelationObservation* top = nullptr;
+      const InstanceRelation2D* top = nullptr;
       for (const auto& r : kf.relations) {
-        const bool forward = r.subject_object == a && r.object_object == c;
-        const bool backward = r.subject_object == c && r.object_object == a;
+        const bool forward = r.subject == t.subject && r.object == t.object;
+        const bool backward = r.subject == t.object && r.object == t.subject;
         if (!forward && !backward) continue;
         if (!top || r.score > top->score) top = &r;
       }
-      if (!top || top->predicate != out.gt.predicate) continue;
-      if (top->subject_object == a || symmetric) ++right;
+      if (!top) ++b.keyframes_without_label;  // missed object or no relation between them
+      if (!top || top->predicate != t.predicate) continue;
+      if (top->subject == t.subject || symmetric) ++right;
     }
     if (appear == 0) continue;
     const double acc = static_cast<double>(right) / static_cast<double>(appear);
     ++b.coobserved;
     b.keyframe_judgements += appear;
     b.per_relation_accuracy[i] = acc;
-    per_predicate[out.gt.predicate_name].push_back(acc);
+    per_predicate[t.predicate_name].push_back(acc);
     sum += acc;
   }
   b.accuracy = b.coobserved == 0 ? 0.0 : sum / static_cast<double>(b.coobserved);

@@ -70,7 +70,8 @@ void checkGraphIds(const SceneGraph& graph) {
 EvalReport evaluate(const io::GroundTruth& gt, const SceneGraph& graph,
                     const std::optional<std::vector<KeyframeObservations>>& observations,
                     const std::optional<SensorRig>& rig, const EvalConfig& config,
-                    const LabelSpace& labels) {
+                    const LabelSpace& labels,
+                    const std::optional<std::vector<KeyframeRelations2D>>& keyframes_2d) {
   config.validate();
   checkGroundTruthIds(gt);
   checkGraphIds(graph);
@@ -111,14 +112,6 @@ EvalReport evaluate(const io::GroundTruth& gt, const SceneGraph& graph,
                                           ? ClassCompatibility::withSimilarClasses(labels)
                                           : ClassCompatibility::strict();
     report.single_image = singleImageBaseline(*observations, gt, report.objects, compat);
-    report.single_frame_2d = singleFrameRelationBaseline(*observations, report.relations);
-    std::size_t correct = 0;
-    for (const auto& [index, acc] : report.single_frame_2d->per_relation_accuracy) {
-      if (report.relations.outcomes[index].correct) ++correct;
-    }
-    const std::size_t n = report.single_frame_2d->per_relation_accuracy.size();
-    report.relation_accuracy_on_coobserved =
-        n == 0 ? 0.0 : static_cast<double>(correct) / static_cast<double>(n);
     double graph_sum = 0.0, single_sum = 0.0;
     for (const auto& m : report.objects.matches) {
       const auto it = report.single_image->per_object_error.find(m.gt_instance);
@@ -131,6 +124,16 @@ EvalReport evaluate(const io::GroundTruth& gt, const SceneGraph& graph,
       report.paired_graph_error_m = graph_sum / static_cast<double>(report.paired_objects);
       report.paired_single_image_error_m = single_sum / static_cast<double>(report.paired_objects);
     }
+  }
+  if (keyframes_2d) {
+    report.single_frame_2d = singleFrameRelationBaseline(*keyframes_2d, report.relations);
+    std::size_t correct = 0;
+    for (const auto& [index, acc] : report.single_frame_2d->per_relation_accuracy) {
+      if (report.relations.outcomes[index].correct) ++correct;
+    }
+    const std::size_t n = report.single_frame_2d->per_relation_accuracy.size();
+    report.relation_accuracy_on_coobserved =
+        n == 0 ? 0.0 : static_cast<double>(correct) / static_cast<double>(n);
   }
   return report;
 }
@@ -256,6 +259,7 @@ nlohmann::json toJson(const EvalReport& r) {
                                       {"gt", s.gt_relations},
                                       {"coobserved", s.coobserved},
                                       {"keyframe_judgements", s.keyframe_judgements},
+                                      {"keyframes_without_label", s.keyframes_without_label},
                                       {"per_predicate", s.per_predicate_accuracy}}}};
   } else {
     baselines["single_frame_2d"] = nullptr;
@@ -309,7 +313,7 @@ std::string formatReport(const EvalReport& r) {
                    rel.reported_unjudged);
   if (r.single_frame_2d) {
     s += fmt::format(
-        "  2D graph baseline     {:>6.1f} %   ({} relations seen together, {} "
+        "  2D graph baseline     {:>6.1f} %   ({} relations in view together, {} "
         "keyframe judgements)\n",
         100.0 * r.single_frame_2d->accuracy, r.single_frame_2d->coobserved,
         r.single_frame_2d->keyframe_judgements);

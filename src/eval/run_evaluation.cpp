@@ -33,7 +33,10 @@ EvalReport evaluateRun(const std::filesystem::path& run_dir, const std::filesyst
     observations = readObservations(obs_file, labels);
     checkObservationsAgainstGraph(*observations, graph, obs_file.string());
   }
-  return evaluate(gt, graph, observations, rig, config, labels);
+  std::optional<std::vector<KeyframeRelations2D>> keyframes_2d;
+  if (fs::exists(seq_dir / "sequence.json"))
+    keyframes_2d = loadKeyframeRelations2D(seq_dir, labels);
+  return evaluate(gt, graph, observations, rig, config, labels, keyframes_2d);
 }
 
 }  // namespace g2n::eval

@@ -1,10 +1,14 @@
 #include "g2n/experiments/paper_tables.hpp"
 
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -52,7 +56,7 @@ void PaperTablesOptions::validate() const {
                                   "Outdoor2|parking)");
     }
   }
-  if (sim_threads < 0) throw std::invalid_argument("PaperTablesOptions.sim_threads: must be >= 0");
+  if (threads < 0) throw std::invalid_argument("PaperTablesOptions.threads: must be >= 0");
   pipeline.validate();
   eval.validate();
 }
@@ -66,9 +70,9 @@ std::vector<SequenceRun> runPipelines(
   }
   const std::size_t n = reader.size();
   std::vector<SequenceRun> runs(configs.size());
-  // One pass: each keyframe is read once and given to every pipeline in turn. (The pipelines are
-  // independent but run on this thread: Graph2Nav makes no promise about running several
-  // instances concurrently.)
+  // One pass: each keyframe is read once and given to every pipeline. The pipelines share no
+  // mutable state (each owns its map, extractor and builder), so one keyframe's calls run as
+  // parallel tasks; a pipeline is only touched by one task at a time.
   std::vector<std::unique_ptr<Graph2Nav>> pipelines;
   std::vector<double> seconds(configs.size(), 0.0);
   for (const auto& c : configs)
@@ -85,7 +89,7 @@ std::vector<SequenceRun> runPipelines(
       updates.push_back(std::move(poses));
       pending.erase(pending.begin());
     }
-    for (std::size_t v = 0; v < pipelines.size(); ++v) {
+    tbb::parallel_for(std::size_t{0}, pipelines.size(), [&](std::size_t v) {
       const auto t0 = std::chrono::steady_clock::now();
       try {
         pipelines[v]->addKeyframe(kf, psg);
@@ -95,10 +99,10 @@ std::vector<SequenceRun> runPipelines(
       }
       for (const auto& poses : updates) pipelines[v]->applyPoseUpdates(poses);
       seconds[v] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
+    });
     if (progress) progress(i + 1, n);
   }
-  for (std::size_t v = 0; v < pipelines.size(); ++v) {
+  tbb::parallel_for(std::size_t{0}, pipelines.size(), [&](std::size_t v) {
     const auto t0 = std::chrono::steady_clock::now();
     pipelines[v]->finalize();
     runs[v].graph = pipelines[v]->graph();
@@ -107,8 +111,8 @@ std::vector<SequenceRun> runPipelines(
     runs[v].keyframes = n;
     runs[v].seconds =
         seconds[v] + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    pipelines[v].reset();  // free the map before the next one is finalized
-  }
+    pipelines[v].reset();  // free the map as soon as its graph is out
+  });
   return runs;
 }
 
@@ -127,15 +131,28 @@ PaperTablesResult runPaperTables(const PaperTablesOptions& options,
     if (wanted) envs.push_back(e);
   }
   fs::create_directories(options.out_dir);
-  // Each environment: simulation (weight 1) and the three pipeline runs (weight 1).
+  std::optional<tbb::global_control> limit;
+  if (options.threads > 0) {
+    limit.emplace(tbb::global_control::max_allowed_parallelism,
+                  static_cast<std::size_t>(options.threads));
+  }
+  // Each environment: simulation (weight 1) and the three pipeline runs (weight 1). The
+  // environments run as parallel tasks; progress sums their fractions.
   const double steps = 2.0 * static_cast<double>(envs.size());
-  auto report = [&](double step, const std::string& note) {
-    if (progress) progress(std::clamp(step / steps, 0.0, 1.0), note);
+  std::vector<double> env_progress(envs.size(), 0.0);
+  std::mutex progress_mutex;
+  auto report = [&](std::size_t k, double step, const std::string& note) {
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    env_progress[k] = step;
+    double total = 0.0;
+    for (const double p : env_progress) total += p;
+    if (progress) progress(std::clamp(total / steps, 0.0, 1.0), note);
   };
 
-  for (std::size_t k = 0; k < envs.size(); ++k) {
+  result.environments.resize(envs.size());
+  tbb::parallel_for(std::size_t{0}, envs.size(), [&](std::size_t k) {
     const auto& env = envs[k];
-    EnvironmentResult er;
+    EnvironmentResult& er = result.environments[k];
     er.environment = env;
     const fs::path env_dir = options.out_dir / env.world;
     er.sequence_dir = env_dir / "sequence";
@@ -147,9 +164,9 @@ PaperTablesResult runPaperTables(const PaperTablesOptions& options,
     sim_options.noise = options.noise;
     sim_options.length_m =
         options.length_m.value_or(options.quick ? env.quick_length_m : env.length_m);
-    sim_options.threads = options.sim_threads;
+    sim_options.threads = 0;  // the job's limit above applies
     er.simulation = sim::simulate(sim_options, er.sequence_dir, [&](std::size_t d, std::size_t t) {
-      report(2.0 * k + (t == 0 ? 0.0 : double(d) / double(t)),
+      report(k, t == 0 ? 0.0 : double(d) / double(t),
              env.world + ": simulating " + std::to_string(d) + "/" + std::to_string(t));
     });
 
@@ -160,7 +177,7 @@ PaperTablesResult runPaperTables(const PaperTablesOptions& options,
       configs.push_back(c);
     }
     const auto runs = runPipelines(er.sequence_dir, configs, [&](std::size_t d, std::size_t t) {
-      report(2.0 * k + 1.0 + (t == 0 ? 0.0 : double(d) / double(t)),
+      report(k, 1.0 + (t == 0 ? 0.0 : double(d) / double(t)),
              env.world + ": building graphs " + std::to_string(d) + "/" + std::to_string(t));
     });
 
@@ -168,6 +185,7 @@ PaperTablesResult runPaperTables(const PaperTablesOptions& options,
     const auto gt = reader.groundTruth();
     if (!gt) throw std::runtime_error(er.sequence_dir.string() + ": no gt/ directory");
     er.kind = eval::environmentOf(*gt);
+    const auto keyframes_2d = eval::loadKeyframeRelations2D(er.sequence_dir);
     for (std::size_t v = 0; v < configs.size(); ++v) {
       const RelationSource source = relationVariants()[v];
       const fs::path run_dir = env_dir / ("run-" + std::string(toString(source)));
@@ -175,15 +193,14 @@ PaperTablesResult runPaperTables(const PaperTablesOptions& options,
       io::writeGraphJson(run_dir / "graph.json", runs[v].graph, LabelSpace::psg());
       io::writeFileAtomic(run_dir / "observations.jsonl",
                           eval::formatObservations(runs[v].observations));
-      auto rep =
-          eval::evaluate(*gt, runs[v].graph, runs[v].observations, reader.info().rig, options.eval);
+      auto rep = eval::evaluate(*gt, runs[v].graph, runs[v].observations, reader.info().rig,
+                                options.eval, LabelSpace::psg(), keyframes_2d);
       io::writeFileAtomic(run_dir / "eval.json", eval::toJson(rep).dump(1) + "\n");
       er.reports.emplace(source, std::move(rep));
       er.run_seconds[source] = runs[v].seconds;
     }
-    result.environments.push_back(std::move(er));
-    report(2.0 * (k + 1), env.world + ": done");
-  }
+    report(k, 2.0, env.world + ": done");
+  });
 
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const fs::path plots_dir = options.out_dir / "plots";

@@ -269,7 +269,10 @@ std::string paperTablesMarkdown(const PaperTablesResult& r) {
   s += "\n";
   auto row = [&](const std::string& name,
                  const std::function<std::string(const EnvironmentResult&)>& f) {
-    s += "| " + name + " |";
+    // Appended piece by piece: "| " + name trips GCC 12's false -Wrestrict.
+    s += "| ";
+    s += name;
+    s += " |";
     for (const auto& e : r.environments) s += " " + f(e) + " |";
     s += "\n";
   };
@@ -325,7 +328,7 @@ std::string paperTablesMarkdown(const PaperTablesResult& r) {
   };
   const auto in_f = pooled(eval::Environment::kIndoor, RelationSource::kFused);
   const auto out_f = pooled(eval::Environment::kOutdoor, RelationSource::kFused);
-  s += format("| **2D graph baseline (ours)** | %s (%zu relations seen together) | %s (%zu) |\n",
+  s += format("| **2D graph baseline (ours)** | %s (%zu relations in view together) | %s (%zu) |\n",
               pct(in_f.baseline_2d_accuracy).c_str(), in_f.coobserved,
               pct(out_f.baseline_2d_accuracy).c_str(), out_f.coobserved);
   s += format("| **Graph2Nav fused (ours)** | %s (%zu/%zu) | %s (%zu/%zu) |\n",

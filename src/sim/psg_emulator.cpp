@@ -785,7 +785,7 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
     return true;
   };
   struct VisibleRelation {
-    std::int32_t s = kNone, o = kNone;
+    std::uint64_t subject = 0, object = 0;  // true instances
     PredicateId predicate = 0;
   };
   std::vector<VisibleRelation> visible_relations;
@@ -803,7 +803,7 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
     if (!a.visible || !b.visible) continue;
     ++stats.true_relations_visible;
     const std::int32_t sa = mainSegment(a), sb = mainSegment(b);
-    visible_relations.push_back(VisibleRelation{sa, sb, r.predicate});
+    visible_relations.push_back(VisibleRelation{r.subject, r.object, r.predicate});
     if (sa == kNone || sb == kNone || sa == sb) continue;
     // Viewpoint: looking along the line joining the pair hides "beside" / "in front of".
     double cos_view = 0.0;
@@ -880,23 +880,54 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
     }
   }
 
-  // Judged on the final output, as an evaluation would: a spurious guess may hit a true triple.
-  std::unordered_set<std::uint64_t> emitted_pairs;
-  for (const Relation2D& rel : graph.relations)
-    emitted_pairs.insert(tripleKey(rel.subject, rel.object, 0));
+  // Judged on the final output as eval's 2D-graph baseline judges a keyframe (any segment of
+  // either object, top score, either direction): a spurious guess may hit a true triple, and a
+  // confident spurious relation on a true pair makes it wrong.
   for (const VisibleRelation& vr : visible_relations) {
-    if (vr.s == kNone || vr.o == kNone || vr.s == vr.o) continue;
-    if (emitted_pairs.count(
-            tripleKey(static_cast<std::size_t>(vr.s), static_cast<std::size_t>(vr.o), 0))) {
-      ++stats.true_relations_emitted;
+    const Relation2D* top = nullptr;
+    bool forward_top = false;
+    for (const Relation2D& rel : graph.relations) {
+      const std::uint64_t is = result.sources[rel.subject].instance;
+      const std::uint64_t io = result.sources[rel.object].instance;
+      const bool forward = is == vr.subject && io == vr.object;
+      const bool backward = is == vr.object && io == vr.subject;
+      if (!forward && !backward) continue;
+      if (!top || rel.score > top->score) {
+        top = &rel;
+        forward_top = forward;
+      }
     }
-    if (emitted.count(tripleKey(static_cast<std::size_t>(vr.s), static_cast<std::size_t>(vr.o),
-                                vr.predicate))) {
+    if (!top) continue;
+    ++stats.true_relations_emitted;
+    const bool symmetric = labels_.predicateName(vr.predicate) == "beside";
+    if (top->predicate == vr.predicate && (forward_top || symmetric)) {
       ++stats.true_relations_correct;
     }
   }
+  for (const std::size_t li : by_instance) {
+    if (locals[li].visible) result.visible_instances.push_back(locals[li].instance);
+  }
+  std::sort(result.visible_instances.begin(), result.visible_instances.end());
+  result.visible_instances.erase(
+      std::unique(result.visible_instances.begin(), result.visible_instances.end()),
+      result.visible_instances.end());
   stats.relations_emitted = graph.relations.size();
   return result;
+}
+
+std::string frameTruthJsonLine(KeyframeId frame, const EmulationResult& result) {
+  std::string line = "{\"frame\": " + std::to_string(frame) + ", \"visible\": [";
+  for (std::size_t i = 0; i < result.visible_instances.size(); ++i) {
+    if (i) line += ", ";
+    line += std::to_string(result.visible_instances[i]);
+  }
+  line += "], \"segments\": [";
+  for (std::size_t i = 0; i < result.sources.size(); ++i) {
+    if (i) line += ", ";
+    line += std::to_string(result.sources[i].instance);
+  }
+  line += "]}";
+  return line;
 }
 
 }  // namespace g2n::sim

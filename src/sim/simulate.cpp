@@ -8,7 +8,10 @@
 #include <cmath>
 #include <mutex>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
+#include "g2n/io/atomic_file.hpp"
 #include "g2n/io/sequence.hpp"
 #include "g2n/sim/occupancy_grid.hpp"
 #include "g2n/sim/world_builder.hpp"
@@ -164,6 +167,7 @@ SimulateSummary simulate(const SimulateOptions& options, const fs::path& out_dir
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
   const std::size_t total = truth.size();
+  std::vector<std::string> frame_truth(total);  // gt/frames.jsonl, one line per keyframe
   tbb::parallel_for(std::size_t{0}, total, [&](std::size_t i) {
     const KeyframeId id = truth[i].frame;
     const Isometry3 T_world_camera = truth[i].T_world_sensor * T_sensor_camera;
@@ -177,15 +181,19 @@ SimulateSummary simulate(const SimulateOptions& options, const fs::path& out_dir
     } else {
       io::writeDepth(out_dir, id, f.depth_m, cam.intrinsics.depth_scale);
     }
-    const PanopticGraph2D g =
-        emulator.emulate(makeTrueFrame(f, cam.intrinsics, T_world_camera, id), gt);
-    io::writePsgFrame(out_dir, id, g, labels);
+    const EmulationResult emulated =
+        emulator.emulateWithStats(makeTrueFrame(f, cam.intrinsics, T_world_camera, id), gt);
+    io::writePsgFrame(out_dir, id, emulated.graph, labels);
+    frame_truth[i] = frameTruthJsonLine(id, emulated);
     const std::size_t n = ++done;
     if (progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
       progress(n, total);
     }
   });
+  std::string frames_jsonl;
+  for (const std::string& line : frame_truth) frames_jsonl += line + "\n";
+  io::writeFileAtomic(out_dir / "gt" / "frames.jsonl", frames_jsonl);
 
   SimulateSummary s;
   s.keyframes = total;

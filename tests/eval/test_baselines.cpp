@@ -2,6 +2,7 @@
 
 #include "eval/eval_fixtures.hpp"
 #include "g2n/eval/baselines.hpp"
+#include "g2n/eval/keyframe_relations_2d.hpp"
 #include "g2n/eval/observations.hpp"
 
 namespace g2n::eval {
@@ -168,22 +169,96 @@ TEST(Baselines, SingleImageUsesThe2dClassAndSkipsSegmentsWithoutPoints) {
   EXPECT_NEAR(b.centroid_error.mean, 0.0, 1e-12);
 }
 
-TEST(Baselines, SingleFrame2dAveragesOverCoobservingKeyframes) {
+// Keyframes of the 2D graph on true instances (chair 1, table 2, tv 3).
+std::vector<KeyframeRelations2D> keyframes2d() {
+  const auto& labels = LabelSpace::psg();
+  const PredicateId beside = *labels.predicateId("beside");
+  const PredicateId front = *labels.predicateId("in front of");
+  const PredicateId on = *labels.predicateId("on");
+  return {
+      // 0: chair beside table (right); table "on" tv: the tv relation swapped (wrong).
+      {0, {1, 2, 3}, {{1, 2, beside, 0.7}, {2, 3, on, 0.6}}},
+      // 1: top label of chair-table is "in front of" (wrong), "beside" reversed scores lower.
+      {1, {1, 2}, {{1, 2, front, 0.9}, {2, 1, beside, 0.5}}},
+      // 2: only the chair appears: not a judgement.
+      {2, {1}, {}},
+      // 3: both appear but the 2D graph missed the table: no label, wrong.
+      {3, {1, 2}, {{1, 0, beside, 0.8}}},
+      // 4: "beside" is symmetric: reversed is right.
+      {4, {1, 2, 7}, {{2, 1, beside, 0.6}}},
+  };
+}
+
+TEST(Baselines, SingleFrame2dAveragesOverKeyframesWhereBothAppear) {
   const auto s = scene();
-  const auto obs = parseObservations(kObservations, "x");
-  const auto b = singleFrameRelationBaseline(obs, s.relations);
-  // chair beside table: keyframe 0 right; keyframe 1's top label is "in front of": wrong;
-  // keyframe 2 shows only the chair. -> 0.5
-  // tv on table: keyframe 0 only, with the subject and object swapped: wrong. -> 0.0
+  const auto b = singleFrameRelationBaseline(keyframes2d(), s.relations);
+  // chair beside table: keyframes 0, 1, 3, 4 show both; right in 0 and 4 -> 0.5.
+  // tv on table: keyframe 0 only, subject and object swapped: wrong -> 0.0.
   EXPECT_EQ(b.gt_relations, 2u);
   EXPECT_EQ(b.coobserved, 2u);
-  EXPECT_EQ(b.keyframe_judgements, 3u);
+  EXPECT_EQ(b.keyframe_judgements, 5u);
+  EXPECT_EQ(b.keyframes_without_label, 1u);
   EXPECT_DOUBLE_EQ(b.per_relation_accuracy.at(0), 0.5);
   EXPECT_DOUBLE_EQ(b.per_relation_accuracy.at(1), 0.0);
   EXPECT_DOUBLE_EQ(b.accuracy, 0.25);
   EXPECT_DOUBLE_EQ(b.per_predicate_accuracy.at("beside"), 0.5);
   // The fused graph has both right.
   EXPECT_DOUBLE_EQ(s.relations.accuracy, 1.0);
+}
+
+TEST(Baselines, SingleFrame2dSkipsRelationsNeverInViewTogether) {
+  const auto s = scene();
+  const std::vector<KeyframeRelations2D> kfs = {{0, {1, 3}, {}}, {1, {2}, {}}};
+  const auto b = singleFrameRelationBaseline(kfs, s.relations);
+  EXPECT_EQ(b.coobserved, 0u);
+  EXPECT_EQ(b.keyframe_judgements, 0u);
+  EXPECT_DOUBLE_EQ(b.accuracy, 0.0);
+}
+
+TEST(FrameTruth, ParsesAndMapsSegmentsToInstances) {
+  const auto f = parseFrameTruth(
+      "{\"frame\": 4, \"visible\": [3, 7], \"segments\": [7, 0, 3]}\n\n"
+      "{\"frame\": 5, \"visible\": [], \"segments\": []}\n",
+      "frames.jsonl");
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f[0].frame, 4u);
+  EXPECT_EQ(f[0].visible, (std::set<std::uint64_t>{3, 7}));
+  EXPECT_EQ(f[0].segment_instances, (std::vector<std::uint64_t>{7, 0, 3}));
+  PanopticGraph2D g;
+  g.segments.resize(3);
+  g.relations = {Relation2D{2, 0, 3, 0.75f}, Relation2D{1, 2, 2, 0.5f}};
+  const auto k = relationsOnInstances(f[0], g, "psg/000004.json");
+  ASSERT_EQ(k.relations.size(), 2u);
+  EXPECT_EQ(k.relations[0].subject, 3u);
+  EXPECT_EQ(k.relations[0].object, 7u);
+  EXPECT_EQ(k.relations[0].predicate, 3);
+  EXPECT_DOUBLE_EQ(k.relations[0].score, 0.75);
+  EXPECT_EQ(k.relations[1].subject, 0u);  // a hallucinated segment
+  g.segments.resize(2);
+  EXPECT_THROW(relationsOnInstances(f[0], g, "psg/000004.json"), std::runtime_error);
+}
+
+TEST(FrameTruth, BadLinesNameFileLineAndField) {
+  auto message = [](const std::string& text) {
+    try {
+      parseFrameTruth(text, "gt/frames.jsonl");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("{\"frame\": 1, \"visible\": []}").find("gt/frames.jsonl:1: segments: missing"),
+            std::string::npos);
+  EXPECT_NE(message("\n{\"frame\": 1, \"visible\": [-2], \"segments\": []}")
+                .find("gt/frames.jsonl:2: visible[0]: expected a non-negative integer"),
+            std::string::npos);
+  EXPECT_NE(message("{\"frame\": 1, \"visible\": 3, \"segments\": []}")
+                .find("visible: expected an array"),
+            std::string::npos);
+  EXPECT_NE(message("{frame").find("gt/frames.jsonl:1: malformed JSON"), std::string::npos);
+  EXPECT_NE(message("{\"visible\": [], \"segments\": []}").find("frame: missing"),
+            std::string::npos);
+  EXPECT_NE(message("[1]").find("expected a JSON object"), std::string::npos);
 }
 
 }  // namespace

@@ -47,8 +47,13 @@ std::vector<KeyframeObservations> observations() {
   return {kf};
 }
 
+// Keyframe 0's 2D graph on true instances: chair "in front of" table (wrong); the tv appears
+// but has no relation (wrong).
+std::vector<KeyframeRelations2D> keyframes2d() { return {{0, {1, 2, 3}, {{1, 2, 1, 0.8}}}}; }
+
 TEST(Evaluation, ReportCombinesAllParts) {
-  const auto r = evaluate(groundTruth(), graph(), observations(), std::nullopt);
+  const auto r = evaluate(groundTruth(), graph(), observations(), std::nullopt, {},
+                          LabelSpace::psg(), keyframes2d());
   EXPECT_EQ(r.environment, Environment::kIndoor);
   EXPECT_FALSE(r.visibility_filtered);
   EXPECT_DOUBLE_EQ(r.objects.gate_m, 1.0);
@@ -59,7 +64,7 @@ TEST(Evaluation, ReportCombinesAllParts) {
   EXPECT_NEAR(r.single_image->centroid_error.mean, (0.6 + 0.3) / 2.0, 1e-12);
   ASSERT_TRUE(r.single_frame_2d);
   EXPECT_DOUBLE_EQ(r.single_frame_2d->accuracy, 0.0);
-  // Both pairs appear in keyframe 0 (the tv segment without points too): the graph has 1 of 2.
+  // Both pairs appear in keyframe 0: the graph has 1 of 2.
   EXPECT_EQ(r.single_frame_2d->coobserved, 2u);
   EXPECT_DOUBLE_EQ(*r.relation_accuracy_on_coobserved, 0.5);
   EXPECT_EQ(r.paired_objects, 2u);
@@ -86,6 +91,7 @@ TEST(Evaluation, OutdoorGateAndNoObservations) {
   EXPECT_EQ(r.environment, Environment::kOutdoor);
   EXPECT_DOUBLE_EQ(r.objects.gate_m, 2.0);
   EXPECT_FALSE(r.single_image);
+  EXPECT_FALSE(r.single_frame_2d);
   const auto j = toJson(r);
   EXPECT_TRUE(j["baselines"]["single_image"].is_null());
   EXPECT_TRUE(j["baselines"]["single_frame_2d"].is_null());

@@ -10,15 +10,20 @@
 //    most points is that keyframe's view. Per true object, the error is the mean over the
 //    keyframes that observed it; the baseline is the mean (and median) over objects.
 //  - 2D graph (Table II): for a true relation (s, p, o), each keyframe in which both objects
-//    appear (both have a segment there) labels the pair with its highest-scoring 2D relation
-//    between them (either direction; none = wrong). Per relation, accuracy is the share of
-//    those keyframes whose label is right (direction rules as in relation_metrics.hpp) — the
-//    expected accuracy of one 2D graph; the baseline is the mean over relations that appear
-//    together in at least one keyframe.
+//    appear — both have at least the noise profile's visible_min_pixels pixels in the frame
+//    (gt/frames.jsonl), the same "visible" the PSG emulator is calibrated on — is judged on that
+//    keyframe's own 2D graph (psg/NNNNNN.json, segments identified with true objects by the
+//    simulator): its highest-scoring relation between a segment of s and a segment of o (either
+//    direction) must carry p in the right direction (rules as in relation_metrics.hpp). No such
+//    relation — either object missed, or the pair left unrelated — is wrong. Per relation,
+//    accuracy is the share of those keyframes that are right — the expected accuracy of one 2D
+//    graph; the baseline is the mean over relations that appear together in at least one
+//    keyframe. It does not depend on the 3D pipeline (identity comes from the simulator).
 
 #include <map>
 #include <vector>
 
+#include "g2n/eval/keyframe_relations_2d.hpp"
 #include "g2n/eval/observations.hpp"
 #include "g2n/eval/relation_metrics.hpp"
 
@@ -38,6 +43,7 @@ struct SingleFrameRelationBaseline {
   std::size_t gt_relations = 0;  // evaluated true relations
   std::size_t coobserved = 0;    // of those, with >= 1 keyframe showing both objects
   std::size_t keyframe_judgements = 0;
+  std::size_t keyframes_without_label = 0;  // judgements with no 2D relation on the pair
   double accuracy = 0.0;  // mean over co-observed relations of per-relation accuracy
   std::map<std::size_t, double> per_relation_accuracy;   // index into RelationMetrics::outcomes
   std::map<std::string, double> per_predicate_accuracy;  // mean over co-observed relations
@@ -49,6 +55,6 @@ SingleImageBaseline singleImageBaseline(const std::vector<KeyframeObservations>&
 
 // `relations`: the graph's evaluation (its outcomes are the evaluated true relations).
 SingleFrameRelationBaseline singleFrameRelationBaseline(
-    const std::vector<KeyframeObservations>& observations, const RelationMetrics& relations);
+    const std::vector<KeyframeRelations2D>& keyframes, const RelationMetrics& relations);
 
 }  // namespace g2n::eval

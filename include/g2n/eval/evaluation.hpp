@@ -36,7 +36,7 @@ struct EvalReport {
   RelationMetrics relations;
   RegionMetrics regions;
   std::optional<SingleImageBaseline> single_image;             // needs observations
-  std::optional<SingleFrameRelationBaseline> single_frame_2d;  // needs observations
+  std::optional<SingleFrameRelationBaseline> single_frame_2d;  // needs keyframes_2d
   // The graph on the relations the 2D baseline could judge (same denominator as the baseline).
   std::optional<double> relation_accuracy_on_coobserved;
   // Objects matched by the graph and seen by the single-image baseline: both means on them.
@@ -46,15 +46,19 @@ struct EvalReport {
 };
 
 // `rig`: sensor calibration for the in-view filter (nullopt: every evaluated object counts).
-// `observations`: nullopt leaves the baselines out.
-EvalReport evaluate(const io::GroundTruth& gt, const SceneGraph& graph,
-                    const std::optional<std::vector<KeyframeObservations>>& observations,
-                    const std::optional<SensorRig>& rig, const EvalConfig& config = {},
-                    const LabelSpace& labels = LabelSpace::psg());
+// `observations`: nullopt leaves the single-image baseline out; `keyframes_2d` (the sequence's
+// 2D graphs on true instances, loadKeyframeRelations2D): nullopt leaves the 2D-graph baseline out.
+EvalReport evaluate(
+    const io::GroundTruth& gt, const SceneGraph& graph,
+    const std::optional<std::vector<KeyframeObservations>>& observations,
+    const std::optional<SensorRig>& rig, const EvalConfig& config = {},
+    const LabelSpace& labels = LabelSpace::psg(),
+    const std::optional<std::vector<KeyframeRelations2D>>& keyframes_2d = std::nullopt);
 
-// Reads RUN_DIR/graph.json, RUN_DIR/observations.jsonl (baselines are left out when absent) and
-// GT_DIR (readGroundTruth; the rig comes from GT_DIR/../sequence.json when it exists). Errors
-// name the file and the field.
+// Reads RUN_DIR/graph.json, RUN_DIR/observations.jsonl (single-image baseline left out when
+// absent) and GT_DIR (readGroundTruth; the rig comes from GT_DIR/../sequence.json when it
+// exists; the 2D-graph baseline from GT_DIR/frames.jsonl and GT_DIR/../psg/ when frames.jsonl
+// exists). Errors name the file and the field.
 EvalReport evaluateRun(const std::filesystem::path& run_dir, const std::filesystem::path& gt_dir,
                        const EvalConfig& config = {}, const LabelSpace& labels = LabelSpace::psg());
 

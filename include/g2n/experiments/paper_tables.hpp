@@ -60,7 +60,9 @@ struct PaperTablesOptions {
   std::optional<double> length_m;         // overrides every environment's length
   PipelineConfig pipeline;                // relations are set per variant
   eval::EvalConfig eval;
-  int sim_threads = 0;    // 0 = all cores
+  // Worker threads for the whole job (TBB: the environments, the three pipelines of each
+  // keyframe and the simulator's frames run as parallel tasks); 0 = all cores.
+  int threads = 0;
   void validate() const;  // throws std::invalid_argument naming the field
 };
 
@@ -73,7 +75,8 @@ struct SequenceRun {
 };
 // Runs one pipeline per entry of `configs` over the g2n-seq/1 directory in a single pass
 // (keyframes are read once), applying pose_updates.jsonl as the batches arrive, then finalizes.
-// progress(done, total) per keyframe (all pipelines).
+// The pipelines of one keyframe run as parallel TBB tasks (each instance is used by one task at a
+// time); the result equals a sequential run. progress(done, total) per keyframe (all pipelines).
 std::vector<SequenceRun> runPipelines(
     const std::filesystem::path& sequence_dir, const std::vector<PipelineConfig>& configs,
     const std::function<void(std::size_t, std::size_t)>& progress);

@@ -6,6 +6,7 @@
 // frame (1, 2, ...), never the ground-truth instance ids.
 
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -44,9 +45,11 @@ struct EmulationStats {
   std::size_t detected_stuff_classes = 0;
   // relations
   std::size_t true_relations_visible = 0;  // GT relations whose subject and object are visible
-  // Of those, judged on the final output: some relation from the subject's to the object's
-  // (main) segment exists / one with the true predicate exists. correct / visible is the
-  // single-frame relation accuracy (paper Table II baseline).
+  // Of those, judged on the final output as `graph2nav eval`'s 2D-graph baseline judges one
+  // keyframe (docs/RESULTS.md): emitted = some relation joins a segment of the subject and a
+  // segment of the object (either direction); correct = the highest-scoring of those carries the
+  // true predicate in the true direction ("beside" is symmetric). A missed object is wrong.
+  // correct / visible is the single-frame relation accuracy (paper Table II baseline).
   std::size_t true_relations_emitted = 0;
   std::size_t true_relations_correct = 0;
   std::size_t predicate_confusions = 0;  // emitted with a confused predicate
@@ -66,8 +69,18 @@ struct SegmentSource {
 struct EmulationResult {
   PanopticGraph2D graph;
   std::vector<SegmentSource> sources;  // parallel to graph.segments
+  // True instances (things and stuff) with >= visible_min_pixels pixels in the frame, ascending:
+  // the objects that "appear" in this keyframe.
+  std::vector<std::uint64_t> visible_instances;
   EmulationStats stats;
 };
+
+// One line of gt/frames.jsonl (written by sim::simulate, read by eval/frame_truth.hpp): what
+// the emulator knows about keyframe `frame`'s 2D graph, without the trailing newline:
+//   {"frame": 12, "visible": [3, 7, 9], "segments": [7, 0, 3]}
+// "visible": result.visible_instances; "segments": the true instance of each output segment, in
+// psg/NNNNNN.json segments_info order (0 = hallucinated; a fragment names its object).
+std::string frameTruthJsonLine(KeyframeId frame, const EmulationResult& result);
 
 class PsgEmulator {
  public:

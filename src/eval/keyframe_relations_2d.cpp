@@ -1,0 +1,106 @@
+#include "g2n/eval/keyframe_relations_2d.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "g2n/io/sequence.hpp"
+
+namespace g2n::eval {
+
+namespace {
+
+using json = nlohmann::json;
+
+std::uint64_t asInstance(const json& v, const std::string& where) {
+  if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<std::int64_t>() >= 0)) {
+    throw std::runtime_error(where + ": expected a non-negative integer, got " + v.dump());
+  }
+  return v.get<std::uint64_t>();
+}
+
+const json& requireArray(const json& j, const char* key, const std::string& where) {
+  const auto it = j.find(key);
+  if (it == j.end()) throw std::runtime_error(where + key + ": missing");
+  if (!it->is_array()) throw std::runtime_error(where + key + ": expected an array");
+  return *it;
+}
+
+}  // namespace
+
+std::vector<FrameTruth> parseFrameTruth(const std::string& text, const std::string& source_name) {
+  std::vector<FrameTruth> out;
+  std::istringstream in(text);
+  std::string line;
+  std::size_t line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = source_name + ":" + std::to_string(line_no) + ": ";
+    json j;
+    try {
+      j = json::parse(line);
+    } catch (const json::parse_error& e) {
+      throw std::runtime_error(where + "malformed JSON (" + e.what() + ")");
+    }
+    if (!j.is_object()) throw std::runtime_error(where + "expected a JSON object");
+    FrameTruth f;
+    const auto it = j.find("frame");
+    if (it == j.end()) throw std::runtime_error(where + "frame: missing");
+    f.frame = static_cast<KeyframeId>(asInstance(*it, where + "frame"));
+    const json& visible = requireArray(j, "visible", where);
+    for (std::size_t i = 0; i < visible.size(); ++i) {
+      f.visible.insert(asInstance(visible[i], where + "visible[" + std::to_string(i) + "]"));
+    }
+    const json& segments = requireArray(j, "segments", where);
+    for (std::size_t i = 0; i < segments.size(); ++i) {
+      f.segment_instances.push_back(
+          asInstance(segments[i], where + "segments[" + std::to_string(i) + "]"));
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::vector<FrameTruth> readFrameTruth(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parseFrameTruth(text.str(), file.string());
+}
+
+KeyframeRelations2D relationsOnInstances(const FrameTruth& truth, const PanopticGraph2D& graph,
+                                         const std::string& source_name) {
+  if (graph.segments.size() != truth.segment_instances.size()) {
+    throw std::runtime_error(source_name + ": frame " + std::to_string(truth.frame) + " has " +
+                             std::to_string(graph.segments.size()) +
+                             " segments but gt/frames.jsonl lists " +
+                             std::to_string(truth.segment_instances.size()));
+  }
+  KeyframeRelations2D k;
+  k.frame = truth.frame;
+  k.visible = truth.visible;
+  for (const Relation2D& r : graph.relations) {
+    k.relations.push_back(InstanceRelation2D{truth.segment_instances.at(r.subject),
+                                             truth.segment_instances.at(r.object), r.predicate,
+                                             static_cast<double>(r.score)});
+  }
+  return k;
+}
+
+std::optional<std::vector<KeyframeRelations2D>> loadKeyframeRelations2D(
+    const std::filesystem::path& sequence_dir, const LabelSpace& labels) {
+  const std::filesystem::path file = sequence_dir / "gt" / "frames.jsonl";
+  if (!std::filesystem::exists(file)) return std::nullopt;
+  std::vector<KeyframeRelations2D> out;
+  for (const FrameTruth& f : readFrameTruth(file)) {
+    const PanopticGraph2D g = io::readPsgFrame(sequence_dir, f.frame, labels);
+    out.push_back(relationsOnInstances(
+        f, g, (sequence_dir / "psg" / io::frameFileName(f.frame, "json")).string()));
+  }
+  return out;
+}
+
+}  // namespace g2n::eval
