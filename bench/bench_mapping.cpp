@@ -237,6 +237,10 @@ void BM_IntegrateAtKeyframe(benchmark::State& state) {
   Isometry3 T = benchworld::corridorCameraPose(std::fmod(x, 3.0));
   T.translation().x() = x;
   const KeyframeId id = 1000000;
+  // One untimed round first: the table grows (rehashes) at most once for the extra frame.
+  map.integrate(id, T, cloud);
+  map.deintegrate(id);
+  map.clearDirty();
   for (auto _ : state) {
     map.integrate(id, T, cloud);
     state.PauseTiming();

@@ -404,12 +404,50 @@ void SemanticVoxelMap::markRemoved(std::uint64_t packed, const VoxelData& d) {
 // ---------------------------------------------------------------------------------------------
 // Applying one keyframe's aggregate
 
-bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign) {
-  constexpr std::size_t kPrefetch = 16;
+void SemanticVoxelMap::orderForApply() const {
   const std::size_t n = local_voxels_.size();
+  apply_order_.resize(n);
+  // A table much larger than the caches is visited in bucket order: the frame's few thousand
+  // voxels then sweep the table monotonically (page walks and DRAM rows shared) instead of
+  // jumping around it. Results do not depend on the order, only the order of dirty keys does.
+  constexpr std::size_t kSortAboveBytes = std::size_t{32} << 20;
+  if (voxels_.memoryBytes() < kSortAboveBytes || n < 2) {
+    for (std::size_t i = 0; i < n; ++i) apply_order_[i] = static_cast<std::uint32_t>(i);
+    return;
+  }
+  // LSD radix sort of (bucket << 32 | index) on the bucket bits, 11 bits a pass.
+  sort_scratch_.resize(2 * n);
+  std::uint64_t* a = sort_scratch_.data();
+  std::uint64_t* b = a + n;
   for (std::size_t i = 0; i < n; ++i) {
-    if (i + kPrefetch < n) voxels_.prefetch(local_voxels_[i + kPrefetch].key);
-    const LocalVoxel& lv = local_voxels_[i];
+    a[i] = (static_cast<std::uint64_t>(voxels_.bucketOf(local_voxels_[i].key)) << 32) | i;
+  }
+  int bucket_bits = 1;
+  while (bucket_bits < 32 && (std::size_t{1} << bucket_bits) < voxels_.capacity()) ++bucket_bits;
+  constexpr int kRadixBits = 11;
+  constexpr std::size_t kRadix = std::size_t{1} << kRadixBits;
+  std::array<std::uint32_t, kRadix> count{};
+  for (int shift = 32; shift < 32 + bucket_bits; shift += kRadixBits) {
+    count.fill(0);
+    for (std::size_t i = 0; i < n; ++i) ++count[(a[i] >> shift) & (kRadix - 1)];
+    std::uint32_t sum = 0;
+    for (auto& c : count) {
+      const std::uint32_t here = c;
+      c = sum;
+      sum += here;
+    }
+    for (std::size_t i = 0; i < n; ++i) b[count[(a[i] >> shift) & (kRadix - 1)]++] = a[i];
+    std::swap(a, b);
+  }
+  for (std::size_t i = 0; i < n; ++i) apply_order_[i] = static_cast<std::uint32_t>(a[i]);
+}
+
+bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::size_t count) {
+  constexpr std::size_t kPrefetch = 16;
+  const std::uint32_t* order = apply_order_.data();
+  for (std::size_t k = 0; k < count; ++k) {
+    if (k + kPrefetch < count) voxels_.prefetch(local_voxels_[order[k + kPrefetch]].key);
+    const LocalVoxel& lv = local_voxels_[order[k]];
     if (sign > 0) {
       auto [d, inserted] = voxels_.findOrInsert(lv.key);
       if (inserted) {
@@ -433,8 +471,7 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign) {
             markRemoved(lv.key, *d);
             voxels_.erase(lv.key);
           }
-          local_voxels_.resize(i);
-          applyAggregate(log, -1);
+          applyAggregate(log, -1, k);
           return false;
         }
         addToVoxel(lv.key, *d, seg.class_id, local_contribs_[c].weight);
@@ -518,7 +555,8 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
 void SemanticVoxelMap::integrateLog(KeyframeLog& log) {
   std::size_t dropped = 0;
   aggregate(log, &dropped);
-  if (!applyAggregate(log, +1)) {
+  orderForApply();
+  if (!applyAggregate(log, +1, local_voxels_.size())) {
     throw std::overflow_error("voxel map: a voxel's class weight would overflow 32 bits");
   }
   applySplitEvidence(log, +1);
@@ -541,7 +579,8 @@ void SemanticVoxelMap::integrateLog(KeyframeLog& log) {
 
 void SemanticVoxelMap::deintegrateLog(KeyframeLog& log) {
   aggregate(log, nullptr);
-  applyAggregate(log, -1);
+  orderForApply();
+  applyAggregate(log, -1, local_voxels_.size());
   applySplitEvidence(log, -1);
 }
 

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "g2n/mapping/huge_page_allocator.hpp"
 #include "g2n/mapping/voxel_key.hpp"
 
 namespace g2n {
@@ -90,7 +91,9 @@ class FlatKeyMap {
     return static_cast<std::size_t>(((PackedVoxelKey::hash(key) >> 32) * slots_.size()) >> 32);
   }
   void prefetch(std::uint64_t key) const {
-    if (!slots_.empty()) __builtin_prefetch(&slots_[bucketOf(key)]);
+    // No emptiness test: GCC 12 drops a prefetch under a branch. An empty table gives
+    // data() + 0, and a prefetch never faults.
+    __builtin_prefetch(slots_.data() + bucketOf(key));
   }
 
   V* find(std::uint64_t key) {
@@ -171,7 +174,7 @@ class FlatKeyMap {
   static constexpr double kMaxLoad = 0.8;
 
   void rehash(std::size_t new_capacity) {
-    std::vector<Slot> old;
+    std::vector<Slot, HugePageAllocator<Slot>> old;
     old.swap(slots_);
     slots_.assign(new_capacity, Slot{});
     for (const Slot& s : old) {
@@ -184,7 +187,7 @@ class FlatKeyMap {
     }
   }
 
-  std::vector<Slot> slots_;
+  std::vector<Slot, HugePageAllocator<Slot>> slots_;
   std::size_t size_ = 0;
 };
 

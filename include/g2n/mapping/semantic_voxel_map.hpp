@@ -239,8 +239,11 @@ class SemanticVoxelMap {
   void aggregatePoints(const KeyframeLog& log, const double* m, std::size_t* dropped) const;
   // Index into local_voxels_ of a key of this keyframe, or kNone; through local_cache_.
   std::uint32_t findLocal(std::uint64_t packed) const;
-  // Applies the aggregate with sign +1 / -1. Returns false (after undoing itself) on overflow.
-  bool applyAggregate(const KeyframeLog& log, int sign);
+  // The order in which applyAggregate visits local_voxels_ (apply_order_).
+  void orderForApply() const;
+  // Applies the first `count` voxels of apply_order_ with sign +1 / -1. Returns false (after
+  // undoing itself) on overflow.
+  bool applyAggregate(const KeyframeLog& log, int sign, std::size_t count);
   void applySplitEvidence(const KeyframeLog& log, int sign);
   void addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
   void subtractFromVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
@@ -283,7 +286,9 @@ class SemanticVoxelMap {
   static std::size_t localCacheSlot(std::uint64_t packed) {
     return static_cast<std::size_t>((packed * 0x9E3779B97F4A7C15ULL) >> (64 - kLocalCacheBits));
   }
-  mutable std::vector<std::uint32_t> local_dominant_;  // dominant thing segment per local voxel
+  mutable std::vector<std::uint32_t> local_dominant_;
+  mutable std::vector<std::uint32_t> apply_order_;
+  mutable std::vector<std::uint64_t> sort_scratch_;  // dominant thing segment per local voxel
   mutable std::vector<LocalCacheEntry> local_cache_;
 };
 

@@ -1,0 +1,57 @@
+#pragma once
+// An allocator for the big flat voxel tables: arrays of 4 MiB or more are aligned to 2 MiB and
+// marked for transparent huge pages (Linux madvise), so a lookup into a table of millions of
+// voxels costs one cache miss instead of a cache miss plus a page walk. Smaller arrays, and
+// systems without MADV_HUGEPAGE, use plain operator new. Stateless: all instances are equal.
+
+#include <cstddef>
+#include <cstdlib>
+#include <new>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace g2n {
+
+template <typename T>
+struct HugePageAllocator {
+  using value_type = T;
+  static constexpr std::size_t kHugePage = std::size_t{2} << 20;
+  static constexpr std::size_t kThreshold = std::size_t{4} << 20;
+
+  HugePageAllocator() noexcept = default;
+  template <typename U>
+  HugePageAllocator(const HugePageAllocator<U>&) noexcept {}  // NOLINT: rebind conversion
+
+  static std::size_t roundedBytes(std::size_t n) {
+    return (n * sizeof(T) + kHugePage - 1) / kHugePage * kHugePage;
+  }
+
+  T* allocate(std::size_t n) {
+    if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_array_new_length();
+    if (n * sizeof(T) < kThreshold) return static_cast<T*>(::operator new(n * sizeof(T)));
+    void* p = std::aligned_alloc(kHugePage, roundedBytes(n));
+    if (p == nullptr) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    // Advice only: without huge pages the table still works, just with more TLB misses.
+    (void)::madvise(p, roundedBytes(n), MADV_HUGEPAGE);
+#endif
+    return static_cast<T*>(p);
+  }
+
+  void deallocate(T* p, std::size_t n) noexcept {
+    if (n * sizeof(T) < kThreshold) {
+      ::operator delete(p);
+    } else {
+      std::free(p);
+    }
+  }
+
+  template <typename U>
+  friend bool operator==(const HugePageAllocator&, const HugePageAllocator<U>&) noexcept {
+    return true;
+  }
+};
+
+}  // namespace g2n
