@@ -11,11 +11,12 @@ namespace {
 using namespace g2n;
 
 // n ground-truth objects on a grid, n estimates jittered around them, relations between
-// neighbours, and 200 keyframes of observations.
+// neighbours, and 200 keyframes of observations and of 2D graphs (on true instances).
 struct Scene {
   io::GroundTruth gt;
   SceneGraph graph;
   std::vector<eval::KeyframeObservations> observations;
+  std::vector<eval::KeyframeRelations2D> keyframes_2d;
 };
 
 Scene makeScene(int n) {
@@ -66,6 +67,16 @@ Scene makeScene(int n) {
                              o.centroid + Vec3(jitter(rng), jitter(rng), 0.0), 100});
     }
     s.observations.push_back(std::move(kf));
+    eval::KeyframeRelations2D k2;
+    k2.frame = static_cast<KeyframeId>(k);
+    for (int j = 0; j < 10; ++j) {
+      const auto instance = static_cast<std::uint64_t>((k * 3 + j) % n + 1);
+      k2.visible.insert(instance);
+      if (j > 0)
+        k2.relations.push_back(
+            {instance - 1, instance, labels.requirePredicate("beside"), 0.6 + 0.03 * j});
+    }
+    s.keyframes_2d.push_back(std::move(k2));
   }
   return s;
 }
@@ -88,7 +99,8 @@ BENCHMARK(BM_AssignMinCost)->Arg(50)->Arg(200)->Arg(500)->Unit(benchmark::kMilli
 void BM_EvaluateScene(benchmark::State& state) {
   const Scene s = makeScene(static_cast<int>(state.range(0)));
   for (auto _ : state) {
-    benchmark::DoNotOptimize(eval::evaluate(s.gt, s.graph, s.observations, std::nullopt));
+    benchmark::DoNotOptimize(eval::evaluate(s.gt, s.graph, s.observations, std::nullopt, {},
+                                            LabelSpace::psg(), s.keyframes_2d));
   }
 }
 BENCHMARK(BM_EvaluateScene)->Arg(100)->Arg(400)->Unit(benchmark::kMillisecond);
