@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "g2n/sim/simulate.hpp"
 #include "g2n/sim/world_builder.hpp"
 
 namespace g2n::experiments {
@@ -232,9 +233,39 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
   }
   if (starts.empty()) throw std::runtime_error("world '" + o.world + "': no free start pose");
   if (!hidden_starts.empty()) starts = std::move(hidden_starts);
-  std::uniform_int_distribution<std::size_t> pick_start(0, starts.size() - 1);
+  std::shuffle(starts.begin(), starts.end(), rng);
+  // Sight lines to a few points of the box miss partial views: render the first look-around at
+  // low resolution and take the first start from which no pixel of the target shows (else the
+  // first candidate).
+  sim::RgbdSensorSpec eye_spec;
+  eye_spec.noise = false;
+  {
+    PinholeIntrinsics& k = eye_spec.intrinsics;
+    const double f = 160.0 / k.width;
+    k.fx *= f, k.fy *= f;
+    k.cx = (k.cx + 0.5) * f - 0.5, k.cy = (k.cy + 0.5) * f - 0.5;
+    k.width = 160, k.height = 120;
+  }
+  const Isometry3 T_base_camera = sim::baseToCamera(1.0, 15.0);
+  auto targetShows = [&](const Vec2& p) {
+    for (int v = 0; v < 12; ++v) {
+      const Isometry3 T_world_camera =
+          makePoseXYYaw(p.x(), p.y(), 0.0, v * M_PI / 6.0) * T_base_camera;
+      const auto frame = probe.renderRgbd(eye_spec, T_world_camera, 0, 0);
+      for (int y = 0; y < frame.instance_ids.height(); ++y)
+        for (int x = 0; x < frame.instance_ids.width(); ++x)
+          if (frame.instance_ids(x, y) == s.target_instance) return true;
+    }
+    return false;
+  };
+  s.start_xy = starts.front();
+  for (std::size_t i = 0; i < starts.size() && i < o.max_start_probes; ++i) {
+    if (!targetShows(starts[i])) {
+      s.start_xy = starts[i];
+      break;
+    }
+  }
   std::uniform_real_distribution<double> pick_yaw(-M_PI, M_PI);
-  s.start_xy = starts[pick_start(rng)];
   s.start_yaw = pick_yaw(rng);
   s.renderer = std::make_shared<sim::Renderer>(*world);
   s.occupancy = std::move(grid);

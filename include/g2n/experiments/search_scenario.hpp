@@ -54,6 +54,8 @@ struct ScenarioOptions {
   // Starts are drawn among those from which the target is hidden or at least this far away
   // (when there are any).
   double hidden_distance_m = 10.0;
+  // Candidate starts whose look-around is rendered to check that the target does not show.
+  std::size_t max_start_probes = 40;
   double robot_radius_m = 0.3;
 };
 
