@@ -71,6 +71,21 @@ struct Fixture {
         R"("centroid": [1, 0, 0.4], "points": 10}], "relations": [{"subject_object": 5, )"
         R"("object_object": 6, "predicate_id": 2, "score": 0.8}]})"
         "\n");
+    // The sequence's 2D graph of keyframe 0 (chair beside table) and what the simulator knows
+    // about it: the 2D-graph baseline's inputs.
+    const fs::path seq = gt.parent_path();
+    io::SequenceInfo info;
+    info.num_frames = 1;
+    io::writeSequenceInfo(seq, info);
+    PanopticGraph2D psg;
+    psg.segments = {Segment{1, labels.requireClass("chair"), 0.9f, true},
+                    Segment{2, labels.requireClass("dining table"), 0.9f, true}};
+    psg.segment_ids = SegmentIdImage(4, 2, 1);
+    psg.segment_ids(3, 1) = 2;
+    psg.relations = {Relation2D{0, 1, labels.requirePredicate("beside"), 0.8f}};
+    io::writePsgFrame(seq, 0, psg, labels);
+    io::writeFileAtomic(gt / "frames.jsonl",
+                        "{\"frame\": 0, \"visible\": [1, 2], \"segments\": [1, 2]}\n");
   }
   std::string args() const { return "--run '" + run.string() + "' --gt '" + gt.string() + "'"; }
 };
@@ -142,6 +157,22 @@ TEST(EvalCli, BadInputGivesOneClearError) {
   Fixture g;
   io::writeFileAtomic(g.gt / "relations.json", "{\"relations\": [{\"subject\": 1}]}");
   expectError("eval " + g.args(), "relations.json");
+
+  Fixture h;
+  io::writeFileAtomic(h.gt / "frames.jsonl", "{\"frame\": 0, \"visible\": [1, 2]}\n");
+  expectError("eval " + h.args(), "frames.jsonl:1: segments: missing");
+  io::writeFileAtomic(h.gt / "frames.jsonl",
+                      "{\"frame\": 0, \"visible\": [1, 2], \"segments\": [1]}\n");
+  expectError("eval " + h.args(),
+              "000000.json: frame 0 has 2 segments but gt/frames.jsonl lists 1");
+  io::writeFileAtomic(h.gt / "frames.jsonl",
+                      "{\"frame\": 7, \"visible\": [1, 2], \"segments\": [1, 2]}\n");
+  expectError("eval " + h.args(), "000007.json");
+  fs::remove(h.gt / "frames.jsonl");
+  const auto no_frames = test::runCli("eval " + h.args() + " --json");
+  ASSERT_EQ(no_frames.exit_code, 0) << no_frames.stderr_text;  // the 2D baseline is optional
+  EXPECT_TRUE(
+      nlohmann::json::parse(no_frames.stdout_text)["baselines"]["single_frame_2d"].is_null());
 }
 
 TEST(PaperTablesCli, BadFlags) {
@@ -152,6 +183,7 @@ TEST(PaperTablesCli, BadFlags) {
   expectError("paper-tables" + out + " --length-m -5", "--length-m");
   expectError("paper-tables" + out + " --objects few", "--objects");
   EXPECT_EQ(test::runCli("paper-tables" + out + " --seed x").exit_code, 2);
+  expectError("paper-tables" + out + " --threads -2", "--threads: must be >= 0");
   EXPECT_FALSE(fs::exists(dir / "out" / "report.md"));
 }
 
