@@ -34,7 +34,9 @@ graph:
   min_confidence: 0.2
   tie_margin: 0.1
   geometry_only_predicates: [on, in]
+  front_min_concentration: 0.5   # "in front of" needs views from one side (graph_builder.hpp)
   min_observations: 1
+  min_views: 2               # keyframes whose 2D segment was associated with an object
   centroid_from_aabb: true
   large_min_extent_m: 1
   geometry:

@@ -163,7 +163,9 @@ GeometricVerdict GeometricRelations::evaluate(const GeometricBox& A, const Geome
     if (!stacked && adjacent && along > halfExtentAlong(b, f) &&
         lateral <= halfExtentAlong(b, side) + config_.front_lateral_margin_m) {
       v.holds.emplace_back(*front_, 1.0 - 0.5 * gap / config_.front_max_gap_m);
-    } else if (stacked || along <= 0.0 || gap > 2.0 * config_.front_max_gap_m) {
+    } else if (stacked || along < -halfExtentAlong(b, f) || gap > 2.0 * config_.front_max_gap_m) {
+      // Behind B (centre beyond B's back half), stacked or far. Beside B (a chair at a table's
+      // side) is not ruled out: the front is only the side the cameras saw B from.
       v.impossible.push_back(*front_);
     }
   }

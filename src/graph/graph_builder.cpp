@@ -25,6 +25,9 @@ void GraphBuilderConfig::validate() const {
     fail("min_confidence", "must be in [0, 1]");
   if (!(tie_margin >= 0.0 && tie_margin <= 1.0)) fail("tie_margin", "must be in [0, 1]");
   if (!(large_min_extent_m > 0.0)) fail("large_min_extent_m", "must be positive");
+  if (!(front_min_concentration >= 0.0 && front_min_concentration <= 1.0)) {
+    fail("front_min_concentration", "must be in [0, 1]");
+  }
   geometry.validate();
   regions.validate();
 }
@@ -132,17 +135,28 @@ void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
         ++it->second;
       }
     }
-    std::optional<std::pair<ObjectId, std::size_t>> best;
+    const auto enough = [&](std::size_t n) {
+      return n >= config_.min_overlap_points &&
+             static_cast<double>(n) >=
+                 config_.min_overlap_fraction * static_cast<double>(s.samples_S.size());
+    };
+    // The majority object, unless an object of the segment's own class also holds enough of its
+    // samples: a small object (a book in a shelf, a cup on a table) whose mask covers more of its
+    // support's voxels than its own then still gets its segment.
+    std::optional<std::pair<ObjectId, std::size_t>> best, best_same;
     for (const auto& v : votes) {
       if (!best || v.second > best->second || (v.second == best->second && v.first < best->first)) {
         best = v;
       }
+      const auto o = objects.find(v.first);
+      if (o == objects.end() || o->second.class_id != s.class_2d) continue;
+      if (!best_same || v.second > best_same->second ||
+          (v.second == best_same->second && v.first < best_same->first)) {
+        best_same = v;
+      }
     }
-    if (!best || best->second < config_.min_overlap_points ||
-        static_cast<double>(best->second) <
-            config_.min_overlap_fraction * static_cast<double>(s.samples_S.size())) {
-      continue;
-    }
+    if (best_same && enough(best_same->second)) best = best_same;
+    if (!best || !enough(best->second)) continue;
     const auto obj = objects.find(best->first);
     if (obj == objects.end()) continue;
     s.object = best->first;
@@ -160,15 +174,12 @@ void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
 }
 
 void GraphBuilder::contribute(const KeyframeRecord& r, int sign) {
-  const Vec3 camera = r.T_world_sensor.translation();
   for (std::size_t i = 0; i < r.visible.size(); ++i) {
     auto& v = views_[r.visible[i]];
     if (sign > 0) {
       v.keyframes.insert(r.id);
-      v.camera_sum += camera;
     } else {
       v.keyframes.erase(r.id);
-      v.camera_sum -= camera;
       if (v.keyframes.empty()) views_.erase(r.visible[i]);
     }
     for (std::size_t j = i + 1; j < r.visible.size(); ++j) {
@@ -217,13 +228,16 @@ std::set<KeyframeId> GraphBuilder::keyframesOf(const std::vector<ObjectId>& obje
   return out;
 }
 
-void GraphBuilder::reassociate(const std::set<KeyframeId>& ids, const ObjectIndex& index) {
+void GraphBuilder::reassociate(const std::set<KeyframeId>& ids, const ObjectIndex& index,
+                               std::set<ObjectId>* touched) {
   for (const auto id : ids) {
     auto it = records_.find(id);
     if (it == records_.end()) continue;
+    if (touched) touched->insert(it->second.visible.begin(), it->second.visible.end());
     contribute(it->second, -1);
     associate(it->second, index);
     contribute(it->second, +1);
+    if (touched) touched->insert(it->second.visible.begin(), it->second.visible.end());
     ++stats_.reassociated_keyframes;
   }
 }
@@ -265,7 +279,8 @@ void GraphBuilder::addKeyframe(KeyframeRecord record, const ObjectIndex& index,
   }
   std::set<KeyframeId> redo;
   noteObjectChanges(index, added, updated, removed, redo);
-  reassociate(redo, index);
+  std::set<ObjectId> dirty;
+  reassociate(redo, index, &dirty);
 
   associate(record, index);
   contribute(record, +1);
@@ -285,14 +300,10 @@ void GraphBuilder::addKeyframe(KeyframeRecord record, const ObjectIndex& index,
     const auto& o = record.segments[rel.object].object;
     if (s && o && *s != *o) ++stats_.relations_2d_used;
   }
-  std::set<ObjectId> dirty(record.visible.begin(), record.visible.end());
+  dirty.insert(record.visible.begin(), record.visible.end());
   appendUnique(dirty, added);
   appendUnique(dirty, updated);
   appendUnique(dirty, removed);
-  for (const auto k : redo) {
-    const auto& v = records_.at(k).visible;
-    dirty.insert(v.begin(), v.end());
-  }
   records_.emplace(record.id, std::move(record));
   refreshGraph(index, dirty, false);
 }
@@ -319,11 +330,7 @@ void GraphBuilder::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_wor
     const auto& v = records_.at(k).visible;
     dirty.insert(v.begin(), v.end());
   }
-  reassociate(redo, index);
-  for (const auto k : redo) {
-    const auto& v = records_.at(k).visible;
-    dirty.insert(v.begin(), v.end());
-  }
+  reassociate(redo, index, &dirty);
   appendUnique(dirty, added);
   appendUnique(dirty, updated);
   appendUnique(dirty, removed);
@@ -360,6 +367,11 @@ void GraphBuilder::finalize(const ObjectIndex& index) {
   refreshGraph(index, {}, true);
 }
 
+std::uint32_t GraphBuilder::views(ObjectId id) const {
+  const auto it = views_.find(id);
+  return it == views_.end() ? 0 : static_cast<std::uint32_t>(it->second.keyframes.size());
+}
+
 std::uint32_t GraphBuilder::covisibility(ObjectId a, ObjectId b) const {
   const auto it = covis_.find({std::min(a, b), std::max(a, b)});
   return it == covis_.end() ? 0 : static_cast<std::uint32_t>(it->second.size());
@@ -373,10 +385,20 @@ std::uint32_t GraphBuilder::support(ObjectId subject, PredicateId p, ObjectId ob
 std::optional<Vec2> GraphBuilder::frontOf(const Object3D& o) const {
   const auto it = views_.find(o.id);
   if (it == views_.end() || it->second.keyframes.empty()) return std::nullopt;
-  const Vec3 camera = it->second.camera_sum / static_cast<double>(it->second.keyframes.size());
-  const Vec2 d = camera.head<2>() - o.centroid.head<2>();
-  if (d.norm() < 0.1) return std::nullopt;
-  return d.normalized();
+  Vec2 sum = Vec2::Zero();
+  std::size_t n = 0;
+  for (const KeyframeId k : it->second.keyframes) {
+    const auto r = records_.find(k);
+    if (r == records_.end()) continue;
+    const Vec2 d = r->second.T_world_sensor.translation().head<2>() - o.centroid.head<2>();
+    if (d.norm() < 0.1) continue;
+    sum += d.normalized();
+    ++n;
+  }
+  if (n == 0) return std::nullopt;
+  const double concentration = sum.norm() / static_cast<double>(n);
+  if (concentration < config_.front_min_concentration || sum.norm() < 1e-9) return std::nullopt;
+  return Vec2(sum / sum.norm());
 }
 
 ObjectNode GraphBuilder::makeNode(const Object3D& o) const {
@@ -535,7 +557,9 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
 void GraphBuilder::refreshGraph(const ObjectIndex& index, const std::set<ObjectId>& dirty,
                                 bool all) {
   const auto& objects = index.objects();
-  auto inGraph = [&](const Object3D& o) { return o.observation_count >= config_.min_observations; };
+  auto inGraph = [&](const Object3D& o) {
+    return o.observation_count >= config_.min_observations && views(o.id) >= config_.min_views;
+  };
   // Nodes
   if (all) {
     std::vector<ObjectId> stale;

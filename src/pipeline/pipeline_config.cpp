@@ -58,7 +58,9 @@ void visitConfig(V& v, PipelineConfig& c) {
     v.field("min_confidence", g.min_confidence);
     v.field("tie_margin", g.tie_margin);
     v.field("geometry_only_predicates", g.geometry_only_predicates);
+    v.field("front_min_concentration", g.front_min_concentration);
     v.field("min_observations", g.min_observations);
+    v.field("min_views", g.min_views);
     v.field("centroid_from_aabb", g.centroid_from_aabb);
     v.field("large_min_extent_m", g.large_min_extent_m);
     v.section("geometry", [&] {

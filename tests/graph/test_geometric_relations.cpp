@@ -68,6 +68,10 @@ TEST_F(Geometry, InFrontOfUsesTheObjectsFront) {
   EXPECT_TRUE(geo.evaluate(front_chair, desk).holdsPredicate(p("in front of")));
   EXPECT_FALSE(geo.evaluate(back_chair, desk).holdsPredicate(p("in front of")));
   EXPECT_TRUE(geo.evaluate(back_chair, desk).rulesOut(p("in front of")));
+  // A chair at the desk's side (beyond its x extent, level with it) is not asserted, not vetoed.
+  const auto side_chair = box({1.6, 0.1, 0}, {2.1, 0.6, 0.9});
+  EXPECT_FALSE(geo.evaluate(side_chair, desk).holdsPredicate(p("in front of")));
+  EXPECT_FALSE(geo.evaluate(side_chair, desk).rulesOut(p("in front of")));
   // Without a known front, neither asserted nor vetoed.
   const auto plain = box({0, 0, 0}, {1.4, 0.7, 0.75});
   EXPECT_FALSE(geo.evaluate(front_chair, plain).holdsPredicate(p("in front of")));

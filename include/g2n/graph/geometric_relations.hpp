@@ -16,7 +16,10 @@
 //              from their open side): A adjacent to B (gap at most front_max_gap, heights
 //              overlapping), A's centre displaced from B's centre along that direction by more
 //              than half of B's extent along it, and laterally within B's half-width plus
-//              front_lateral_margin. Without a known front, never true and never vetoed.
+//              front_lateral_margin. Ruled out only when A is stacked on / under B, more than
+//              2 front_max_gap away, or behind B (centre displaced against the front by more
+//              than half of B's extent along it). Without a known front, never true and never
+//              vetoed.
 // "under" is not a PSG predicate; it is the inverse of over and is not emitted.
 
 #include <optional>

@@ -74,8 +74,20 @@ struct GraphBuilderConfig {
   double tie_margin = 0.1;
   std::vector<std::string> geometry_only_predicates{"on", "in"};
   GeometricRelationConfig geometry;
+  // An object's front (for "in front of") is the mean direction from it to the cameras that saw
+  // it, known only when those directions agree: the length of the mean unit vector must reach
+  // this (about 0.64 for views spread evenly over a half circle, 0 all around). An object in the
+  // middle of a room, seen from every side, has no front, so geometry neither asserts nor vetoes
+  // "in front of" for it.
+  double front_min_concentration = 0.5;
   // objects in the graph
   std::uint32_t min_observations = 1;
+  // Views: keyframes in which a 2D segment was associated with the object (its majority object).
+  // An object enters the graph only with at least this many. Voxel clusters that no segment picks
+  // (mask bleed onto the floor or a wall behind the object, stray pieces beside the object's main
+  // cluster) and one-frame false detections stay out; their voxels remain in the map, so a piece
+  // that later becomes a segment's majority object enters then.
+  std::uint32_t min_views = 2;
   // Node centroid: the centre of the object's box (true) or the observation-weighted mean of its
   // voxels (false). Voxels cover only the observed surface, so their mean leans towards the side
   // the camera saw; the box centre is the better estimate of the object's (volume) centroid.
@@ -153,6 +165,8 @@ class GraphBuilder {
 
   // Evidence lookups (tests, diagnostics).
   std::uint32_t covisibility(ObjectId a, ObjectId b) const;
+  // Keyframes in which a segment was associated with the object.
+  std::uint32_t viewCount(ObjectId id) const { return views(id); }
   std::uint32_t support(ObjectId subject, PredicateId p, ObjectId object) const;
 
  private:
@@ -163,12 +177,14 @@ class GraphBuilder {
   };
   struct ObjectViews {
     std::set<KeyframeId> keyframes;
-    Vec3 camera_sum = Vec3::Zero();
   };
 
   void associate(KeyframeRecord& r, const ObjectIndex& index);
   void contribute(const KeyframeRecord& r, int sign);
-  void reassociate(const std::set<KeyframeId>& ids, const ObjectIndex& index);
+  // Objects whose visibility changed (visible before or after) go into `touched`.
+  void reassociate(const std::set<KeyframeId>& ids, const ObjectIndex& index,
+                   std::set<ObjectId>* touched = nullptr);
+  std::uint32_t views(ObjectId id) const;
   std::set<KeyframeId> keyframesOf(const std::vector<ObjectId>& objects) const;
   void noteObjectChanges(const ObjectIndex& index, const std::vector<ObjectId>& added,
                          const std::vector<ObjectId>& updated, const std::vector<ObjectId>& removed,
