@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "g2n/experiments/search_episode.hpp"
 #include "g2n/experiments/search_scenario.hpp"
+#include "g2n/sim/simulate.hpp"
 
 namespace {
 
@@ -25,6 +28,45 @@ TEST(SearchScenario, LabHasThirteenLargeObjectsAndAPlacedTarget) {
   const auto t = makeSearchScenario(o);
   EXPECT_EQ(t.anchor_instance, s.anchor_instance);
   EXPECT_EQ(t.start_xy, s.start_xy);
+}
+
+// Pixels of `instance` in a 360° look-around (12 views, 160×120) from xy at the robot's camera.
+std::size_t pixelsSeenFrom(const SearchScenario& s, const Vec2& xy, std::uint64_t instance) {
+  sim::RgbdSensorSpec spec;
+  spec.noise = false;
+  PinholeIntrinsics& k = spec.intrinsics;
+  k.fx /= 4, k.fy /= 4, k.cx = (k.cx + 0.5) / 4 - 0.5, k.cy = (k.cy + 0.5) / 4 - 0.5;
+  k.width = 160, k.height = 120;
+  std::size_t n = 0;
+  for (int v = 0; v < 12; ++v) {
+    const Isometry3 T =
+        makePoseXYYaw(xy.x(), xy.y(), 0.0, v * M_PI / 6.0) * sim::baseToCamera(1.0, 15.0);
+    const auto f = s.renderer->renderRgbd(spec, T, 0, 0);
+    for (int y = 0; y < f.instance_ids.height(); ++y)
+      for (int x = 0; x < f.instance_ids.width(); ++x) n += f.instance_ids(x, y) == instance;
+  }
+  return n;
+}
+
+TEST(SearchScenario, ApartmentHasFourRoomsThirteenLargeObjectsAndAHiddenTarget) {
+  ScenarioOptions o;
+  o.world = "apartment";
+  for (const std::uint64_t seed : {1u, 2u}) {
+    o.seed = seed;
+    const auto s = makeSearchScenario(o);
+    EXPECT_EQ(s.large_objects, 13u) << "seed " << seed;
+    EXPECT_GT(s.small_objects, 5u);
+    EXPECT_EQ(s.target_class, seed % 2 ? "bottle" : "backpack");
+    const auto& target = s.world->find(s.target_instance)->gt;
+    EXPECT_GE((s.start_xy - target.centroid.head<2>()).norm(), o.min_start_distance_m);
+    EXPECT_TRUE(s.occupancy->free(s.start_xy));
+    // The start's look-around shows no pixel of the target.
+    EXPECT_EQ(pixelsSeenFrom(s, s.start_xy, s.target_instance), 0u) << "seed " << seed;
+  }
+  std::set<std::string> rooms;
+  for (const auto& r : searchWorldSpec("apartment").regions) rooms.insert(r.name);
+  EXPECT_EQ(rooms, (std::set<std::string>{"living room", "kitchen", "bedroom", "bathroom"}));
+  EXPECT_EQ(searchWorldSpec("apartment").doors.size(), 3u);
 }
 
 TEST(SearchScenario, BadInputs) {

@@ -120,3 +120,60 @@ TEST(HeuristicPlanner, Deterministic) {
 }
 
 }  // namespace
+
+namespace {
+
+// A table with chairs on both sides, related only through the table ("in front of"): a stop at
+// one chair inspects the whole group.
+TEST(HeuristicPlanner, GroupCoverageFollowsRelationsTransitively) {
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "dining table", 3, 0));
+  g.upsertObject(makeObject(2, "chair", 2.3, 0));
+  g.upsertObject(makeObject(3, "chair", 3.7, 0));
+  g.upsertObject(makeObject(4, "couch", 3, 6));
+  g.setRelations({makeRelation(2, "in front of", 1), makeRelation(3, "in front of", 1)});
+  EXPECT_EQ(makePlanner(true).coverageOf(g, 2, {}), (std::vector<ObjectId>{2, 1, 3}));
+  EXPECT_EQ(makePlanner(false).coverageOf(g, 2, {}), (std::vector<ObjectId>{2}));
+  // Backpack: the chair group first (two chairs + table), then the couch; one stop each.
+  const SearchState s{"backpack", Vec2(0, 0), 0.0, {}};
+  const auto with = makePlanner(true).rankStops(g, s);
+  ASSERT_EQ(with.size(), 2u);
+  EXPECT_EQ(with[0].covers.size(), 3u);
+  EXPECT_EQ(with[1].anchor, 4u);
+  // Without relations the same objects need four stops, chairs (higher prior) before the table.
+  const auto without = makePlanner(false).rankStops(g, s);
+  ASSERT_EQ(without.size(), 4u);
+  EXPECT_EQ(without[0].anchor, 2u);
+  EXPECT_EQ(without[1].anchor, 3u);
+}
+
+// The map may split one table into two graph nodes. Both modes take the fragments as one object:
+// one stop, prior counted once, both marked inspected.
+TEST(HeuristicPlanner, FragmentsOfOneObjectAreOneStopInBothModes) {
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "dining table", 2, 0));
+  g.upsertObject(makeObject(2, "dining table", 2.4, 0.1));  // overlapping footprint
+  g.upsertObject(makeObject(3, "dining table", 2, 3));      // another table
+  g.upsertObject(makeObject(4, "chair", 2.4, 0.1));         // other class: not a fragment
+  for (const bool relations : {false, true}) {
+    const auto planner = makePlanner(relations);
+    EXPECT_TRUE(planner.sameObject(*g.findObject(1), *g.findObject(2)));
+    EXPECT_FALSE(planner.sameObject(*g.findObject(1), *g.findObject(3)));
+    EXPECT_FALSE(planner.sameObject(*g.findObject(2), *g.findObject(4)));
+    const auto stops = planner.rankStops(g, {"bottle", Vec2(0, 0), 0.0, {}});
+    ASSERT_EQ(stops.size(), 3u) << "relations " << relations;
+    EXPECT_EQ(stops[0].covers, (std::vector<ObjectId>{1, 2}));
+    EXPECT_NEAR(stops[0].prior, PriorTable::defaults().weight("bottle", "dining table"), 1e-12);
+    // An inspected fragment leaves its twin inspected too.
+    const auto later = planner.rankStops(g, {"bottle", Vec2(0, 0), 0.0, {2}});
+    for (const auto& st : later) EXPECT_NE(st.anchor, 1u);
+  }
+}
+
+TEST(HeuristicPlanner, DuplicateMergeDistanceIsValidated) {
+  HeuristicPlannerConfig c;
+  c.duplicate_merge_m = -1;
+  EXPECT_THROW(HeuristicPlanner(c, PriorTable::defaults()), std::invalid_argument);
+}
+
+}  // namespace
