@@ -16,6 +16,10 @@ option(G2N_BUILD_BENCH "Build g2n_bench (Google Benchmark)" ON)
 option(G2N_PEER_BENCH "Also benchmark PCL peers in g2n_bench (needs libpcl-dev)" OFF)
 option(G2N_WITH_TORCH "Build the TorchScript PSG backend when LibTorch is found" ON)
 
+# Each binary loads only the shared libraries it uses: without this every test process would load
+# LibTorch (about a second each, hundreds of test processes under ctest).
+add_link_options("LINKER:--as-needed")
+
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

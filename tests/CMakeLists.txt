@@ -6,10 +6,16 @@ target_compile_definitions(g2n_test_support PRIVATE
   G2N_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   G2N_CLI_PATH="$<TARGET_FILE:graph2nav_cli>")
 
-# One binary per module: tests/<module>/*.cpp.
+# One binary per module: tests/<module>/*.cpp, linked with its own module (and so the modules it
+# builds on) only, so that a test process loads LibTorch only where the module needs it.
 foreach(module core mapping graph pipeline io perception sim eval planning experiments)
-  g2n_add_test_module(${module} LIBS graph2nav nlohmann_json::nlohmann_json)
+  g2n_add_test_module(${module} LIBS nlohmann_json::nlohmann_json)
 endforeach()
+
+# pipeline tests also read the shipped config file.
+if(TARGET test_pipeline)
+  target_link_libraries(test_pipeline PRIVATE g2n_io)
+endif()
 
 # CLI tests run the built binary.
 file(GLOB cli_test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
