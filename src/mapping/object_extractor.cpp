@@ -17,6 +17,18 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 // under ids with this bit set; they are never reported as objects.
 constexpr ObjectId kFragmentBit = ObjectId{1} << 63;
 
+// Empties a scratch table for about n keys: keeps its storage unless it is far larger than
+// needed (one huge loop-closure update must not make every later clear slow).
+template <typename T>
+void resetScratch(FlatKeyMap<T>& m, std::size_t n) {
+  if (m.capacity() > 8 * (2 * n + 1024)) {
+    m.clear();
+  } else {
+    m.clearKeepCapacity();
+  }
+  m.reserve(n);
+}
+
 // A voxel taking part in clustering.
 struct CVoxel {
   std::uint64_t key;
@@ -309,8 +321,8 @@ ObjectUpdate ObjectExtractor::recluster(const SemanticVoxelMap& map,
   } else {
     // Dirty voxels, plus every old cluster within the tolerance of one (closed under links:
     // a link between two clean voxels existed before, so they already shared a cluster).
-    FlatKeyMap<std::uint8_t> region;
-    region.reserve(seeds->size() * 2);
+    FlatKeyMap<std::uint8_t>& region = region_scratch_;
+    resetScratch(region, seeds->size());
     for (const std::uint64_t k : *seeds) region.findOrInsert(k);
     // A changed cut edge at a neighbour (its boundary status) changes links one voxel further.
     const int reach = tol + (config_.split_instances ? 1 : 0);
@@ -360,8 +372,8 @@ ObjectUpdate ObjectExtractor::recluster(const SemanticVoxelMap& map,
   // 2. Cut edges from instance evidence. Decided from the map alone (not from which voxels take
   // part here), so a region sees exactly the cuts a full pass sees.
   if (config_.split_instances && map.numSplitEdges() > 0) {
-    FlatKeyMap<std::uint32_t> index;
-    index.reserve(vox.size());
+    FlatKeyMap<std::uint32_t>& index = index_scratch_;
+    resetScratch(index, vox.size());
     for (std::size_t i = 0; i < vox.size(); ++i) {
       *index.findOrInsert(vox[i].key).first = static_cast<std::uint32_t>(i);
     }

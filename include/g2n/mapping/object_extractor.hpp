@@ -95,6 +95,9 @@ class ObjectExtractor {
   FlatKeyMap<ObjectId> voxel_object_;  // packed voxel key -> object (or fragment) id
   ObjectId next_id_ = 1;
   std::uint64_t next_fragment_id_ = 1;
+  // Scratch tables reused across updates (a fresh table per keyframe cost page faults + zeroing).
+  FlatKeyMap<std::uint8_t> region_scratch_;
+  FlatKeyMap<std::uint32_t> index_scratch_;
 };
 
 }  // namespace g2n
