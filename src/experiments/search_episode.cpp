@@ -452,11 +452,11 @@ class Episode {
       const double d = (o.centroid.head<2>() - goal).norm();
       if (d < best) best = d, nearest = &o;
     }
-    if (nearest) {
-      out.erase(std::remove(out.begin(), out.end(), nearest), out.end());
-      out.insert(out.begin(), nearest);
-    }
-    return out;
+    if (!nearest) return out;
+    std::vector<const ObjectNode*> ordered{nearest};
+    for (const ObjectNode* o : out)
+      if (o != nearest) ordered.push_back(o);
+    return ordered;
   }
 
   void execute(const planning::Plan& plan) {

@@ -71,8 +71,11 @@ sim::WorldSpec searchApartment() {
   sim::WorldSpec w;
   w.name = "search_apartment";
   auto table = [](Vec3 size, double clearance, std::vector<sim::ChildSpec> clutter) {
-    clutter.insert(clutter.begin(), child("chair", "in front of", 2));
-    return group("dining table", 1, "center", std::move(clutter), size, clearance);
+    std::vector<sim::ChildSpec> children;
+    children.reserve(clutter.size() + 1);
+    children.push_back(child("chair", "in front of", 2));
+    for (auto& c : clutter) children.push_back(std::move(c));
+    return group("dining table", 1, "center", std::move(children), size, clearance);
   };
   w.regions = {
       room("living room", {0, 0}, {7, 6}, "floor-wood",
