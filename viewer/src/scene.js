@@ -53,21 +53,43 @@ function mergedCopies(template, count, matrixAt, colorAt) {
   const colors = new Float32Array(count * n * 3);
   const IndexArray = count * n > 65535 ? Uint32Array : Uint16Array;
   const indices = new IndexArray(count * index.length);
-  const v = new THREE.Vector3();
-  const normalMatrix = new THREE.Matrix3();
+  // Plain arithmetic on the arrays: per-vertex Vector3 calls made loading a 10k-edge graph slow.
+  const sp = src.array;
+  const sn = srcNormal ? srcNormal.array : null;
+  const nm = new THREE.Matrix3();
   for (let i = 0; i < count; ++i) {
-    const m = matrixAt(i);
+    const e = matrixAt(i).elements;
     const c = colorAt(i);
-    if (normals) normalMatrix.getNormalMatrix(m);
+    if (sn) nm.getNormalMatrix(matrixAt(i));
+    const q = nm.elements;
     for (let k = 0; k < n; ++k) {
+      const s3 = k * 3;
       const o = (i * n + k) * 3;
-      v.fromBufferAttribute(src, k).applyMatrix4(m).toArray(positions, o);
-      if (normals) v.fromBufferAttribute(srcNormal, k).applyMatrix3(normalMatrix).normalize().toArray(normals, o);
+      const x = sp[s3];
+      const y = sp[s3 + 1];
+      const z = sp[s3 + 2];
+      positions[o] = e[0] * x + e[4] * y + e[8] * z + e[12];
+      positions[o + 1] = e[1] * x + e[5] * y + e[9] * z + e[13];
+      positions[o + 2] = e[2] * x + e[6] * y + e[10] * z + e[14];
+      if (sn) {
+        const a = sn[s3];
+        const b = sn[s3 + 1];
+        const d = sn[s3 + 2];
+        const nx = q[0] * a + q[3] * b + q[6] * d;
+        const ny = q[1] * a + q[4] * b + q[7] * d;
+        const nz = q[2] * a + q[5] * b + q[8] * d;
+        const len = Math.hypot(nx, ny, nz) || 1;
+        normals[o] = nx / len;
+        normals[o + 1] = ny / len;
+        normals[o + 2] = nz / len;
+      }
       colors[o] = c.r;
       colors[o + 1] = c.g;
       colors[o + 2] = c.b;
     }
-    for (let k = 0; k < index.length; ++k) indices[i * index.length + k] = index[k] + i * n;
+    const base = i * n;
+    const io = i * index.length;
+    for (let k = 0; k < index.length; ++k) indices[io + k] = index[k] + base;
   }
   const geometry = new THREE.BufferGeometry();
   geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
