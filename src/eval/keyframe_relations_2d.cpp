@@ -1,10 +1,10 @@
 #include "g2n/eval/keyframe_relations_2d.hpp"
 
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <stdexcept>
 
+#include "g2n/io/atomic_file.hpp"
+#include "g2n/io/json_lines.hpp"
 #include "g2n/io/sequence.hpp"
 
 namespace g2n::eval {
@@ -31,19 +31,8 @@ const json& requireArray(const json& j, const char* key, const std::string& wher
 
 std::vector<FrameTruth> parseFrameTruth(const std::string& text, const std::string& source_name) {
   std::vector<FrameTruth> out;
-  std::istringstream in(text);
-  std::string line;
-  std::size_t line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+  io::forEachJsonLine(text, source_name, [&](const json& j, std::size_t line_no) {
     const std::string where = source_name + ":" + std::to_string(line_no) + ": ";
-    json j;
-    try {
-      j = json::parse(line);
-    } catch (const json::parse_error& e) {
-      throw std::runtime_error(where + "malformed JSON (" + e.what() + ")");
-    }
     if (!j.is_object()) throw std::runtime_error(where + "expected a JSON object");
     FrameTruth f;
     const auto it = j.find("frame");
@@ -59,16 +48,12 @@ std::vector<FrameTruth> parseFrameTruth(const std::string& text, const std::stri
           asInstance(segments[i], where + "segments[" + std::to_string(i) + "]"));
     }
     out.push_back(std::move(f));
-  }
+  });
   return out;
 }
 
 std::vector<FrameTruth> readFrameTruth(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw std::runtime_error(file.string() + ": cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseFrameTruth(text.str(), file.string());
+  return parseFrameTruth(io::readFile(file), file.string());
 }
 
 KeyframeRelations2D relationsOnInstances(const FrameTruth& truth, const PanopticGraph2D& graph,

@@ -2,10 +2,10 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <stdexcept>
 
 #include "g2n/io/atomic_file.hpp"
+#include "g2n/io/json_lines.hpp"
 
 namespace g2n::eval {
 
@@ -53,19 +53,8 @@ std::vector<KeyframeObservations> parseObservations(const std::string& text,
                                                     const std::string& source_name,
                                                     const LabelSpace& labels) {
   std::vector<KeyframeObservations> out;
-  std::istringstream in(text);
-  std::string line;
-  std::size_t line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+  io::forEachJsonLine(text, source_name, [&](const json& j, std::size_t line_no) {
     const Where w{source_name, line_no};
-    json j;
-    try {
-      j = json::parse(line);
-    } catch (const json::parse_error& e) {
-      w.fail("line", std::string("malformed JSON: ") + e.what());
-    }
     KeyframeObservations kf;
     kf.keyframe = asUnsigned(require(j, "keyframe", "", w), "keyframe", w);
     if (j.contains("stamp")) kf.stamp = asNumber(j["stamp"], "stamp", w);
@@ -119,7 +108,7 @@ std::vector<KeyframeObservations> parseObservations(const std::string& text,
       }
     }
     out.push_back(std::move(kf));
-  }
+  });
   return out;
 }
 

@@ -142,7 +142,7 @@ TEST(EvalCli, BadInputGivesOneClearError) {
   EXPECT_EQ(test::runCli("eval " + f.args() + " --gate-m abc").exit_code, 2);
 
   io::writeFileAtomic(f.run / "observations.jsonl", "{\"keyframe\": 0, \"segments\": [}\n");
-  expectError("eval " + f.args(), "observations.jsonl:1: line: malformed JSON");
+  expectError("eval " + f.args(), "observations.jsonl:1: malformed JSON");
   io::writeFileAtomic(f.run / "observations.jsonl",
                       "{\"keyframe\": 3, \"segments\": [{\"segment\": 1, \"class_id\": 56, "
                       "\"object\": 99, \"centroid\": [0, 0, 0]}]}\n");

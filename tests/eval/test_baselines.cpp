@@ -97,7 +97,7 @@ void expectError(const std::string& text, const std::string& needle) {
 
 TEST(Observations, BadInputNamesLineAndField) {
   const std::string ok = R"({"keyframe": 0, "segments": []})";
-  expectError(ok + "\n{\"keyframe\": 1, \"segm", ":2: line: malformed JSON");
+  expectError(ok + "\n{\"keyframe\": 1, \"segm", ":2: malformed JSON");
   expectError(R"({"segments": []})", ":1: keyframe: missing");
   expectError(R"({"keyframe": -3, "segments": []})", "keyframe: expected a non-negative integer");
   expectError(R"({"keyframe": 0})", "segments: missing");
