@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -16,6 +17,8 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 // Components smaller than min_voxels are tracked too (so later growth is found incrementally),
 // under ids with this bit set; they are never reported as objects.
 constexpr ObjectId kFragmentBit = ObjectId{1} << 63;
+// Posterior probabilities enter the confidence sums rounded to this scale (exact integer sums).
+constexpr double kProbabilityScale = 4294967295.0;
 
 // Empties a scratch table for about n keys: keeps its storage unless it is far larger than
 // needed (one huge loop-closure update must not make every later clear slow).
@@ -28,16 +31,6 @@ void resetScratch(FlatKeyMap<T>& m, std::size_t n) {
   }
   m.reserve(n);
 }
-
-// A voxel taking part in clustering.
-struct CVoxel {
-  std::uint64_t key;
-  ClassId class_id;
-  std::uint32_t keyframes;
-  std::uint64_t weight;  // fixed-point total observation weight
-  double probability;
-  bool has_cut;
-};
 
 std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t i) {
   while (parent[i] != i) {
@@ -58,18 +51,19 @@ void unite(std::vector<std::uint32_t>& parent, std::uint32_t a, std::uint32_t b)
 }
 
 // LSD radix sort by key (11-bit digits), skipping digits every key shares.
-void sortByKey(std::vector<CVoxel>& v) {
+template <typename R>
+void sortByKey(std::vector<R>& v, std::vector<R>& tmp) {
   if (v.size() < 2048) {
-    std::sort(v.begin(), v.end(), [](const CVoxel& a, const CVoxel& b) { return a.key < b.key; });
+    std::sort(v.begin(), v.end(), [](const R& a, const R& b) { return a.key < b.key; });
     return;
   }
-  std::vector<CVoxel> tmp(v.size());
+  tmp.resize(v.size());
   constexpr int kBits = 11;
   constexpr std::size_t kBuckets = std::size_t{1} << kBits;
   std::vector<std::size_t> count(kBuckets);
   for (int shift = 0; shift < 63; shift += kBits) {
     std::fill(count.begin(), count.end(), 0);
-    for (const CVoxel& c : v) ++count[(c.key >> shift) & (kBuckets - 1)];
+    for (const R& c : v) ++count[(c.key >> shift) & (kBuckets - 1)];
     if (count[(v.front().key >> shift) & (kBuckets - 1)] == v.size()) continue;
     std::size_t sum = 0;
     for (auto& c : count) {
@@ -77,29 +71,31 @@ void sortByKey(std::vector<CVoxel>& v) {
       c = sum;
       sum += n;
     }
-    for (const CVoxel& c : v) tmp[count[(c.key >> shift) & (kBuckets - 1)]++] = c;
+    for (const R& c : v) tmp[count[(c.key >> shift) & (kBuckets - 1)]++] = c;
     v.swap(tmp);
   }
 }
 
-// Connected components over voxels sorted by key. Returns the component index per voxel;
-// components are numbered in order of their first (smallest) voxel.
-std::vector<std::uint32_t> clusterSorted(const std::vector<CVoxel>& vox, int tol, bool split,
-                                         std::size_t& num_components) {
+// Connected components over voxels sorted by key: the component index per voxel in `comp`;
+// components are numbered in order of their first (smallest) voxel. Returns their number.
+template <typename R>
+std::size_t clusterSorted(const std::vector<R>& vox, int tol, bool split,
+                          std::vector<std::uint32_t>& parent, std::vector<std::uint32_t>& comp,
+                          std::vector<std::uint32_t>& comp_of_root) {
   const std::size_t n = vox.size();
-  std::vector<std::uint32_t> parent(n);
+  parent.resize(n);
   for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<std::uint32_t>(i);
 
   // Boundary voxels (an end of a cut edge) never link to each other, and link to others only as
   // direct 26-neighbours: the layer of boundary voxels on both sides of an instance contact then
   // separates the instances even where single edges lack evidence.
   auto linked = [&](std::size_t i, std::size_t j, int cheb) {
-    const CVoxel& a = vox[i];
-    const CVoxel& b = vox[j];
+    const R& a = vox[i];
+    const R& b = vox[j];
     if (a.class_id != b.class_id) return false;
-    if (!split || (!a.has_cut && !b.has_cut)) return true;
+    if (!split || (!a.cut && !b.cut)) return true;
     if (cheb > 1) return false;
-    return !(a.has_cut && b.has_cut);
+    return !(a.cut && b.cut);
   };
 
   // Rows: maximal runs of equal (x, y).
@@ -162,16 +158,24 @@ std::vector<std::uint32_t> clusterSorted(const std::vector<CVoxel>& vox, int tol
       }
     }
   }
-  std::vector<std::uint32_t> comp(n);
-  std::vector<std::uint32_t> comp_of_root(n, kNone);
+  comp.resize(n);
+  comp_of_root.assign(n, kNone);
   std::uint32_t next = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t root = findRoot(parent, static_cast<std::uint32_t>(i));
     if (comp_of_root[root] == kNone) comp_of_root[root] = next++;
     comp[i] = comp_of_root[root];
   }
-  num_components = next;
-  return comp;
+  return next;
+}
+
+// Sorted union of two sorted id lists.
+void mergeInto(std::vector<KeyframeId>& into, const std::vector<KeyframeId>& more) {
+  if (more.empty()) return;
+  std::vector<KeyframeId> out;
+  out.reserve(into.size() + more.size());
+  std::set_union(into.begin(), into.end(), more.begin(), more.end(), std::back_inserter(out));
+  into.swap(out);
 }
 
 bool sameObject(const Object3D& a, const Object3D& b) {
@@ -246,9 +250,9 @@ ObjectExtractor::ObjectExtractor(const ObjectExtractorConfig& config, const Labe
 
 std::optional<ObjectId> ObjectExtractor::objectAt(const VoxelKey& key) const {
   if (!PackedVoxelKey::representable(key)) return std::nullopt;
-  const ObjectId* id = voxel_object_.find(PackedVoxelKey::pack(key));
-  if (id == nullptr || (*id & kFragmentBit)) return std::nullopt;
-  return *id;
+  const VoxelState* st = voxel_state_.find(PackedVoxelKey::pack(key));
+  if (st == nullptr || (st->id & kFragmentBit)) return std::nullopt;
+  return st->id;
 }
 
 const Object3D* ObjectExtractor::object(ObjectId id) const {
@@ -256,168 +260,390 @@ const Object3D* ObjectExtractor::object(ObjectId id) const {
   return it == objects_.end() ? nullptr : &it->second;
 }
 
-ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
-  const DirtyVoxelSet& dirty = map.dirtyVoxels();
-  std::vector<std::uint64_t> seeds;
-  seeds.reserve(dirty.size());
-  for (const VoxelKey& k : dirty) seeds.push_back(PackedVoxelKey::pack(k));
-  ObjectUpdate result = seeds.empty() ? ObjectUpdate{} : recluster(map, &seeds);
-  map.clearDirty();
-  return result;
-}
-
-ObjectUpdate ObjectExtractor::rebuild(const SemanticVoxelMap& map) {
-  return recluster(map, nullptr);
-}
-
-ObjectUpdate ObjectExtractor::recluster(const SemanticVoxelMap& map,
-                                        const std::vector<std::uint64_t>* seeds) {
-  const LabelFusion& fusion = map.fusion();
-  const auto& table = map.voxelTable();
-  const int tol = config_.tolerance_voxels;
-
-  // The voxel's clustering record when it takes part (object class, probability high enough).
-  std::vector<ClassWeight> weights;
-  auto makeRecord = [&](std::uint64_t key, const SemanticVoxelMap::VoxelData& d,
-                        CVoxel& out) -> bool {
-    // Argmax from the integer weights first; the posterior only for object classes.
-    weights.clear();
-    std::uint32_t best_w = 0;
-    ClassId best = kNoClass;
-    std::uint64_t total = 0;
-    for (int k = 0;
-         k < SemanticVoxelMap::kInlineLabels && d.cls[k] != SemanticVoxelMap::kNoSlotClass; ++k) {
-      weights.push_back(ClassWeight{static_cast<ClassId>(d.cls[k]), d.w[k]});
-    }
-    if (d.flags & SemanticVoxelMap::VoxelData::kOverflow) {
-      const auto all = map.classWeights(PackedVoxelKey::unpack(key));
-      weights = all;
-    }
-    for (const ClassWeight& cw : weights) {
-      total += cw.weight;
-      if (cw.weight > best_w || (cw.weight == best_w && cw.class_id < best)) {
-        best_w = cw.weight;
-        best = cw.class_id;
-      }
-    }
-    if (!isObjectClass(best)) return false;
-    const double p = fusion.probabilityOf(best, weights);
-    if (p < config_.min_probability) return false;
-    out = CVoxel{key, best, d.keyframes, total, p, false};
-    return true;
-  };
-
-  // 1. The region to re-cluster.
-  std::vector<CVoxel> vox;
-  std::unordered_set<ObjectId> old_ids;  // clusters (objects and fragments) being replaced
-  if (seeds == nullptr) {
-    vox.reserve(table.size());
-    table.forEach([&](std::uint64_t key, const SemanticVoxelMap::VoxelData& d) {
-      CVoxel c;
-      if (makeRecord(key, d, c)) vox.push_back(c);
-    });
-    for (const auto& [id, obj] : objects_) old_ids.insert(id);
-    for (const auto& [id, f] : fragments_) old_ids.insert(id);
-  } else {
-    // Dirty voxels, plus every old cluster within the tolerance of one (closed under links:
-    // a link between two clean voxels existed before, so they already shared a cluster).
-    FlatKeyMap<std::uint8_t>& region = region_scratch_;
-    resetScratch(region, seeds->size());
-    for (const std::uint64_t k : *seeds) region.findOrInsert(k);
-    // A changed cut edge at a neighbour (its boundary status) changes links one voxel further.
-    const int reach = tol + (config_.split_instances ? 1 : 0);
-    for (const std::uint64_t k : *seeds) {
-      // A dirty voxel that takes no part now and belonged to no cluster before cannot change any
-      // link: skip its neighbourhood (most dirty floor / wall voxels).
-      const ObjectId* old = voxel_object_.find(k);
-      bool takes_part = false;
-      if (const auto* d = table.find(k)) {
-        CVoxel c;
-        if (makeRecord(k, *d, c)) {
-          vox.push_back(c);
-          takes_part = true;
-        }
-      }
-      if (old == nullptr && !takes_part) continue;
-      if (old != nullptr) old_ids.insert(*old);
-      const VoxelKey c = PackedVoxelKey::unpack(k);
-      for (int dx = -reach; dx <= reach; ++dx) {
-        for (int dy = -reach; dy <= reach; ++dy) {
-          for (int dz = -reach; dz <= reach; ++dz) {
-            const VoxelKey nk{c.x + dx, c.y + dy, c.z + dz};
-            if (!PackedVoxelKey::representable(nk)) continue;
-            const std::uint64_t np = PackedVoxelKey::pack(nk);
-            if (const ObjectId* id = voxel_object_.find(np)) old_ids.insert(*id);
-          }
-        }
-      }
-    }
-    auto addVoxel = [&](std::uint64_t k) {
-      const auto* d = table.find(k);
-      if (d == nullptr) return;
-      CVoxel c;
-      if (makeRecord(k, *d, c)) vox.push_back(c);
-    };
-    for (const ObjectId id : old_ids) {
-      const std::vector<VoxelKey>& keys =
-          (id & kFragmentBit) ? fragments_.at(id).voxels : objects_.at(id).voxels;
-      for (const VoxelKey& vk : keys) {
-        const std::uint64_t k = PackedVoxelKey::pack(vk);
-        if (region.find(k) == nullptr) addVoxel(k);  // dirty ones are in already
-      }
+// The voxel's clustering record when it takes part (object class, probability high enough).
+bool ObjectExtractor::makeRecord(const SemanticVoxelMap& map, std::uint64_t key,
+                                 const SemanticVoxelMap::VoxelData& d, CVoxel& out) {
+  // Argmax from the integer weights first; the posterior only for object classes.
+  std::vector<ClassWeight>& weights = weights_;
+  weights.clear();
+  std::uint32_t best_w = 0;
+  ClassId best = kNoClass;
+  std::uint64_t total = 0;
+  for (int k = 0; k < SemanticVoxelMap::kInlineLabels && d.cls[k] != SemanticVoxelMap::kNoSlotClass;
+       ++k) {
+    weights.push_back(ClassWeight{static_cast<ClassId>(d.cls[k]), d.w[k]});
+  }
+  if (d.flags & SemanticVoxelMap::VoxelData::kOverflow) {
+    weights = map.classWeights(PackedVoxelKey::unpack(key));
+  }
+  for (const ClassWeight& cw : weights) {
+    total += cw.weight;
+    if (cw.weight > best_w || (cw.weight == best_w && cw.class_id < best)) {
+      best_w = cw.weight;
+      best = cw.class_id;
     }
   }
-  sortByKey(vox);
+  if (!isObjectClass(best)) return false;
+  const double p = map.fusion().probabilityOf(best, weights);
+  if (p < config_.min_probability) return false;
+  out.key = key;
+  out.weight = total;
+  out.keyframes = d.keyframes;
+  out.probability_q =
+      static_cast<std::uint32_t>(std::lround(std::clamp(p, 0.0, 1.0) * kProbabilityScale));
+  out.class_id = static_cast<std::uint16_t>(best);
+  out.cut = 0;
+  out.grew = 0;
+  return true;
+}
 
-  // 2. Cut edges from instance evidence. Decided from the map alone (not from which voxels take
-  // part here), so a region sees exactly the cuts a full pass sees.
+ObjectExtractor::KeyframeDelta ObjectExtractor::syncKeyframes(const SemanticVoxelMap& map) {
+  KeyframeDelta delta;
+  const std::vector<KeyframeId> ids = map.keyframes();  // ascending
+  std::vector<KnownKeyframe> now;
+  now.reserve(ids.size());
+  std::size_t j = 0;
+  for (const KeyframeId id : ids) {
+    const Isometry3 T = *map.pose(id);
+    while (j < known_keyframes_.size() && known_keyframes_[j].id < id) {
+      delta.removed_or_moved = true;
+      ++j;
+    }
+    if (j < known_keyframes_.size() && known_keyframes_[j].id == id) {
+      if (!(known_keyframes_[j].T_world_sensor.matrix() == T.matrix())) {
+        delta.removed_or_moved = true;
+      }
+      ++j;
+    } else {
+      delta.added.push_back(id);
+    }
+    now.push_back(KnownKeyframe{id, T});
+  }
+  if (j < known_keyframes_.size()) delta.removed_or_moved = true;
+  known_keyframes_.swap(now);
+  return delta;
+}
+
+void ObjectExtractor::finishObject(Object3D& obj, const ObjectSums& sums, double s) const {
+  const double n = static_cast<double>(obj.voxels.size());
+  obj.confidence = static_cast<double>(sums.probability_q) / kProbabilityScale / n;
+  if (sums.w > 0) {
+    const double w = static_cast<double>(sums.w);
+    obj.centroid = Vec3((static_cast<double>(sums.wx) / w + 0.5) * s,
+                        (static_cast<double>(sums.wy) / w + 0.5) * s,
+                        (static_cast<double>(sums.wz) / w + 0.5) * s);
+  } else {
+    // No observation weight at all (score-0 segments): the plain mean of the voxel centres.
+    Vec3 c = Vec3::Zero();
+    for (const VoxelKey& k : obj.voxels) c += voxelCenter(k, s);
+    obj.centroid = c / n;
+  }
+  obj.observation_count = static_cast<std::uint32_t>(obj.keyframes.size());
+  obj.first_seen = obj.keyframes.empty() ? 0 : obj.keyframes.front();
+  obj.last_seen = obj.keyframes.empty() ? 0 : obj.keyframes.back();
+}
+
+ObjectUpdate ObjectExtractor::rebuild(const SemanticVoxelMap& map) { return rebuildImpl(map); }
+
+ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
+  const KeyframeDelta delta = syncKeyframes(map);
+  const auto& table = map.voxelTable();
+  std::vector<CVoxel>& vox = vox_;
+  vox.clear();
+  vox.reserve(table.size());
+  table.forEach([&](std::uint64_t key, const SemanticVoxelMap::VoxelData& d) {
+    CVoxel c;
+    if (!makeRecord(map, key, d, c)) return;
+    const VoxelState* st = voxel_state_.find(key);
+    c.old_id = st ? st->id : 0;
+    vox.push_back(c);
+  });
+  // Cut edges from instance evidence.
   if (config_.split_instances && map.numSplitEdges() > 0) {
-    FlatKeyMap<std::uint32_t>& index = index_scratch_;
+    FlatKeyMap<std::uint32_t>& index = dirty_index_;
     resetScratch(index, vox.size());
     for (std::size_t i = 0; i < vox.size(); ++i) {
       *index.findOrInsert(vox[i].key).first = static_cast<std::uint32_t>(i);
     }
     map.forEachSplitEdge([&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
       if (count < config_.min_split_keyframes) return;
-      const std::uint64_t pa = PackedVoxelKey::pack(a), pb = PackedVoxelKey::pack(b);
-      const auto* da = table.find(pa);
-      const auto* db = table.find(pb);
-      if (da == nullptr || db == nullptr) return;
-      CVoxel va, vb;
-      if (!makeRecord(pa, *da, va) || !makeRecord(pb, *db, vb)) return;
+      const std::uint32_t* ia = index.find(PackedVoxelKey::pack(a));
+      const std::uint32_t* ib = index.find(PackedVoxelKey::pack(b));
+      if (ia == nullptr || ib == nullptr) return;
+      CVoxel& va = vox[*ia];
+      CVoxel& vb = vox[*ib];
       if (va.class_id != vb.class_id) return;
-      const double need = config_.split_fraction * std::min(va.keyframes, vb.keyframes);
-      if (static_cast<double>(count) < need) return;
-      if (const std::uint32_t* ia = index.find(pa)) vox[*ia].has_cut = true;
-      if (const std::uint32_t* ib = index.find(pb)) vox[*ib].has_cut = true;
+      if (static_cast<double>(count) <
+          config_.split_fraction * std::min(va.keyframes, vb.keyframes))
+        return;
+      va.cut = vb.cut = 1;
     });
   }
+  ObjectUpdate result;
+  recluster(map, vox, {}, /*full=*/true, /*exact_keyframes=*/true, delta, result);
+  std::sort(result.added.begin(), result.added.end());
+  std::sort(result.updated.begin(), result.updated.end());
+  std::sort(result.removed.begin(), result.removed.end());
+  return result;
+}
 
-  // 3. Components.
-  std::size_t num_comp = 0;
-  const std::vector<std::uint32_t> comp =
-      clusterSorted(vox, tol, config_.split_instances, num_comp);
-  std::vector<std::vector<std::uint32_t>> members(num_comp);
-  for (std::size_t i = 0; i < vox.size(); ++i)
-    members[comp[i]].push_back(static_cast<std::uint32_t>(i));
+ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
+  ObjectUpdate result;
+  const KeyframeDelta delta = syncKeyframes(map);
+  const DirtyVoxelSet& dirty = map.dirtyVoxels();
+  if (dirty.empty()) return result;
+  const auto& table = map.voxelTable();
+  const int tol = config_.tolerance_voxels;
+  const bool exact_keyframes = delta.removed_or_moved;
 
-  // 4. Ids: each component takes the old object it overlaps most; each old id goes once.
+  // 1. The dirty voxels as the map has them now. One that takes no part now and belonged to no
+  // cluster before cannot change any link (most dirty floor and wall voxels): dropped.
+  resetScratch(dirty_index_, dirty.size());
+  dirty_.clear();
+  for (const VoxelKey& vk : dirty) {
+    const std::uint64_t k = PackedVoxelKey::pack(vk);
+    DirtyRecord r{};
+    if (const auto* d = table.find(k)) r.takes_part = makeRecord(map, k, *d, r.rec);
+    const VoxelState* st = voxel_state_.find(k);
+    if (!r.takes_part && st == nullptr) continue;
+    r.rec.key = k;
+    r.rec.old_id = st ? st->id : 0;
+    r.rec.grew = (r.takes_part && st && r.rec.keyframes > st->keyframes) ? 1 : 0;
+    *dirty_index_.findOrInsert(k).first = static_cast<std::uint32_t>(dirty_.size());
+    dirty_.push_back(r);
+  }
+
+  // 2. Cut flags. An edge's state depends on its split count and on both ends (class, keyframe
+  // count), all of which change only at dirty voxels; so only ends of edges with a dirty end can
+  // change their flag. Their new flag is the OR over all their edges.
+  resetScratch(cut_candidates_, 64);
+  if (config_.split_instances && map.numSplitEdges() > 0) {
+    map.forEachSplitEdge([&](const VoxelKey& a, const VoxelKey& b, std::uint32_t) {
+      const std::uint64_t pa = PackedVoxelKey::pack(a), pb = PackedVoxelKey::pack(b);
+      if (dirty_index_.find(pa) == nullptr && dirty_index_.find(pb) == nullptr) return;
+      cut_candidates_.findOrInsert(pa);
+      cut_candidates_.findOrInsert(pb);
+    });
+    if (!cut_candidates_.empty()) {
+      // Class and keyframe count of a voxel now; false when it takes no part.
+      auto current = [&](std::uint64_t k, std::uint16_t& cls, std::uint32_t& kf) {
+        if (const std::uint32_t* i = dirty_index_.find(k)) {
+          const DirtyRecord& r = dirty_[*i];
+          cls = r.rec.class_id;
+          kf = r.rec.keyframes;
+          return r.takes_part;
+        }
+        // Clean: as clustered last time (a clean voxel outside every cluster takes no part).
+        const VoxelState* st = voxel_state_.find(k);
+        if (st == nullptr) return false;
+        cls = st->class_id;
+        kf = st->keyframes;
+        return true;
+      };
+      map.forEachSplitEdge([&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
+        if (count < config_.min_split_keyframes) return;
+        const std::uint64_t pa = PackedVoxelKey::pack(a), pb = PackedVoxelKey::pack(b);
+        std::uint8_t* ca = cut_candidates_.find(pa);
+        std::uint8_t* cb = cut_candidates_.find(pb);
+        if (ca == nullptr && cb == nullptr) return;
+        std::uint16_t cls_a = 0, cls_b = 0;
+        std::uint32_t kf_a = 0, kf_b = 0;
+        if (!current(pa, cls_a, kf_a) || !current(pb, cls_b, kf_b) || cls_a != cls_b) return;
+        if (static_cast<double>(count) < config_.split_fraction * std::min(kf_a, kf_b)) return;
+        if (ca) *ca = 1;
+        if (cb) *cb = 1;
+      });
+    }
+  }
+  auto newCut = [&](std::uint64_t k, bool is_dirty, std::uint8_t cached) -> std::uint8_t {
+    if (const std::uint8_t* c = cut_candidates_.find(k)) return *c;
+    return is_dirty ? 0 : cached;
+  };
+
+  // 3. Topology seeds: voxels that joined, left, changed class or changed cut flag.
+  std::vector<CVoxel> seeds;
+  std::vector<std::uint8_t> is_seed(dirty_.size(), 0);
+  for (std::size_t i = 0; i < dirty_.size(); ++i) {
+    DirtyRecord& r = dirty_[i];
+    const VoxelState* st = voxel_state_.find(r.rec.key);
+    if (r.takes_part) r.rec.cut = newCut(r.rec.key, true, 0);
+    if (!r.takes_part || st == nullptr || st->class_id != r.rec.class_id || st->cut != r.rec.cut) {
+      is_seed[i] = 1;
+      seeds.push_back(r.rec);  // (a voxel that left is a seed that takes no part)
+    }
+  }
+  std::vector<std::uint8_t> seed_takes_part;
+  for (std::size_t i = 0; i < dirty_.size(); ++i) {
+    if (is_seed[i]) seed_takes_part.push_back(dirty_[i].takes_part ? 1 : 0);
+  }
+  cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t cut) {
+    if (dirty_index_.find(k) != nullptr) return;
+    const VoxelState* st = voxel_state_.find(k);
+    if (st == nullptr || st->cut == cut) return;
+    CVoxel c{k, st->id, st->weight, st->keyframes, st->probability_q, st->class_id, cut, 0};
+    seeds.push_back(c);
+    seed_takes_part.push_back(1);
+  });
+
+  // 4. Re-cluster the old clusters the seeds touch: their own, and for seeds that take part,
+  // every cluster within the tolerance (a link between two unchanged voxels existed before, so
+  // they already shared a cluster: the region is closed under links).
+  std::vector<ObjectId> old_ids;
+  if (!seeds.empty()) {
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      if (seeds[i].old_id) old_ids.push_back(seeds[i].old_id);
+      if (!seed_takes_part[i]) continue;
+      const VoxelKey c = PackedVoxelKey::unpack(seeds[i].key);
+      for (int dx = -tol; dx <= tol; ++dx) {
+        for (int dy = -tol; dy <= tol; ++dy) {
+          for (int dz = -tol; dz <= tol; ++dz) {
+            const VoxelKey nk{c.x + dx, c.y + dy, c.z + dz};
+            if (!PackedVoxelKey::representable(nk)) continue;
+            if (const VoxelState* st = voxel_state_.find(PackedVoxelKey::pack(nk)))
+              old_ids.push_back(st->id);
+          }
+        }
+      }
+    }
+    std::sort(old_ids.begin(), old_ids.end());
+    old_ids.erase(std::unique(old_ids.begin(), old_ids.end()), old_ids.end());
+    std::vector<CVoxel>& vox = vox_;
+    vox.clear();
+    resetScratch(region_, seeds.size());
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      region_.findOrInsert(seeds[i].key);
+      if (seed_takes_part[i]) vox.push_back(seeds[i]);
+    }
+    for (const ObjectId id : old_ids) {
+      const std::vector<VoxelKey>& keys =
+          (id & kFragmentBit) ? fragments_.at(id).voxels : objects_.at(id).voxels;
+      for (const VoxelKey& vk : keys) {
+        const std::uint64_t k = PackedVoxelKey::pack(vk);
+        if (region_.find(k) != nullptr) continue;  // a seed, in already (or gone)
+        if (const std::uint32_t* di = dirty_index_.find(k)) {
+          vox.push_back(dirty_[*di].rec);  // dirty, same class and cut: takes part
+          continue;
+        }
+        const VoxelState* st = voxel_state_.find(k);
+        if (st == nullptr) throw std::logic_error("object extractor: cluster voxel without state");
+        vox.push_back(CVoxel{k, st->id, st->weight, st->keyframes, st->probability_q, st->class_id,
+                             newCut(k, false, st->cut), 0});
+      }
+    }
+    recluster(map, vox, old_ids, /*full=*/false, exact_keyframes, delta, result);
+  }
+
+  // 5. Re-observed voxels of objects not re-clustered: patch the object's sums in place.
+  std::map<ObjectId, std::vector<VoxelKey>> touched;  // object -> its voxels that gained views
+  for (std::size_t i = 0; i < dirty_.size(); ++i) {
+    if (is_seed[i]) continue;
+    const CVoxel& r = dirty_[i].rec;
+    if (std::binary_search(old_ids.begin(), old_ids.end(), r.old_id)) continue;
+    VoxelState* stp = voxel_state_.find(r.key);
+    if (stp == nullptr) throw std::logic_error("object extractor: clustered voxel without state");
+    VoxelState& st = *stp;
+    if (!(st.id & kFragmentBit)) {
+      ObjectSums& sums = sums_.at(st.id);
+      const VoxelKey k = PackedVoxelKey::unpack(r.key);
+      sums.w -= st.weight;
+      sums.w += r.weight;
+      const Int128 dw = static_cast<Int128>(r.weight) - static_cast<Int128>(st.weight);
+      sums.wx += dw * k.x;
+      sums.wy += dw * k.y;
+      sums.wz += dw * k.z;
+      sums.probability_q -= st.probability_q;
+      sums.probability_q += r.probability_q;
+      auto& grew = touched[st.id];
+      if (r.grew) grew.push_back(k);
+    }
+    st.weight = r.weight;
+    st.probability_q = r.probability_q;
+    st.keyframes = r.keyframes;
+  }
+  const double s = map.voxelSize();
+  for (auto& [id, grew] : touched) {
+    Object3D& obj = objects_.at(id);
+    const Object3D before = obj;
+    if (exact_keyframes) {
+      obj.keyframes = map.keyframesObserving(obj.voxels);
+    } else if (!grew.empty()) {
+      // Only keyframes added since the last update can have raised a count.
+      if (delta.added.size() == 1) {
+        mergeInto(obj.keyframes, delta.added);
+      } else {
+        std::sort(grew.begin(), grew.end());
+        mergeInto(obj.keyframes, map.keyframesObserving(grew));
+      }
+    }
+    finishObject(obj, sums_.at(id), s);
+    if (obj.confidence != before.confidence || obj.centroid != before.centroid ||
+        obj.keyframes != before.keyframes) {
+      result.updated.push_back(id);
+    }
+  }
+  std::sort(result.added.begin(), result.added.end());
+  std::sort(result.updated.begin(), result.updated.end());
+  result.updated.erase(std::unique(result.updated.begin(), result.updated.end()),
+                       result.updated.end());
+  std::sort(result.removed.begin(), result.removed.end());
+  map.clearDirty();
+  return result;
+}
+
+void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>& vox,
+                                const std::vector<ObjectId>& old_ids, bool full,
+                                bool exact_keyframes, const KeyframeDelta& delta,
+                                ObjectUpdate& result) {
+  sortByKey(vox, sort_tmp_);
+  const std::size_t n = vox.size();
+  const std::size_t num_comp = clusterSorted(vox, config_.tolerance_voxels, config_.split_instances,
+                                             parent_, comp_, comp_of_root_);
+  // Members of each component, in key order.
+  member_start_.assign(num_comp + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++member_start_[comp_[i] + 1];
+  for (std::size_t c = 0; c < num_comp; ++c) member_start_[c + 1] += member_start_[c];
+  members_.resize(n);
+  {
+    std::vector<std::uint32_t> fill(member_start_.begin(), member_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members_[fill[comp_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  auto compSize = [&](std::size_t c) { return member_start_[c + 1] - member_start_[c]; };
+
+  // Overlap of each component with the old objects (fragments do not pass on ids).
+  struct Overlap {
+    ObjectId id;
+    std::uint32_t n;
+  };
+  std::vector<Overlap> overlaps;
+  std::vector<std::uint32_t> overlap_start(num_comp + 1, 0);
+  for (std::size_t c = 0; c < num_comp; ++c) {
+    overlap_start[c] = static_cast<std::uint32_t>(overlaps.size());
+    if (compSize(c) < config_.min_voxels) continue;
+    for (std::uint32_t m = member_start_[c]; m < member_start_[c + 1]; ++m) {
+      const ObjectId id = vox[members_[m]].old_id;
+      if (id == 0 || (id & kFragmentBit)) continue;
+      auto it = std::find_if(overlaps.begin() + overlap_start[c], overlaps.end(),
+                             [&](const Overlap& o) { return o.id == id; });
+      if (it == overlaps.end()) {
+        overlaps.push_back(Overlap{id, 1});
+      } else {
+        ++it->n;
+      }
+    }
+  }
+  overlap_start[num_comp] = static_cast<std::uint32_t>(overlaps.size());
+
+  // Ids: each component takes the old object it overlaps most; each old id goes once.
   struct Candidate {
     std::uint32_t overlap;
     ObjectId old_id;
     std::uint32_t comp;
   };
   std::vector<Candidate> candidates;
-  {
-    std::unordered_map<ObjectId, std::uint32_t> overlap;
-    for (std::uint32_t c = 0; c < num_comp; ++c) {
-      if (members[c].size() < config_.min_voxels) continue;
-      overlap.clear();
-      for (const std::uint32_t i : members[c]) {
-        const ObjectId* id = voxel_object_.find(vox[i].key);
-        if (id != nullptr && !(*id & kFragmentBit) && old_ids.count(*id)) ++overlap[*id];
-      }
-      for (const auto& [id, n] : overlap) candidates.push_back(Candidate{n, id, c});
+  candidates.reserve(overlaps.size());
+  for (std::size_t c = 0; c < num_comp; ++c) {
+    for (std::uint32_t o = overlap_start[c]; o < overlap_start[c + 1]; ++o) {
+      candidates.push_back(Candidate{overlaps[o].n, overlaps[o].id, static_cast<std::uint32_t>(c)});
     }
   }
   std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
@@ -433,86 +659,123 @@ ObjectUpdate ObjectExtractor::recluster(const SemanticVoxelMap& map,
     taken.insert(cand.old_id);
   }
 
-  // 5. Replace the old clusters.
-  ObjectUpdate result;
+  // Take out the old clusters.
   std::map<ObjectId, Object3D> previous;
-  if (seeds == nullptr) {
+  if (full) {
     previous.swap(objects_);
+    sums_.clear();
     fragments_.clear();
-    voxel_object_.clearKeepCapacity();
-    voxel_object_.reserve(vox.size());
+    voxel_state_.clearKeepCapacity();
+    voxel_state_.reserve(n);
   } else {
     for (const ObjectId id : old_ids) {
       if (id & kFragmentBit) {
         for (const VoxelKey& k : fragments_.at(id).voxels) {
-          voxel_object_.erase(PackedVoxelKey::pack(k));
+          voxel_state_.erase(PackedVoxelKey::pack(k));
         }
         fragments_.erase(id);
       } else {
         auto node = objects_.extract(id);
-        for (const VoxelKey& k : node.mapped().voxels) voxel_object_.erase(PackedVoxelKey::pack(k));
+        for (const VoxelKey& k : node.mapped().voxels) voxel_state_.erase(PackedVoxelKey::pack(k));
+        sums_.erase(id);
         previous.emplace(id, std::move(node.mapped()));
       }
     }
   }
+
   const double s = map.voxelSize();
-  for (std::uint32_t c = 0; c < num_comp; ++c) {
-    const auto& m = members[c];
-    if (m.size() < config_.min_voxels) {
+  std::vector<ObjectId> whole;  // old objects entirely inside the component
+  std::vector<VoxelKey> rest, grew;
+  std::vector<ObjectId> kept;  // old ids passed on
+  for (std::size_t c = 0; c < num_comp; ++c) {
+    const std::uint32_t* mb = members_.data() + member_start_[c];
+    const std::uint32_t* me = members_.data() + member_start_[c + 1];
+    const std::size_t size = static_cast<std::size_t>(me - mb);
+    auto setState = [&](const CVoxel& v, ObjectId id) {
+      *voxel_state_.findOrInsert(v.key).first =
+          VoxelState{id, v.weight, v.probability_q, v.keyframes, v.class_id, v.cut};
+    };
+    if (size < config_.min_voxels) {
       const ObjectId fid = kFragmentBit | next_fragment_id_++;
       Fragment& f = fragments_[fid];
-      f.voxels.reserve(m.size());
-      for (const std::uint32_t i : m) {
-        f.voxels.push_back(PackedVoxelKey::unpack(vox[i].key));
-        *voxel_object_.findOrInsert(vox[i].key).first = fid;
+      f.voxels.reserve(size);
+      for (const std::uint32_t* m = mb; m != me; ++m) {
+        f.voxels.push_back(PackedVoxelKey::unpack(vox[*m].key));
+        setState(vox[*m], fid);
       }
       continue;
     }
+    ObjectId id = comp_id[c];
+    if (id == 0) id = next_id_++;
     Object3D obj;
-    obj.class_id = vox[m.front()].class_id;
-    obj.voxels.reserve(m.size());
-    double conf = 0.0, wsum = 0.0;
-    Vec3 wc = Vec3::Zero();
-    VoxelKey lo = PackedVoxelKey::unpack(vox[m.front()].key), hi = lo;
-    for (const std::uint32_t i : m) {
-      const VoxelKey k = PackedVoxelKey::unpack(vox[i].key);
-      obj.voxels.push_back(k);
-      conf += vox[i].probability;
-      const double w = static_cast<double>(vox[i].weight);
-      wc += w * voxelCenter(k, s);
-      wsum += w;
+    obj.id = id;
+    obj.class_id = vox[*mb].class_id;
+    obj.voxels.resize(size);
+    ObjectSums sums;
+    VoxelKey lo = PackedVoxelKey::unpack(vox[*mb].key), hi = lo;
+    for (std::size_t j = 0; j < size; ++j) {
+      const CVoxel& v = vox[mb[j]];
+      const VoxelKey k = PackedVoxelKey::unpack(v.key);
+      obj.voxels[j] = k;
+      sums.w += v.weight;
+      sums.wx += static_cast<Int128>(v.weight) * k.x;
+      sums.wy += static_cast<Int128>(v.weight) * k.y;
+      sums.wz += static_cast<Int128>(v.weight) * k.z;
+      sums.probability_q += v.probability_q;
       lo = VoxelKey{std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
       hi = VoxelKey{std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
+      setState(v, id);
     }
-    obj.confidence = conf / static_cast<double>(m.size());
-    obj.centroid = wc / wsum;
     obj.aabb.min = Vec3(lo.x * s, lo.y * s, lo.z * s);
     obj.aabb.max = Vec3((hi.x + 1) * s, (hi.y + 1) * s, (hi.z + 1) * s);
-    obj.keyframes = map.keyframesObserving(obj.voxels);
-    obj.observation_count = static_cast<std::uint32_t>(obj.keyframes.size());
-    if (!obj.keyframes.empty()) {
-      obj.first_seen = obj.keyframes.front();
-      obj.last_seen = obj.keyframes.back();
+    if (exact_keyframes) {
+      obj.keyframes = map.keyframesObserving(obj.voxels);
+    } else {
+      // Keyframes were only added: an old object wholly inside keeps its observers; the new
+      // keyframes are found from raised keyframe counts; voxels new to the object are queried.
+      whole.clear();
+      for (std::uint32_t o = overlap_start[c]; o < overlap_start[c + 1]; ++o) {
+        if (overlaps[o].n == previous.at(overlaps[o].id).voxels.size()) {
+          whole.push_back(overlaps[o].id);
+        }
+      }
+      rest.clear();
+      grew.clear();
+      for (std::size_t j = 0; j < size; ++j) {
+        const CVoxel& v = vox[mb[j]];
+        const bool in_whole = v.old_id != 0 && !(v.old_id & kFragmentBit) &&
+                              std::find(whole.begin(), whole.end(), v.old_id) != whole.end();
+        if (!in_whole) {
+          rest.push_back(obj.voxels[j]);
+        } else if (v.grew) {
+          grew.push_back(obj.voxels[j]);
+        }
+      }
+      for (const ObjectId w : whole) mergeInto(obj.keyframes, previous.at(w).keyframes);
+      if (!grew.empty()) {
+        if (delta.added.size() == 1) {
+          mergeInto(obj.keyframes, delta.added);
+        } else {
+          mergeInto(obj.keyframes, map.keyframesObserving(grew));
+        }
+      }
+      if (!rest.empty()) mergeInto(obj.keyframes, map.keyframesObserving(rest));
     }
-    ObjectId id = comp_id[c];
-    if (id == 0) {
-      id = next_id_++;
+    finishObject(obj, sums, s);
+    if (comp_id[c] == 0) {
       result.added.push_back(id);
     } else {
-      const auto prev = previous.find(id);
-      if (!sameObject(prev->second, obj)) result.updated.push_back(id);
-      previous.erase(prev);
+      // (Kept in `previous` until the end: another component may still need its size.)
+      if (!sameObject(previous.at(id), obj)) result.updated.push_back(id);
+      kept.push_back(id);
     }
-    obj.id = id;
-    for (const VoxelKey& k : obj.voxels)
-      *voxel_object_.findOrInsert(PackedVoxelKey::pack(k)).first = id;
+    sums_.emplace(id, sums);
     objects_.emplace(id, std::move(obj));
   }
-  for (const auto& [id, obj] : previous) result.removed.push_back(id);
-  std::sort(result.added.begin(), result.added.end());
-  std::sort(result.updated.begin(), result.updated.end());
-  std::sort(result.removed.begin(), result.removed.end());
-  return result;
+  std::sort(kept.begin(), kept.end());
+  for (const auto& [id, obj] : previous) {
+    if (!std::binary_search(kept.begin(), kept.end(), id)) result.removed.push_back(id);
+  }
 }
 
 }  // namespace g2n

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 #include <set>
 
 #include "g2n/mapping/object_extractor.hpp"
@@ -229,6 +230,109 @@ TEST(ObjectExtractor, ToleranceBridgesGapsAndMinVoxelsDropsSpecks) {
   EXPECT_EQ(upd.added.size(), 1u);
   EXPECT_EQ(inc.objects().size(), 2u);
   EXPECT_TRUE(inc.objectAt(VoxelKey{30, 30, 30}).has_value());
+}
+
+// Property: after any sequence of integrations, de-integrations, pose updates and forced dirty
+// sets, the incremental result equals a fresh full clustering of the same map (same voxel sets,
+// classes, exact centroids and confidences, keyframe sets), and the reported changes are
+// consistent with the objects before and after.
+TEST(ObjectExtractor, RandomDirtySetsIncrementalEqualsFull) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const ClassId chair = labels.requireClass("chair");
+  const ClassId couch = labels.requireClass("couch");
+  const ClassId floor = labels.requireClass("floor-other-merged");
+  for (const bool split : {true, false}) {
+    for (const int tol : {1, 2}) {
+      SCOPED_TRACE("split " + std::to_string(split) + " tolerance " + std::to_string(tol));
+      std::mt19937 rng(1234u + static_cast<unsigned>(tol) + (split ? 100u : 0u));
+      SemanticVoxelMapConfig mcfg;
+      SemanticVoxelMap map(mcfg, labels);
+      ObjectExtractorConfig cfg;
+      cfg.split_instances = split;
+      cfg.tolerance_voxels = tol;
+      cfg.min_voxels = 4;
+      cfg.min_split_keyframes = 1;
+      ObjectExtractor ex(cfg, labels);
+      // Random blobs: each keyframe paints a few boxes of voxels; two chair "instances" (segments
+      // 11 and 12) meet at x = 10 so instance evidence appears.
+      auto randomCloud = [&]() {
+        LabeledCloud cloud;
+        std::uniform_int_distribution<int> coord(0, 20), len(1, 5), pick(0, 9);
+        const int boxes = 1 + pick(rng) % 4;
+        for (int b = 0; b < boxes; ++b) {
+          const int x0 = coord(rng), y0 = coord(rng) / 2, z0 = coord(rng) / 4;
+          const int lx = len(rng), ly = len(rng), lz = len(rng);
+          const int kind = pick(rng);
+          for (int x = x0; x < x0 + lx; ++x) {
+            for (int y = y0; y < y0 + ly; ++y) {
+              for (int z = z0; z < z0 + lz; ++z) {
+                ClassId c = chair;
+                SegmentId seg = x < 10 ? 11 : 12;
+                if (kind >= 7) c = couch, seg = 20;
+                if (kind == 9) c = floor, seg = 1;
+                cloud.points.push_back(
+                    LabeledPoint{Vec3f((x + 0.5f) * 0.05f, (y + 0.5f) * 0.05f, (z + 0.5f) * 0.05f),
+                                 seg, c, 0.5f + 0.05f * static_cast<float>(kind)});
+              }
+            }
+          }
+        }
+        return cloud;
+      };
+      std::map<ObjectId, Object3D> before;
+      std::set<ObjectId> ever;
+      KeyframeId next_kf = 1;
+      for (int step = 0; step < 60; ++step) {
+        SCOPED_TRACE("step " + std::to_string(step));
+        const auto ids = map.keyframes();
+        const int action = std::uniform_int_distribution<int>(0, 9)(rng);
+        if (action <= 5 || ids.size() < 2) {
+          const int n = 1 + (action == 5 ? 1 : 0);  // sometimes two keyframes per update
+          for (int i = 0; i < n; ++i)
+            map.integrate(next_kf++, Isometry3::Identity(), randomCloud());
+        } else if (action <= 7) {
+          map.deintegrate(ids[std::uniform_int_distribution<std::size_t>(0, ids.size() - 1)(rng)]);
+        } else if (action == 8) {
+          Isometry3 T = Isometry3::Identity();
+          T.translation() = Vec3(0.05 * std::uniform_int_distribution<int>(-2, 2)(rng), 0.0, 0.0);
+          map.applyPoseUpdates(
+              {{ids[std::uniform_int_distribution<std::size_t>(0, ids.size() - 1)(rng)], T}});
+        } else {
+          map.markAllDirty();
+        }
+        const ObjectUpdate upd = ex.update(map);
+        EXPECT_TRUE(map.dirtyVoxels().empty());
+        ObjectExtractor fresh(cfg, labels);
+        fresh.rebuild(map);
+        test::expectSameObjects(ex.objects(), fresh.objects());
+        // Reported changes: added are new ids, removed were there and are gone, the rest kept.
+        for (const ObjectId id : upd.added) {
+          EXPECT_EQ(ever.count(id), 0u) << "id " << id << " reused";
+          EXPECT_NE(ex.object(id), nullptr);
+        }
+        for (const ObjectId id : upd.removed) {
+          EXPECT_EQ(before.count(id), 1u);
+          EXPECT_EQ(ex.object(id), nullptr);
+        }
+        for (const auto& [id, o] : ex.objects()) {
+          ever.insert(id);
+          const bool added = std::binary_search(upd.added.begin(), upd.added.end(), id);
+          const bool updated = std::binary_search(upd.updated.begin(), upd.updated.end(), id);
+          if (added) continue;
+          ASSERT_EQ(before.count(id), 1u) << "id " << id << " appeared without being added";
+          const Object3D& b = before.at(id);
+          const bool same = b.voxels == o.voxels && b.centroid == o.centroid &&
+                            b.confidence == o.confidence && b.keyframes == o.keyframes;
+          EXPECT_EQ(updated, !same) << "object " << id;
+        }
+        for (const auto& [id, o] : ex.objects()) {
+          for (const VoxelKey& k : o.voxels) ASSERT_EQ(ex.objectAt(k), id);
+        }
+        before = ex.objects();
+      }
+      EXPECT_GT(ever.size(), 3u);
+    }
+  }
 }
 
 TEST(ObjectExtractor, ConfigErrorsNameTheField) {

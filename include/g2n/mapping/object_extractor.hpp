@@ -14,11 +14,23 @@
 // non-boundary neighbours. (A one-voxel-thin instance made only of boundary voxels falls apart
 // into fragments - the price of not bridging.)
 //
-// Incremental update: only objects touching the dirty region (dirty voxels and everything within
-// the tolerance (+1 with instance splitting) of them) are re-clustered; the result is the same
-// partition a full re-clustering gives. Ids stay stable: each new component takes the id of the
-// previous object it overlaps most (each previous id goes to at most one component - the one
+// Incremental update, cost in proportion to what changed. The extractor keeps, per clustered
+// voxel, the state it was clustered with (class, cut flag, weight, probability, keyframe count).
+// A dirty voxel whose class and cut flag are unchanged changes no link: its object's exact
+// integer sums (weights, weighted key coordinates, quantised probabilities) are patched in O(1)
+// and the object is not re-clustered. Only "topology" voxels (joined, left, changed class, or
+// changed cut flag - decided from the split edges that touch dirty voxels) re-cluster the old
+// clusters within the tolerance of them; the result is the same partition, centroids and
+// confidences a full re-clustering gives. Keyframe sets: while keyframes are only added, an
+// object's set is its old set plus the new keyframes that raised a voxel's keyframe count, plus
+// an exact query for voxels new to the object; after a de-integration or a pose change the sets
+// of touched objects are recomputed exactly. Ids stay stable: each new component takes the id of
+// the previous object it overlaps most (each previous id goes to at most one component - the one
 // overlapping it most); others get fresh ids, never reused.
+//
+// Centroid = observation-weighted mean of voxel centres and confidence = mean posterior
+// probability, both from integer sums (probabilities rounded to 2^-32), so they do not depend
+// on the order in which voxels were added and removed.
 
 #include <cstddef>
 #include <cstdint>
@@ -82,22 +94,81 @@ class ObjectExtractor {
   const Object3D* object(ObjectId id) const;
 
  private:
+  __extension__ typedef __int128 Int128;
+  __extension__ typedef unsigned __int128 UInt128;
+
+  // What the extractor remembers of each clustered voxel (objects and fragments).
+  struct VoxelState {
+    ObjectId id = 0;                  // object, or fragment (kFragmentBit set)
+    std::uint64_t weight = 0;         // fixed-point total observation weight
+    std::uint32_t probability_q = 0;  // posterior of class_id, scaled to 2^32 - 1
+    std::uint32_t keyframes = 0;      // keyframes observing the voxel
+    std::uint16_t class_id = 0;
+    std::uint8_t cut = 0;  // an end of an active cut edge
+  };
+  // A voxel taking part in clustering.
+  struct CVoxel {
+    std::uint64_t key;
+    ObjectId old_id;  // cluster it belonged to before (0: none)
+    std::uint64_t weight;
+    std::uint32_t keyframes;
+    std::uint32_t probability_q;
+    std::uint16_t class_id;
+    std::uint8_t cut;
+    std::uint8_t grew;  // more keyframes observe it than at the last update
+  };
+  // Exact sums over an object's voxels.
+  struct ObjectSums {
+    UInt128 w = 0;
+    Int128 wx = 0, wy = 0, wz = 0;
+    UInt128 probability_q = 0;
+  };
   struct Fragment {
     std::vector<VoxelKey> voxels;  // a component below min_voxels, kept for incremental growth
   };
-  ObjectUpdate recluster(const SemanticVoxelMap& map, const std::vector<std::uint64_t>* seeds);
+  struct KnownKeyframe {
+    KeyframeId id;
+    Isometry3 T_world_sensor;
+  };
+  struct KeyframeDelta {
+    std::vector<KeyframeId> added;  // integrated since the last update / rebuild
+    bool removed_or_moved = false;  // any de-integrated or moved
+  };
+  // A dirty voxel as the map has it now.
+  struct DirtyRecord {
+    CVoxel rec;
+    bool takes_part;
+  };
+
+  bool makeRecord(const SemanticVoxelMap& map, std::uint64_t key,
+                  const SemanticVoxelMap::VoxelData& d, CVoxel& out);
+  KeyframeDelta syncKeyframes(const SemanticVoxelMap& map);
+  // Re-clusters `vox` (closed under links; every old cluster in old_ids complete) and replaces
+  // the old clusters; full = the whole map.
+  void recluster(const SemanticVoxelMap& map, std::vector<CVoxel>& vox,
+                 const std::vector<ObjectId>& old_ids, bool full, bool exact_keyframes,
+                 const KeyframeDelta& delta, ObjectUpdate& result);
+  void finishObject(Object3D& obj, const ObjectSums& sums, double voxel_size) const;
+  ObjectUpdate rebuildImpl(const SemanticVoxelMap& map);
 
   ObjectExtractorConfig config_;
   const LabelSpace* labels_;
   std::vector<bool> object_class_;
   std::map<ObjectId, Object3D> objects_;
+  std::map<ObjectId, ObjectSums> sums_;
   std::map<ObjectId, Fragment> fragments_;
-  FlatKeyMap<ObjectId> voxel_object_;  // packed voxel key -> object (or fragment) id
+  FlatKeyMap<VoxelState> voxel_state_;  // packed voxel key -> its cluster and clustered state
+  std::vector<KnownKeyframe> known_keyframes_;
   ObjectId next_id_ = 1;
   std::uint64_t next_fragment_id_ = 1;
-  // Scratch tables reused across updates (a fresh table per keyframe cost page faults + zeroing).
-  FlatKeyMap<std::uint8_t> region_scratch_;
-  FlatKeyMap<std::uint32_t> index_scratch_;
+  // Scratch reused across updates (a fresh table per keyframe cost page faults + zeroing).
+  FlatKeyMap<std::uint32_t> dirty_index_;  // packed key -> index into dirty_
+  FlatKeyMap<std::uint8_t> cut_candidates_;
+  FlatKeyMap<std::uint8_t> region_;
+  std::vector<DirtyRecord> dirty_;
+  std::vector<CVoxel> vox_, sort_tmp_;
+  std::vector<std::uint32_t> parent_, comp_, comp_of_root_, member_start_, members_;
+  std::vector<ClassWeight> weights_;
 };
 
 }  // namespace g2n
