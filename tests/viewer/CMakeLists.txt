@@ -13,9 +13,13 @@ set(g2n_viewer_env
   "G2N_ARTEFACT_DIR=${CMAKE_BINARY_DIR}/viewer-artefacts"
   "G2N_VIEWER_DIR=${PROJECT_SOURCE_DIR}/viewer/dist")
 
-add_test(NAME viewer.graph_model
-         COMMAND ${G2N_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/graph_model.test.mjs)
-set_tests_properties(viewer.graph_model PROPERTIES LABELS viewer TIMEOUT 60)
+# scene_buffers: the merged geometry and edge-sample order of viewer/src/scene.js (three.js from
+# viewer/node_modules, no browser).
+foreach(suite graph_model scene_buffers)
+  add_test(NAME viewer.${suite}
+           COMMAND ${G2N_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
+  set_tests_properties(viewer.${suite} PROPERTIES LABELS viewer TIMEOUT 60)
+endforeach()
 
 foreach(suite viewer_page viewer_cli)
   add_test(NAME viewer.${suite}

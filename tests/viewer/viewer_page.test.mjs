@@ -138,6 +138,10 @@ test('a big graph drops arrowheads and predicate labels while the camera moves, 
     const counts = await page.evaluate(() => window.__g2n.counts);
     assert.equal(counts.objects, 400);
     assert.equal(counts.relations, 2500);
+    assert.deepEqual({boxEdges: still.boxEdges, labels: still.labels, relationLines: still.relationLines,
+                      hierarchyLines: still.hierarchyLines},
+                     {boxEdges: true, labels: true, relationLines: 2500, hierarchyLines: counts.hierarchy});
+    assert.ok(await page.evaluate(() => window.__g2n.labelsPlaced()) > 0);
     // A real drag through OrbitControls: start → reduced detail, end → full detail again.
     await page.mouse.move(600, 400);
     await page.mouse.down();
@@ -146,16 +150,65 @@ test('a big graph drops arrowheads and predicate labels while the camera moves, 
     assert.equal(moving.moving, true);
     assert.equal(moving.reduced, true);
     assert.equal(moving.cones, false);
+    assert.equal(moving.boxEdges, false);
+    assert.equal(moving.labels, false);
+    assert.equal(moving.relationLines, 2000, 'an even sample of the relation lines while moving');
+    // Site-region edges all stay; of the region-object ones at most 400.
+    assert.equal(moving.hierarchyLines, Math.min(counts.hierarchy, graph.site.regions.length + 400));
     if (moving.software) assert.equal(moving.pixelRatio, still.pixelRatio / 2);
+    // The hidden overlay is not left holding a stale picture.
+    assert.equal(await page.evaluate(() => window.__g2n.labelsPlaced()), 0);
     await page.mouse.up();
     const after = await page.evaluate(() => window.__g2n.detail);
     assert.deepEqual(after, still);
     assert.deepEqual(await page.evaluate(() => window.__g2n.counts), counts);
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    assert.ok(await page.evaluate(() => window.__g2n.labelsPlaced()) > 0, 'labels are drawn again at rest');
   } finally {
     await closePage(page);
     await server.close();
   }
 });
+
+// A graph with no objects yet (the first keyframes of a run, or an empty room) is an empty scene.
+for (const [name, graph] of [
+  ['no objects, no regions', {format: 'graph2nav/1', objects: [], relations: []}],
+  ['regions and site but no objects', {format: 'graph2nav/1', site: {id: 'site', name: 'lab', regions: [1]},
+                                       regions: [{id: 1, kind: 'room', name: 'office', objects: [],
+                                                  polygon: [[0, 0], [4, 0], [4, 3], [0, 3]]}],
+                                       objects: [], relations: []}],
+]) {
+  test(`a graph with ${name} shows an empty scene, not an error`, limits, async () => {
+    const {page, server} = await openWith(JSON.stringify(graph));
+    try {
+      await waitReady(page);
+      const regions = graph.regions?.length ?? 0;
+      assert.deepEqual(await page.evaluate(() => window.__g2n.counts), {
+        objects: 0, regions, site: graph.site ? 1 : 0, relations: 0, hierarchy: regions, connections: 0, voxels: 0,
+        trajectory: 0});
+      assert.match(await page.textContent('#summary'), new RegExp(`^0 objects · ${regions} regions · 0 relations`));
+      assert.equal(await page.isVisible('#message'), false);
+      // Drag, click into the scene, zoom: still no error.
+      await page.mouse.move(500, 400);
+      await page.mouse.down();
+      await page.mouse.move(560, 430, {steps: 3});
+      await page.mouse.up();
+      await page.mouse.click(500, 400);
+      await page.mouse.wheel(0, 200);
+      await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+      const selected = await page.evaluate(() => window.__g2n.selected);
+      assert.ok(selected === null || selected.kind !== 'object', JSON.stringify(selected));
+      assert.equal(await page.evaluate(() => window.__g2n.error), null);
+      assert.deepEqual(page.logs.filter((l) => /error/i.test(l) && !/Failed to load resource/.test(l)), []);
+      // The floor grid is drawn: not a blank canvas.
+      assert.ok((await canvasStats(page)).variance > 0.5);
+      await screenshotStats(page, `viewer_empty_${regions}_regions.png`);
+    } finally {
+      await closePage(page);
+      await server.close();
+    }
+  });
+}
 
 for (const [name, pattern] of [
   ['truncated.json', /malformed JSON.*line \d+.*column \d+.*cut short/s],

@@ -19,6 +19,21 @@ export class LabelOverlay {
     this.ratio = 1;
     this.scratch = new Vector3();
     this.widths = new Map();
+    this.hidden = false;
+    this.placed = 0;
+  }
+
+  // A hidden overlay is neither drawn nor composited (an empty but visible one still costs a
+  // full-page composite each frame in software rendering).
+  setHidden(hidden) {
+    if (this.hidden === hidden) return;
+    this.hidden = hidden;
+    if (hidden) {
+      this.ctx.setTransform(1, 0, 0, 1, 0, 0);
+      this.ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
+      this.placed = 0;
+    }
+    this.canvas.style.visibility = hidden ? 'hidden' : '';
   }
 
   resize(w, h, ratio) {
@@ -32,6 +47,7 @@ export class LabelOverlay {
   }
 
   draw(view) {
+    if (this.hidden) return;
     const {ctx, width, height} = this;
     ctx.setTransform(this.ratio, 0, 0, this.ratio, 0, 0);
     ctx.clearRect(0, 0, width, height);
@@ -66,7 +82,7 @@ export class LabelOverlay {
         }
       }
     }
-    if (v.edgeLabels && v.relations && !view.reducedDetail()) {
+    if (v.edgeLabels && v.relations) {
       for (const r of view.drawnRelations) {
         const a = r.subject.centroid;
         const b = r.object.centroid;

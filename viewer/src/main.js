@@ -39,7 +39,7 @@ const hook = {
   labelsPlaced: () => state.scene?.labels.placed ?? 0,
   get detail() {
     const s = state.scene;
-    return s ? {moving: s.moving, reduced: s.reducedDetail(), cones: s.relationCones?.visible ?? false,
+    return s ? {moving: s.moving, reduced: s.reducedDetail(), ...s.drawnDetail(),
                 pixelRatio: s.renderer.getPixelRatio(), software: s.software} : null;
   },
 };

@@ -20,6 +20,12 @@ export function predicateColor(predicate) {
 }
 
 export const MOTION_DETAIL_LIMIT = 2000;
+// While a big graph moves (see setMoving), at most this many relation lines and object hierarchy
+// lines are drawn: an evenly spread sample of them (spreadOrder), all of them again at rest.
+export const MOTION_RELATION_LINES = 2000;
+export const MOTION_HIERARCHY_LINES = 400;
+
+const BACKGROUND = 0x12151c;
 
 const BOX_EDGES = [[0, 1], [1, 3], [3, 2], [2, 0], [4, 5], [5, 7], [7, 6], [6, 4], [0, 4], [1, 5], [2, 6], [3, 7]];
 
@@ -27,23 +33,54 @@ function boxCorner(min, max, c) {
   return [c & 1 ? max[0] : min[0], c & 2 ? max[1] : min[1], c & 4 ? max[2] : min[2]];
 }
 
+// `opacity` below 1 is baked into the colours as a mix with the background instead of blending:
+// blended lines cost software WebGL (SwiftShader) several times more per pixel, and thin lines
+// over the dark background look the same either way.
 function lineSegments(positions, colors, opacity = 1) {
   const geometry = new THREE.BufferGeometry();
   geometry.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
+  const bg = new THREE.Color(BACKGROUND);
+  const color = new THREE.Color(colors ? 0xffffff : 0x9aa4b2);
+  if (colors && opacity < 1) {
+    colors = Float32Array.from(colors, (c, i) => c * opacity + (i % 3 === 0 ? bg.r : i % 3 === 1 ? bg.g : bg.b) * (1 - opacity));
+  } else if (opacity < 1) {
+    color.lerp(bg, 1 - opacity);
+  }
   if (colors) geometry.setAttribute('color', new THREE.Float32BufferAttribute(colors, 3));
-  const material = new THREE.LineBasicMaterial({vertexColors: !!colors, transparent: opacity < 1, opacity,
-                                                color: colors ? 0xffffff : 0x9aa4b2});
+  const material = new THREE.LineBasicMaterial({vertexColors: !!colors, color});
   return new THREE.LineSegments(geometry, material);
 }
 
-const ARROWHEAD = new THREE.ConeGeometry(1, 1, 6).rotateX(Math.PI / 2);
+// A permutation of 0..n-1 whose every prefix is spread evenly over 0..n-1 (a Weyl sequence: steps
+// of about n / golden ratio, coprime with n), so drawing the first k segments of a buffer laid out
+// in this order shows a uniform sample of the edges, wherever the file listed them.
+export function spreadOrder(n) {
+  const order = new Uint32Array(n);
+  if (n === 0) return order;
+  const gcd = (a, b) => (b === 0 ? a : gcd(b, a % b));
+  let step = Math.max(1, Math.round(n * 0.6180339887));
+  while (gcd(step, n) !== 1) ++step;
+  for (let i = 0, k = 0; i < n; ++i, k = (k + step) % n) order[i] = k;
+  return order;
+}
+
+// Arrowhead: a tetrahedron with its tip at +z (4 triangles; a smooth cone needs 12 or more and
+// 10,000 of them cost software WebGL most of a frame).
+const ARROWHEAD = (() => {
+  const g = new THREE.BufferGeometry();
+  const p = [0, 0, 0.5];
+  for (let k = 0; k < 3; ++k) p.push(Math.cos((k * 2 * Math.PI) / 3), Math.sin((k * 2 * Math.PI) / 3), -0.5);
+  g.setAttribute('position', new THREE.Float32BufferAttribute(p, 3));
+  g.setIndex([0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2]);
+  return g;
+})();
 const UNIT_BOX = new THREE.BoxGeometry(1, 1, 1);
 
 // One static geometry holding `count` transformed copies of `template`, with per-copy colours.
 // Software WebGL (SwiftShader) draws an InstancedMesh instance by instance, so thousands of
 // instances cost far more there than the same triangles in one buffer; on a GPU both are cheap.
 // Copy i owns triangles [i * trianglesPerCopy, (i + 1) * trianglesPerCopy).
-function mergedCopies(template, count, matrixAt, colorAt) {
+export function mergedCopies(template, count, matrixAt, colorAt) {
   const src = template.attributes.position;
   const srcNormal = template.attributes.normal;
   const index = template.index.array;
@@ -130,7 +167,7 @@ export class GraphScene {
     this.software = isSoftwareWebGL();
     this.renderer = new THREE.WebGLRenderer({antialias: !this.software, preserveDrawingBuffer: true});
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
-    this.renderer.setClearColor(0x12151c);
+    this.renderer.setClearColor(BACKGROUND);
     container.appendChild(this.renderer.domElement);
     this.labels = new LabelOverlay(container);
 
@@ -272,15 +309,16 @@ export class GraphScene {
     const mesh = new THREE.Mesh(mergedCopies(UNIT_BOX, objects.length, (i) => boxMatrices[i], (i) => objects[i].color),
                                 new THREE.MeshLambertMaterial({vertexColors: true}));
     this.objectMesh = mesh;
+    this.boxEdges = lineSegments(edgePositions, edgeColors);
     this.objectGroup = new THREE.Group();
-    this.objectGroup.add(mesh, lineSegments(edgePositions, edgeColors));
+    this.objectGroup.add(mesh, this.boxEdges);
     this.root.add(this.objectGroup);
     this.applyHighlight();
   }
 
   buildRegionsAndSite() {
     const m = this.model;
-    const regionMesh = new THREE.InstancedMesh(new THREE.SphereGeometry(1, 20, 14),
+    const regionMesh = new THREE.InstancedMesh(new THREE.SphereGeometry(1, 14, 10),
                                                new THREE.MeshLambertMaterial(), Math.max(1, m.regions.length));
     regionMesh.count = m.regions.length;
     const matrix = new THREE.Matrix4();
@@ -331,16 +369,20 @@ export class GraphScene {
         ++hierarchyEdges;
       }
     }
+    this.siteHierarchyEdges = hierarchyEdges;
+    const members = [];
     m.regions.forEach((r, i) => {
-      const p = this.regionPositions[i];
-      for (const o of r.objects) {
-        hier.push(p.x, p.y, p.z, o.centroid[0], o.centroid[1], o.max[2]);
-        ++hierarchyEdges;
-      }
+      for (const o of r.objects) members.push([this.regionPositions[i], o]);
     });
+    for (const k of spreadOrder(members.length)) {
+      const [p, o] = members[k];
+      hier.push(p.x, p.y, p.z, o.centroid[0], o.centroid[1], o.max[2]);
+      ++hierarchyEdges;
+    }
     this.hierarchyEdges = hierarchyEdges;
     this.hierarchyGroup = new THREE.Group();
-    if (hier.length) this.hierarchyGroup.add(lineSegments(hier, null, 0.35));
+    this.hierarchyLines = hier.length ? lineSegments(hier, null, 0.35) : null;
+    if (this.hierarchyLines) this.hierarchyGroup.add(this.hierarchyLines);
     this.root.add(this.hierarchyGroup);
 
     const conn = [];
@@ -378,15 +420,24 @@ export class GraphScene {
     const dir = new THREE.Vector3();
     const scale = new THREE.Vector3();
     const colorCache = new Map();
-    rels.forEach((r, i) => {
-      a.fromArray(r.subject.centroid);
-      b.fromArray(r.object.centroid);
-      positions.set(r.subject.centroid, i * 6);
-      positions.set(r.object.centroid, i * 6 + 3);
+    const colorOf = (r) => {
       let c = colorCache.get(r.predicate);
       if (!c) colorCache.set(r.predicate, (c = predicateColor(r.predicate)));
+      return c;
+    };
+    const order = spreadOrder(rels.length);
+    for (let i = 0; i < rels.length; ++i) {
+      const r = rels[order[i]];
+      const c = colorOf(r);
+      positions.set(r.subject.centroid, i * 6);
+      positions.set(r.object.centroid, i * 6 + 3);
       c.toArray(colors, i * 6);
       c.toArray(colors, i * 6 + 3);
+    }
+    rels.forEach((r) => {
+      const c = colorOf(r);
+      a.fromArray(r.subject.centroid);
+      b.fromArray(r.object.centroid);
       dir.subVectors(b, a);
       const len = dir.length();
       if (len > 1e-6) q.setFromUnitVectors(forward, dir.divideScalar(len));
@@ -399,7 +450,8 @@ export class GraphScene {
     const cones = new THREE.Mesh(mergedCopies(ARROWHEAD, rels.length, (i) => coneMatrices[i], (i) => coneColors[i]),
                                  new THREE.MeshBasicMaterial({vertexColors: true}));
     this.relationGroup = new THREE.Group();
-    this.relationGroup.add(lineSegments(positions, colors));
+    this.relationLines = lineSegments(positions, colors);
+    this.relationGroup.add(this.relationLines);
     if (rels.length) this.relationGroup.add(cones);
     this.relationCones = rels.length ? cones : null;
     this.applyMotionDetail();
@@ -594,10 +646,13 @@ export class GraphScene {
             visible: p.z > -1 && p.z < 1 && Math.abs(p.x) <= 1 && Math.abs(p.y) <= 1};
   }
 
-  // Level of detail while the camera moves: with more drawn relations than MOTION_DETAIL_LIMIT the
-  // direction cones and the predicate labels are left out until the camera stops, because they
-  // cost most of a frame in software WebGL (arrowheads: one instance per edge; labels: one
-  // projected, sorted candidate per edge). Lines, boxes and object labels stay.
+  // Level of detail while the camera moves: with more drawn relations than MOTION_DETAIL_LIMIT a
+  // moving frame leaves out what costs software WebGL (SwiftShader, two CPU cores) most and tells
+  // least while the view turns: the direction cones, the box edge lines, every text label (the
+  // overlay canvas itself costs a composite per frame), all but an even sample of
+  // MOTION_RELATION_LINES relation lines and MOTION_HIERARCHY_LINES region-object lines, and, on
+  // software WebGL, half the pixel ratio. Boxes, region and site nodes, site-region edges and the
+  // grid stay. Everything comes back in the frame drawn when the camera stops.
   setMoving(moving) {
     if (this.moving === moving) return;
     this.moving = moving;
@@ -612,6 +667,11 @@ export class GraphScene {
   applyMotionDetail() {
     const reduced = this.reducedDetail();
     if (this.relationCones) this.relationCones.visible = !reduced;
+    if (this.boxEdges) this.boxEdges.visible = !reduced;
+    this.relationLines?.geometry.setDrawRange(0, reduced ? 2 * MOTION_RELATION_LINES : Infinity);
+    this.hierarchyLines?.geometry.setDrawRange(
+        0, reduced ? 2 * (this.siteHierarchyEdges + MOTION_HIERARCHY_LINES) : Infinity);
+    this.labels.setHidden(reduced);
     // Software WebGL is bound by fragments (long relation lines): render moving frames at half
     // resolution, upscaled by the browser, and sharp again once the camera stops.
     const ratio = Math.min(window.devicePixelRatio || 1, 2) * (reduced && this.software ? 0.5 : 1);
@@ -619,6 +679,15 @@ export class GraphScene {
       this.renderer.setPixelRatio(ratio);
       this.resize();
     }
+  }
+
+  // What a moving frame draws now (for the tests): all of it unless reducedDetail().
+  drawnDetail() {
+    const lines = (l, all) => (l ? Math.min(all, l.geometry.drawRange.count / 2) : 0);
+    return {cones: this.relationCones?.visible ?? false, boxEdges: this.boxEdges?.visible ?? false,
+            labels: !this.labels.hidden,
+            relationLines: lines(this.relationLines, this.drawnRelations?.length ?? 0),
+            hierarchyLines: lines(this.hierarchyLines, this.hierarchyEdges ?? 0)};
   }
 
   requestRender() {
