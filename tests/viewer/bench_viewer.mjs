@@ -1,14 +1,16 @@
 // Viewer benchmark (not a test): a generated graph of 2,000 objects and 10,000 relation edges in
 // headless Chromium with SwiftShader (software WebGL). Prints load time (navigation start → first
-// frame drawn: fetch, parse, check, build, render) and orbit frame times. Run: cd viewer && npm run bench
+// frame drawn: fetch, parse, check, build, render) and orbit frame times, each page load measured
+// once, medians over G2N_BENCH_RUNS (5) loads. Run: cd viewer && npm run bench
 import {writeFileSync} from 'node:fs';
 
 import {artefactPath, closeBrowser, closePage, launchBrowser, newPage, requireBuiltViewer, serveStatic, waitReady} from './helpers.mjs';
 
 const OBJECTS = Number(process.env.G2N_BENCH_OBJECTS || 2000);
 const EDGES = Number(process.env.G2N_BENCH_EDGES || 10000);
-const RUNS = Number(process.env.G2N_BENCH_RUNS || 3);
-const FRAMES = Number(process.env.G2N_BENCH_FRAMES || 120);
+const RUNS = Number(process.env.G2N_BENCH_RUNS || 5);
+const FRAMES = Number(process.env.G2N_BENCH_FRAMES || 60);  // one turn around the target, while moving
+const STILL_FRAMES = Number(process.env.G2N_BENCH_STILL_FRAMES || 20);
 
 // Deterministic generator (mulberry32) so every run draws the same scene.
 function rng(seed) {
@@ -67,16 +69,41 @@ export function generateGraph(objects, edges, seed = 7) {
           objects: objs, relations};
 }
 
+const LAYERS = ['objects', 'relations', 'regions', 'site', 'hierarchy', 'connections', 'labels', 'edgeLabels'];
+
+// Frame times of one loaded page: as during a user's drag (level of detail on), at rest (full
+// detail), both again with every layer hidden (the floor of clear + composite + read-back at the
+// same resolution), and a drag without read-back (frames pipelined, rAF interval).
+async function measureFrames(page) {
+  await page.evaluate(() => window.__g2n.benchOrbit(10));  // warm-up (shader compiles)
+  const moving = await page.evaluate((n) => window.__g2n.benchOrbit(n, {moving: true}), FRAMES);
+  const movingPipelined = await page.evaluate((n) => window.__g2n.benchOrbit(n, {moving: true, finish: false}), FRAMES);
+  const still = await page.evaluate((n) => window.__g2n.benchOrbit(n, {moving: false}), STILL_FRAMES);
+  const empty = await page.evaluate(async ({n, layers}) => {
+    for (const l of layers) window.__g2n.setLayer(l, false);
+    const movingFloor = await window.__g2n.benchOrbit(n, {moving: true});
+    const stillFloor = await window.__g2n.benchOrbit(n, {moving: false});
+    for (const l of layers) window.__g2n.setLayer(l, true);
+    return {movingFloor, stillFloor};
+  }, {n: STILL_FRAMES, layers: LAYERS});
+  return {moving, movingPipelined, still, emptyMoving: empty.movingFloor, emptyStill: empty.stillFloor};
+}
+
+const median = (xs) => {
+  const s = [...xs].sort((a, b) => a - b);
+  return s.length ? s[Math.floor(s.length / 2)] : null;
+};
+const round1 = (x) => Math.round(x * 10) / 10;
+
 async function main() {
   requireBuiltViewer();
   const graph = generateGraph(OBJECTS, EDGES);
   const text = JSON.stringify(graph);
   const server = await serveStatic(text);
   const browser = await launchBrowser();
-  const loads = [];
-  let orbit = null;
-  let still = null;
-  let emptyFrame = null;
+  const os = await import('node:os');
+  const loadBefore = os.loadavg().map((x) => +x.toFixed(2));
+  const runs = [];
   let counts = null;
   try {
     for (let run = 0; run < RUNS; ++run) {
@@ -86,36 +113,34 @@ async function main() {
       await waitReady(page, 60000);
       const wall = Date.now() - t0;
       const {loadMs, timings} = await page.evaluate(() => ({loadMs: window.__g2n.loadMs, timings: window.__g2n.timings}));
-      loads.push({loadMs, wallMs: wall, timings});
-      if (run === RUNS - 1) {
-        counts = await page.evaluate(() => window.__g2n.counts);
-        await page.evaluate(() => window.__g2n.benchOrbit(20));  // warm-up
-        // As during a user's drag (level of detail on), then full-detail frames as when still.
-        orbit = await page.evaluate((n) => window.__g2n.benchOrbit(n, {moving: true}), FRAMES);
-        still = await page.evaluate((n) => window.__g2n.benchOrbit(n, {moving: false}), FRAMES);
-        const floor = await page.evaluate(async (n) => {
-          for (const l of ['objects', 'relations', 'regions', 'site', 'hierarchy', 'connections', 'labels',
-                           'edgeLabels']) window.__g2n.setLayer(l, false);
-          const r = await window.__g2n.benchOrbit(n, {moving: false});
-          for (const l of ['objects', 'relations', 'regions', 'site', 'hierarchy', 'connections', 'labels',
-                           'edgeLabels']) window.__g2n.setLayer(l, true);
-          return r;
-        }, Math.min(FRAMES, 40));
-        emptyFrame = floor.render;
-        await page.screenshot({path: artefactPath('bench_2000_objects.png')});
-      }
+      counts = await page.evaluate(() => window.__g2n.counts);
+      const frames = await measureFrames(page);
+      const r = {loadMs: round1(loadMs), wallMs: wall, timings,
+                 movingP50: round1(frames.moving.render.p50), movingP95: round1(frames.moving.render.p95),
+                 movingPipelinedIntervalP50: round1(frames.movingPipelined.interval.p50),
+                 stillP50: round1(frames.still.render.p50), emptyMovingP50: round1(frames.emptyMoving.render.p50),
+                 emptyStillP50: round1(frames.emptyStill.render.p50)};
+      runs.push(r);
+      console.error(`run ${run + 1}/${RUNS}: ${JSON.stringify({...r, timings: undefined})}`);
+      if (run === RUNS - 1) await page.screenshot({path: artefactPath('bench_2000_objects.png')});
       await closePage(page);
     }
   } finally {
     await closeBrowser(browser);
     await server.close();
   }
-  const sorted = loads.map((l) => l.loadMs).sort((a, b) => a - b);
-  const result = {objects: OBJECTS, edges: EDGES, jsonBytes: text.length, counts, loads,
-                  loadMedianMs: sorted[Math.floor(sorted.length / 2)], orbit, still, emptyFrame,
-                  load: (await import('node:os')).loadavg().map((x) => +x.toFixed(2)), date: new Date().toISOString()};
+  const med = (key) => round1(median(runs.map((r) => r[key])));
+  const result = {objects: OBJECTS, edges: EDGES, jsonBytes: text.length, viewport: '1280x800', runs: RUNS,
+                  framesMoving: FRAMES, framesStill: STILL_FRAMES, counts,
+                  median: {loadMs: med('loadMs'), movingP50: med('movingP50'), movingP95: med('movingP95'),
+                           movingPipelinedIntervalP50: med('movingPipelinedIntervalP50'), stillP50: med('stillP50'),
+                           emptyMovingP50: med('emptyMovingP50'), emptyStillP50: med('emptyStillP50'),
+                           movingOverEmptyMoving: round1(median(runs.map((r) => r.movingP50 / r.emptyMovingP50))),
+                           stillOverEmptyStill: round1(median(runs.map((r) => r.stillP50 / r.emptyStillP50)))},
+                  runsDetail: runs, loadAverageBefore: loadBefore,
+                  loadAverageAfter: os.loadavg().map((x) => +x.toFixed(2)), date: new Date().toISOString()};
   writeFileSync(artefactPath('bench_viewer.json'), JSON.stringify(result, null, 1));
-  console.log(JSON.stringify(result, null, 1));
+  console.log(JSON.stringify({...result, runsDetail: undefined}, null, 1));
 }
 
 if (import.meta.url === `file://${process.argv[1]}`) await main();

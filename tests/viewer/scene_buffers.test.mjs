@@ -6,7 +6,7 @@ import {test} from 'node:test';
 // scene.js resolves 'three' from viewer/node_modules; the same file here, so one three.js instance.
 import * as THREE from '../../viewer/node_modules/three/build/three.module.js';
 
-import {mergedCopies, spreadOrder} from '../../viewer/src/scene.js';
+import {lambertShade, mergedCopies, spreadOrder} from '../../viewer/src/scene.js';
 
 const UNIT_BOX = new THREE.BoxGeometry(1, 1, 1);
 
@@ -55,6 +55,28 @@ test('each copy is the template moved by its matrix, with its colour, and a hit 
   for (let k = 0; k < g.attributes.normal.count; ++k) {
     assert.ok(Math.abs(v.fromBufferAttribute(g.attributes.normal, k).length() - 1) < 1e-6);
   }
+});
+
+test('baked shading multiplies each vertex colour and follows the lights like Lambert', () => {
+  const shade = new Float32Array(UNIT_BOX.attributes.position.count * 3).map((_, i) => 0.1 + (i % 7) / 10);
+  const g = mergedCopies(UNIT_BOX, 2, () => new THREE.Matrix4(), () => new THREE.Color(0.5, 1, 0.25), shade);
+  const n = UNIT_BOX.attributes.position.count;
+  for (let k = 0; k < 2 * n; ++k) {
+    const t = (k % n) * 3;
+    assert.ok(Math.abs(g.attributes.color.getX(k) - 0.5 * shade[t]) < 1e-6);
+    assert.ok(Math.abs(g.attributes.color.getY(k) - 1 * shade[t + 1]) < 1e-6);
+    assert.ok(Math.abs(g.attributes.color.getZ(k) - 0.25 * shade[t + 2]) < 1e-6);
+  }
+  assert.equal(g.userData.shade, shade);
+  const sky = new THREE.HemisphereLight(0xffffff, 0x000000, Math.PI);  // up: +y
+  const sun = new THREE.DirectionalLight(0xff0000, Math.PI);
+  sun.position.set(0, 0, 1);
+  const up = lambertShade(new THREE.Vector3(0, 1, 0), [sky]);
+  const down = lambertShade(new THREE.Vector3(0, -1, 0), [sky]);
+  assert.deepEqual(up.map((x) => +x.toFixed(6)), [1, 1, 1]);
+  assert.deepEqual(down, [0, 0, 0]);
+  assert.deepEqual(lambertShade(new THREE.Vector3(0, 0, 1), [sun]).map((x) => +x.toFixed(6)), [1, 0, 0]);
+  assert.deepEqual(lambertShade(new THREE.Vector3(0, 0, -1), [sun]), [0, 0, 0], 'no light from behind');
 });
 
 test('spreadOrder is a permutation whose prefixes sample the whole range evenly', () => {

@@ -76,11 +76,45 @@ const ARROWHEAD = (() => {
 })();
 const UNIT_BOX = new THREE.BoxGeometry(1, 1, 1);
 
+// What MeshLambertMaterial computes for a flat face with world normal `n` under these fixed lights
+// (irradiance × 1/π, three.js's physically based units), per colour channel. Boxes are only
+// scaled and moved, so each face keeps its template normal and this is exact per face; baking it
+// into vertex colours lets the boxes use the unlit material, whose fragments software WebGL draws
+// much faster.
+export function lambertShade(n, lights) {
+  const out = [0, 0, 0];
+  const v = new THREE.Vector3();
+  for (const light of lights) {
+    if (light.isHemisphereLight) {
+      const w = 0.5 * n.dot(v.copy(light.position).normalize()) + 0.5;
+      const c = light.groundColor.clone().lerp(light.color, w).multiplyScalar(light.intensity);
+      out[0] += c.r;
+      out[1] += c.g;
+      out[2] += c.b;
+    } else if (light.isDirectionalLight) {
+      const d = Math.max(0, n.dot(v.copy(light.position).sub(light.target.position).normalize())) * light.intensity;
+      out[0] += d * light.color.r;
+      out[1] += d * light.color.g;
+      out[2] += d * light.color.b;
+    }
+  }
+  return out.map((x) => x / Math.PI);
+}
+
+function templateShade(template, lights) {
+  const normals = template.attributes.normal;
+  const shade = new Float32Array(normals.count * 3);
+  const n = new THREE.Vector3();
+  for (let k = 0; k < normals.count; ++k) shade.set(lambertShade(n.fromBufferAttribute(normals, k), lights), k * 3);
+  return shade;
+}
+
 // One static geometry holding `count` transformed copies of `template`, with per-copy colours.
 // Software WebGL (SwiftShader) draws an InstancedMesh instance by instance, so thousands of
 // instances cost far more there than the same triangles in one buffer; on a GPU both are cheap.
 // Copy i owns triangles [i * trianglesPerCopy, (i + 1) * trianglesPerCopy).
-export function mergedCopies(template, count, matrixAt, colorAt) {
+// `shade` (optional, 3 per template vertex) multiplies each vertex colour: baked lighting.
+export function mergedCopies(template, count, matrixAt, colorAt, shade = null) {
   const src = template.attributes.position;
   const srcNormal = template.attributes.normal;
   const index = template.index.array;
@@ -120,9 +154,9 @@ export function mergedCopies(template, count, matrixAt, colorAt) {
         normals[o + 1] = ny / len;
         normals[o + 2] = nz / len;
       }
-      colors[o] = c.r;
-      colors[o + 1] = c.g;
-      colors[o + 2] = c.b;
+      colors[o] = shade ? c.r * shade[s3] : c.r;
+      colors[o + 1] = shade ? c.g * shade[s3 + 1] : c.g;
+      colors[o + 2] = shade ? c.b * shade[s3 + 2] : c.b;
     }
     const base = i * n;
     const io = i * index.length;
@@ -135,6 +169,7 @@ export function mergedCopies(template, count, matrixAt, colorAt) {
   geometry.setIndex(new THREE.BufferAttribute(indices, 1));
   geometry.userData.trianglesPerCopy = index.length / 3;
   geometry.userData.verticesPerCopy = n;
+  geometry.userData.shade = shade;
   if (count > 0) geometry.computeBoundingSphere();
   else geometry.boundingSphere = new THREE.Sphere();
   return geometry;
@@ -180,10 +215,11 @@ export class GraphScene {
     this.controls.addEventListener('start', () => this.setMoving(true));
     this.controls.addEventListener('end', () => this.setMoving(false));
     this.moving = false;
-    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x445566, 2.2));
+    const sky = new THREE.HemisphereLight(0xffffff, 0x445566, 2.2);
     const sun = new THREE.DirectionalLight(0xffffff, 1.2);
     sun.position.set(3, -5, 10);
-    this.scene.add(sun);
+    this.scene.add(sky, sun);
+    this.boxShade = templateShade(UNIT_BOX, [sky, sun]);
 
     this.visible = Object.fromEntries(LAYERS.map((l) => [l, true]));
     this.enabledPredicates = null;  // null: all
@@ -306,8 +342,9 @@ export class GraphScene {
         edgeColor.toArray(edgeColors, (i * 24 + e * 2 + 1) * 3);
       });
     });
-    const mesh = new THREE.Mesh(mergedCopies(UNIT_BOX, objects.length, (i) => boxMatrices[i], (i) => objects[i].color),
-                                new THREE.MeshLambertMaterial({vertexColors: true}));
+    const mesh = new THREE.Mesh(mergedCopies(UNIT_BOX, objects.length, (i) => boxMatrices[i], (i) => objects[i].color,
+                                             this.boxShade),
+                                new THREE.MeshBasicMaterial({vertexColors: true}));
     this.objectMesh = mesh;
     this.boxEdges = lineSegments(edgePositions, edgeColors);
     this.objectGroup = new THREE.Group();
@@ -554,10 +591,13 @@ export class GraphScene {
   applyHighlight() {
     const grey = new THREE.Color(0x3a404c);
     const colors = this.objectMesh.geometry.attributes.color;
-    const perCopy = this.objectMesh.geometry.userData.verticesPerCopy;
+    const {verticesPerCopy: perCopy, shade} = this.objectMesh.geometry.userData;
     this.model.objects.forEach((o, i) => {
       const c = !this.highlight || this.highlight.has(i) ? o.color : grey;
-      for (let k = i * perCopy; k < (i + 1) * perCopy; ++k) colors.setXYZ(k, c.r, c.g, c.b);
+      for (let k = 0; k < perCopy; ++k) {
+        const s3 = k * 3;
+        colors.setXYZ(i * perCopy + k, c.r * shade[s3], c.g * shade[s3 + 1], c.b * shade[s3 + 2]);
+      }
     });
     colors.needsUpdate = true;
   }
@@ -708,7 +748,9 @@ export class GraphScene {
   // Turns the camera once around the target, one step per animation frame, and times each frame
   // (render + labels + a 1-pixel read-back that waits for the GPU, here SwiftShader).
   // `moving` draws as during a user's drag (level of detail on); false times full-detail frames.
-  async benchOrbit(frames = 120, {moving = true} = {}) {
+  // `finish: false` leaves out the read-back, so the browser pipelines frames as during a real drag;
+  // then only the interval between animation frames says how fast it goes.
+  async benchOrbit(frames = 120, {moving = true, finish = true} = {}) {
     this.setMoving(moving);
     const gl = this.renderer.getContext();
     const pixel = new Uint8Array(4);
@@ -726,7 +768,7 @@ export class GraphScene {
       this.camera.lookAt(this.controls.target);
       this.renderer.render(this.scene, this.camera);
       this.labels.draw(this);
-      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+      if (finish) gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
       renderMs.push(performance.now() - t0);
     }
     this.setMoving(false);
@@ -736,6 +778,6 @@ export class GraphScene {
       return {mean: s.reduce((a, b) => a + b, 0) / Math.max(1, s.length), p50: s[Math.floor(s.length * 0.5)] ?? 0,
               p95: s[Math.min(s.length - 1, Math.floor(s.length * 0.95))] ?? 0};
     };
-    return {frames, moving, render: stats(renderMs), interval: stats(intervalMs)};
+    return {frames, moving, finish, render: stats(renderMs), interval: stats(intervalMs)};
   }
 }
