@@ -159,11 +159,18 @@ test('a big graph drops arrowheads and predicate labels while the camera moves, 
     // The hidden overlay is not left holding a stale picture.
     assert.equal(await page.evaluate(() => window.__g2n.labelsPlaced()), 0);
     await page.mouse.up();
+    // Full detail comes back shortly after the drag ends (REST_DELAY_MS, 150 ms).
+    await page.waitForFunction(() => !window.__g2n.detail.moving, null, {timeout: 5000});
     const after = await page.evaluate(() => window.__g2n.detail);
     assert.deepEqual(after, still);
     assert.deepEqual(await page.evaluate(() => window.__g2n.counts), counts);
     await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
     assert.ok(await page.evaluate(() => window.__g2n.labelsPlaced()) > 0, 'labels are drawn again at rest');
+    // A wheel step is a start/end pair: drawn at motion detail, then at full detail once at rest.
+    await page.mouse.wheel(0, 120);
+    await page.waitForFunction(() => window.__g2n.detail.moving, null, {timeout: 5000});
+    await page.waitForFunction(() => !window.__g2n.detail.moving, null, {timeout: 5000});
+    assert.deepEqual(await page.evaluate(() => window.__g2n.detail), still);
   } finally {
     await closePage(page);
     await server.close();

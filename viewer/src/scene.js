@@ -25,6 +25,9 @@ export const MOTION_DETAIL_LIMIT = 2000;
 export const MOTION_RELATION_LINES = 2000;
 export const MOTION_HIERARCHY_LINES = 400;
 
+// How long after the last drag or wheel step the camera counts as at rest.
+export const REST_DELAY_MS = 150;
+
 const BACKGROUND = 0x12151c;
 
 const BOX_EDGES = [[0, 1], [1, 3], [3, 2], [2, 0], [4, 5], [5, 7], [7, 6], [6, 4], [0, 4], [1, 5], [2, 6], [3, 7]];
@@ -211,9 +214,23 @@ export class GraphScene {
     this.camera.up.set(0, 0, 1);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.addEventListener('change', () => this.requestRender());
-    // While the camera moves, big graphs drop their costly details (see setMoving).
-    this.controls.addEventListener('start', () => this.setMoving(true));
-    this.controls.addEventListener('end', () => this.setMoving(false));
+    // While the camera moves, big graphs drop their costly details (see setMoving). Full detail
+    // comes back REST_DELAY_MS after the last interaction ends, so a burst of wheel steps (each a
+    // start/end pair) is drawn at motion detail with one full frame at the end, not a full frame
+    // per step.
+    this.restTimer = null;
+    this.controls.addEventListener('start', () => {
+      clearTimeout(this.restTimer);
+      this.restTimer = null;
+      this.setMoving(true);
+    });
+    this.controls.addEventListener('end', () => {
+      clearTimeout(this.restTimer);
+      this.restTimer = setTimeout(() => {
+        this.restTimer = null;
+        this.setMoving(false);
+      }, REST_DELAY_MS);
+    });
     this.moving = false;
     const sky = new THREE.HemisphereLight(0xffffff, 0x445566, 2.2);
     const sun = new THREE.DirectionalLight(0xffffff, 1.2);
@@ -751,6 +768,8 @@ export class GraphScene {
   // `finish: false` leaves out the read-back, so the browser pipelines frames as during a real drag;
   // then only the interval between animation frames says how fast it goes.
   async benchOrbit(frames = 120, {moving = true, finish = true} = {}) {
+    clearTimeout(this.restTimer);
+    this.restTimer = null;
     this.setMoving(moving);
     const gl = this.renderer.getContext();
     const pixel = new Uint8Array(4);
