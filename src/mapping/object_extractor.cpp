@@ -354,10 +354,15 @@ ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
   table.forEach([&](std::uint64_t key, const SemanticVoxelMap::VoxelData& d) {
     CVoxel c;
     if (!makeRecord(map, key, d, c)) return;
-    const VoxelState* st = voxel_state_.find(key);
-    c.old_id = st ? st->id : 0;
     vox.push_back(c);
   });
+  // Old cluster ids: random probes, so prefetched a few voxels ahead (memory-bound otherwise).
+  constexpr std::size_t kAhead = 16;
+  for (std::size_t i = 0; i < vox.size(); ++i) {
+    if (i + kAhead < vox.size()) voxel_state_.prefetch(vox[i + kAhead].key);
+    const VoxelState* st = voxel_state_.find(vox[i].key);
+    vox[i].old_id = st ? st->id : 0;
+  }
   // Cut edges from instance evidence.
   if (config_.split_instances && map.numSplitEdges() > 0) {
     FlatKeyMap<std::uint32_t>& index = dirty_index_;
@@ -400,8 +405,14 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // cluster before cannot change any link (most dirty floor and wall voxels): dropped.
   resetScratch(dirty_index_, dirty.size());
   dirty_.clear();
-  for (const VoxelKey& vk : dirty) {
-    const std::uint64_t k = PackedVoxelKey::pack(vk);
+  const std::vector<VoxelKey>& dirty_keys = dirty.keys();
+  for (std::size_t i = 0; i < dirty_keys.size(); ++i) {
+    if (i + 8 < dirty_keys.size()) {
+      const std::uint64_t ahead = PackedVoxelKey::pack(dirty_keys[i + 8]);
+      table.prefetch(ahead);
+      voxel_state_.prefetch(ahead);
+    }
+    const std::uint64_t k = PackedVoxelKey::pack(dirty_keys[i]);
     DirtyRecord r{};
     if (const auto* d = table.find(k)) r.takes_part = makeRecord(map, k, *d, r.rec);
     const VoxelState* st = voxel_state_.find(k);
@@ -683,6 +694,24 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
     }
   }
 
+  // Ids of the new clusters (objects in component order, as before), then every voxel's state
+  // in key order: the table writes are random, so they are prefetched well ahead.
+  std::vector<ObjectId> cluster_id(num_comp);
+  for (std::size_t c = 0; c < num_comp; ++c) {
+    if (compSize(c) < config_.min_voxels) {
+      cluster_id[c] = kFragmentBit | next_fragment_id_++;
+    } else {
+      cluster_id[c] = comp_id[c] != 0 ? comp_id[c] : next_id_++;
+    }
+  }
+  constexpr std::size_t kAhead = 32;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i + kAhead < n) voxel_state_.prefetch(vox[i + kAhead].key);
+    const CVoxel& v = vox[i];
+    *voxel_state_.findOrInsert(v.key).first =
+        VoxelState{cluster_id[comp_[i]], v.weight, v.probability_q, v.keyframes, v.class_id, v.cut};
+  }
+
   const double s = map.voxelSize();
   std::vector<ObjectId> whole;  // old objects entirely inside the component
   std::vector<VoxelKey> rest, grew;
@@ -691,22 +720,15 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
     const std::uint32_t* mb = members_.data() + member_start_[c];
     const std::uint32_t* me = members_.data() + member_start_[c + 1];
     const std::size_t size = static_cast<std::size_t>(me - mb);
-    auto setState = [&](const CVoxel& v, ObjectId id) {
-      *voxel_state_.findOrInsert(v.key).first =
-          VoxelState{id, v.weight, v.probability_q, v.keyframes, v.class_id, v.cut};
-    };
     if (size < config_.min_voxels) {
-      const ObjectId fid = kFragmentBit | next_fragment_id_++;
-      Fragment& f = fragments_[fid];
+      Fragment& f = fragments_[cluster_id[c]];
       f.voxels.reserve(size);
       for (const std::uint32_t* m = mb; m != me; ++m) {
         f.voxels.push_back(PackedVoxelKey::unpack(vox[*m].key));
-        setState(vox[*m], fid);
       }
       continue;
     }
-    ObjectId id = comp_id[c];
-    if (id == 0) id = next_id_++;
+    const ObjectId id = cluster_id[c];
     Object3D obj;
     obj.id = id;
     obj.class_id = vox[*mb].class_id;
@@ -724,7 +746,6 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
       sums.probability_q += v.probability_q;
       lo = VoxelKey{std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
       hi = VoxelKey{std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
-      setState(v, id);
     }
     obj.aabb.min = Vec3(lo.x * s, lo.y * s, lo.z * s);
     obj.aabb.max = Vec3((hi.x + 1) * s, (hi.y + 1) * s, (hi.z + 1) * s);
