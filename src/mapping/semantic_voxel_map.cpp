@@ -101,18 +101,138 @@ SemanticVoxelMap::SemanticVoxelMap(const SemanticVoxelMapConfig& config, const L
 // ---------------------------------------------------------------------------------------------
 // Keyframe logs
 
-SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world_sensor,
-                                                        const LabeledCloud& cloud,
-                                                        IntegrationStats& stats) const {
-  KeyframeLog log;
-  log.T_world_sensor = T_world_sensor;
+SemanticVoxelMap::QuantaToVoxels SemanticVoxelMap::quantaToVoxels(
+    const Isometry3& T_world_sensor) const {
+  // Sensor quanta map to world voxel units by one affine map whose translation carries the
+  // packing offset -kMin, so floor() is a truncation of a non-negative number and the truncated
+  // coordinates are the packed fields directly.
+  const Mat3 R = T_world_sensor.linear() * (quantum_ * inv_voxel_size_);
+  const Vec3 t = T_world_sensor.translation() * inv_voxel_size_ -
+                 Vec3::Constant(static_cast<double>(PackedVoxelKey::kMin));
+  QuantaToVoxels qv{{R(0, 0), R(0, 1), R(0, 2), t.x(), R(1, 0), R(1, 1), R(1, 2), t.y(), R(2, 0),
+                     R(2, 1), R(2, 2), t.z()},
+                    true};
+  // Stored coordinates are within +-32767 quanta, so the whole keyframe fits the key range when
+  // its bounding box does; the per-point range test is needed only near the edge of the range.
+  constexpr double kSpan = static_cast<double>(1ULL << 21);
+  for (int a = 0; a < 3; ++a) {
+    const double extent = 32767.0 * (std::abs(R(a, 0)) + std::abs(R(a, 1)) + std::abs(R(a, 2)));
+    qv.inside = qv.inside && t(a) - extent >= 1.0 && t(a) + extent < kSpan - 1.0;
+  }
+  return qv;
+}
+
+void SemanticVoxelMap::resetAggregate() const {
+  local_voxels_.clear();
+  local_contribs_.clear();
+  local_index_.clearKeepCapacity();
+  local_cache_.assign(kLocalCacheSize, LocalCacheEntry{PackedVoxelKey::kEmpty, kNone});
+}
+
+// Starts a new run of points (voxel, segment) in the frame's aggregate, flushing the previous
+// run's weight. Consecutive points (raster or scan order) mostly repeat the previous voxel and
+// segment; the callers add those to cur.pending without coming here.
+void SemanticVoxelMap::addToAggregate(AggregateCursor& cur, std::uint64_t key, std::uint16_t seg,
+                                      std::uint32_t w) const {
+  if (cur.contrib != kNone) local_contribs_[cur.contrib].weight += cur.pending;
+  std::uint32_t voxel;
+  if (key == cur.key) {
+    voxel = cur.voxel;
+  } else {
+    LocalCacheEntry& ce = local_cache_[localCacheSlot(key)];
+    if (ce.key == key) {
+      voxel = ce.index;
+    } else {
+      auto [slot, inserted] = local_index_.findOrInsert(key);
+      if (inserted) {
+        *slot = static_cast<std::uint32_t>(local_voxels_.size());
+        local_voxels_.push_back(
+            LocalVoxel{key, static_cast<std::uint32_t>(local_contribs_.size()), 1});
+        local_contribs_.push_back(LocalContribution{seg, 0, kNone});
+        ce = LocalCacheEntry{key, *slot};
+        cur = AggregateCursor{key, *slot, seg,
+                              static_cast<std::uint32_t>(local_contribs_.size() - 1), w};
+        return;
+      }
+      voxel = *slot;
+      ce = LocalCacheEntry{key, voxel};
+    }
+  }
+  // The voxel's contributions, one per segment (usually one or two).
+  LocalVoxel& lv = local_voxels_[voxel];
+  std::uint32_t c = lv.first;
+  std::uint32_t last = kNone;
+  while (c != kNone && local_contribs_[c].segment != seg) {
+    last = c;
+    c = local_contribs_[c].next;
+  }
+  if (c == kNone) {
+    c = static_cast<std::uint32_t>(local_contribs_.size());
+    local_contribs_.push_back(LocalContribution{seg, 0, kNone});
+    local_contribs_[last].next = c;
+    ++lv.count;
+  }
+  cur = AggregateCursor{key, voxel, seg, c, w};
+}
+
+void SemanticVoxelMap::finishAggregate(const AggregateCursor& cur) const {
+  if (cur.contrib != kNone) local_contribs_[cur.contrib].weight += cur.pending;
+}
+
+namespace {
+
+// The packed key of a stored point (quanta) under the map m (quantaToVoxels); false when it falls
+// outside the key range (tested only when kCheckRange). The one place keys of stored points are
+// computed, so integration and de-integration agree exactly.
+template <bool kCheckRange>
+inline bool storedPointKey(const double* m, double x, double y, double z, std::uint64_t& key) {
+  const double vx = m[0] * x + m[1] * y + m[2] * z + m[3];
+  const double vy = m[4] * x + m[5] * y + m[6] * z + m[7];
+  const double vz = m[8] * x + m[9] * y + m[10] * z + m[11];
+  if constexpr (kCheckRange) {
+    constexpr double kSpan = static_cast<double>(1ULL << 21);
+    if (!(vx >= 0.0 && vx < kSpan && vy >= 0.0 && vy < kSpan && vz >= 0.0 && vz < kSpan)) {
+      return false;
+    }
+  }
+  key = (static_cast<std::uint64_t>(static_cast<std::int64_t>(vx)) << 42) |
+        (static_cast<std::uint64_t>(static_cast<std::int64_t>(vy)) << 21) |
+        static_cast<std::uint64_t>(static_cast<std::int64_t>(vz));
+  return true;
+}
+
+// What identifies a stored segment: the point's segment id, class and score (bit pattern).
+struct SegmentTag {
+  SegmentId segment;
+  ClassId class_id;
+  std::uint32_t score_bits;
+  friend bool operator==(const SegmentTag&, const SegmentTag&) = default;
+  friend auto operator<=>(const SegmentTag&, const SegmentTag&) = default;
+};
+
+}  // namespace
+
+template <bool kCheckRange>
+void SemanticVoxelMap::quantiseAndAggregate(const LabeledCloud& cloud, const QuantaToVoxels& qv,
+                                            KeyframeLog& log, IntegrationStats& stats,
+                                            std::size_t* dropped) const {
   const std::size_t n = cloud.points.size();
-  log.points.resize(n);
   StoredPoint* out = log.points.data();
   std::size_t kept = 0;
-  std::unordered_map<std::uint64_t, std::uint16_t> seg_index;
-  std::uint64_t last_seg_key = ~0ULL;
+  // Segment lookup: the previous point's segment, then a small direct-mapped cache by segment
+  // id, then an ordered map (exact: keyed by id, class and score).
+  std::map<SegmentTag, std::uint16_t> seg_index;
+  struct SegCacheEntry {
+    SegmentTag tag;
+    std::uint16_t index;
+    bool used;
+  };
+  std::array<SegCacheEntry, 64> seg_cache{};
+  SegmentTag last_tag{kVoidSegment, kNoClass, 0};
+  bool have_last = false;
   std::uint16_t last_seg = 0;
+  std::uint32_t last_weight = 0;
+  AggregateCursor cur;
   const double inv_q = 1.0 / quantum_;
   const auto num_classes = static_cast<std::uint32_t>(labels_->numClasses());
   // |q| <= 32767 after rounding half away from zero <=> |p / quantum| < 32767.5.
@@ -135,143 +255,176 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
     }
     std::uint32_t score_bits;
     std::memcpy(&score_bits, &lp.score, sizeof score_bits);
-    const std::uint64_t seg_key = (static_cast<std::uint64_t>(lp.segment) << 32) ^
-                                  (static_cast<std::uint64_t>(lp.class_id) << 20) ^
-                                  (score_bits * 0x9e3779b1ULL);
-    if (seg_key != last_seg_key) [[unlikely]] {
-      auto [it, inserted] =
-          seg_index.emplace(seg_key, static_cast<std::uint16_t>(log.segments.size()));
-      if (inserted) {
-        if (log.segments.size() >= 0xFFFF) {
-          throw std::invalid_argument(
-              "voxel map: more than 65535 distinct segments in one keyframe");
+    if (!have_last || lp.segment != last_tag.segment || lp.class_id != last_tag.class_id ||
+        score_bits != last_tag.score_bits) [[unlikely]] {
+      const SegmentTag tag{lp.segment, lp.class_id, score_bits};
+      SegCacheEntry& ce = seg_cache[lp.segment & 63];
+      if (ce.used && ce.tag == tag) {
+        last_seg = ce.index;
+      } else {
+        auto [it, inserted] =
+            seg_index.emplace(tag, static_cast<std::uint16_t>(log.segments.size()));
+        if (inserted) {
+          if (log.segments.size() >= 0xFFFF) {
+            throw std::invalid_argument(
+                "voxel map: more than 65535 distinct segments in one keyframe");
+          }
+          log.segments.push_back(StoredSegment{lp.segment, lp.class_id,
+                                               fusion_.observationWeight(lp.score),
+                                               labels_->isThing(lp.class_id)});
         }
-        log.segments.push_back(StoredSegment{lp.segment, lp.class_id,
-                                             fusion_.observationWeight(lp.score),
-                                             labels_->isThing(lp.class_id)});
+        last_seg = it->second;
+        ce = SegCacheEntry{tag, last_seg, true};
       }
-      last_seg_key = seg_key;
-      last_seg = it->second;
+      last_weight = log.segments[last_seg].weight;
+      last_tag = tag;
+      have_last = true;
     }
-    out[kept++] = StoredPoint{quantise(sx), quantise(sy), quantise(sz), last_seg};
+    const std::int16_t qx = quantise(sx), qy = quantise(sy), qz = quantise(sz);
+    out[kept++] = StoredPoint{qx, qy, qz, last_seg};
+    std::uint64_t key;
+    if (!storedPointKey<kCheckRange>(qv.m, qx, qy, qz, key)) {
+      ++*dropped;
+      continue;
+    }
+    if (key == cur.key && last_seg == cur.segment) {
+      cur.pending += last_weight;
+    } else {
+      addToAggregate(cur, key, last_seg, last_weight);
+    }
   }
+  finishAggregate(cur);
   if (kept != n) {
     log.points.resize(kept);
     log.points.shrink_to_fit();
   }
   stats.points_stored = kept;
+}
+
+// The common case in two passes: (1) validate, quantise and key every point with no data-dependent
+// branch but the rare segment change, so the CPU overlaps many points; (2) aggregate the keys.
+// Returns false, having done nothing to the aggregate, when a point is invalid or out of the
+// quantisation range, or the pose is near the edge of the key range: the careful single pass
+// (quantiseAndAggregate) then handles (or reports) it.
+bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const QuantaToVoxels& qv,
+                                                KeyframeLog& log, IntegrationStats& stats) const {
+  if (!qv.inside) return false;
+  const std::size_t n = cloud.points.size();
+  point_keys_.resize(n);
+  std::uint64_t* keys = point_keys_.data();
+  StoredPoint* out = log.points.data();
+  std::map<SegmentTag, std::uint16_t> seg_index;
+  SegmentTag last_tag{kVoidSegment, kNoClass, 0};
+  bool have_last = false;
+  std::uint16_t last_seg = 0;
+  const double inv_q = 1.0 / quantum_;
+  const auto num_classes = static_cast<std::uint32_t>(labels_->numClasses());
+  constexpr double kLim = 32767.5;
+  const double* m = qv.m;
+  bool ok = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const LabeledPoint& lp = cloud.points[i];
+    const float x = lp.p_S.x(), y = lp.p_S.y(), z = lp.p_S.z();
+    std::uint32_t score_bits;
+    std::memcpy(&score_bits, &lp.score, sizeof score_bits);
+    if (!have_last || lp.segment != last_tag.segment || lp.class_id != last_tag.class_id ||
+        score_bits != last_tag.score_bits) [[unlikely]] {
+      if (static_cast<std::uint32_t>(lp.class_id) >= num_classes ||
+          !(lp.score >= 0.0f && lp.score <= 1.0f)) {
+        return false;
+      }
+      const SegmentTag tag{lp.segment, lp.class_id, score_bits};
+      auto [it, inserted] = seg_index.emplace(tag, static_cast<std::uint16_t>(log.segments.size()));
+      if (inserted) {
+        if (log.segments.size() >= 0xFFFF) return false;
+        log.segments.push_back(StoredSegment{lp.segment, lp.class_id,
+                                             fusion_.observationWeight(lp.score),
+                                             labels_->isThing(lp.class_id)});
+      }
+      last_seg = it->second;
+      last_tag = tag;
+      have_last = true;
+    }
+    // Clamped, so that a bad point costs no undefined conversion before it is reported.
+    const double sx = std::clamp(static_cast<double>(x) * inv_q, -kLim, kLim);
+    const double sy = std::clamp(static_cast<double>(y) * inv_q, -kLim, kLim);
+    const double sz = std::clamp(static_cast<double>(z) * inv_q, -kLim, kLim);
+    // Finite and inside the int16 range (NaN fails every comparison).
+    ok &= std::abs(sx) < kLim && std::abs(sy) < kLim && std::abs(sz) < kLim;
+    const std::int16_t qx = quantise(sx), qy = quantise(sy), qz = quantise(sz);
+    out[i] = StoredPoint{qx, qy, qz, last_seg};
+    storedPointKey<false>(m, qx, qy, qz, keys[i]);
+  }
+  if (!ok) {
+    log.segments.clear();
+    return false;
+  }
+  std::vector<std::uint32_t>& weights = segment_weights_;
+  weights.resize(log.segments.size());
+  for (std::size_t s = 0; s < log.segments.size(); ++s) weights[s] = log.segments[s].weight;
+  AggregateCursor cur;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t key = keys[i];
+    const std::uint16_t seg = out[i].segment;
+    if (key == cur.key && seg == cur.segment) {
+      cur.pending += weights[seg];
+    } else {
+      addToAggregate(cur, key, seg, weights[seg]);
+    }
+  }
+  finishAggregate(cur);
+  stats.points_stored = n;
+  return true;
+}
+
+SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world_sensor,
+                                                        const LabeledCloud& cloud,
+                                                        IntegrationStats& stats) const {
+  KeyframeLog log;
+  log.T_world_sensor = T_world_sensor;
+  log.points.resize(cloud.points.size());
+  const QuantaToVoxels qv = quantaToVoxels(T_world_sensor);
+  resetAggregate();
+  if (quantiseAndAggregateFast(cloud, qv, log, stats)) return log;
+  std::size_t dropped = 0;
+  if (qv.inside) {
+    quantiseAndAggregate<false>(cloud, qv, log, stats, &dropped);
+  } else {
+    quantiseAndAggregate<true>(cloud, qv, log, stats, &dropped);
+  }
+  stats.points_out_of_range += dropped;
   return log;
 }
 
-// The voxel-key pass over a log's points. Sensor quanta map to world voxel units by one affine
-// map whose translation carries the packing offset -kMin, so floor() is a truncation of a
-// non-negative number and the truncated coordinates are the packed fields directly. This is the
-// only place keys of stored points are computed, so integration and de-integration agree exactly.
 template <bool kCheckRange>
 void SemanticVoxelMap::aggregatePoints(const KeyframeLog& log, const double* m,
                                        std::size_t* dropped) const {
-  const double r00 = m[0], r01 = m[1], r02 = m[2], tx = m[3];
-  const double r10 = m[4], r11 = m[5], r12 = m[6], ty = m[7];
-  const double r20 = m[8], r21 = m[9], r22 = m[10], tz = m[11];
-  constexpr double kSpan = static_cast<double>(1ULL << 21);
   const StoredSegment* segments = log.segments.data();
-  LocalCacheEntry* cache = local_cache_.data();
-
-  std::uint64_t prev_key = PackedVoxelKey::kEmpty;
-  std::uint32_t prev_voxel = kNone;
-  std::uint16_t prev_seg = 0;
-  std::uint32_t prev_contrib = kNone;
+  AggregateCursor cur;
   for (const StoredPoint& sp : log.points) {
-    const double x = sp.x, y = sp.y, z = sp.z;
-    const double vx = r00 * x + r01 * y + r02 * z + tx;
-    const double vy = r10 * x + r11 * y + r12 * z + ty;
-    const double vz = r20 * x + r21 * y + r22 * z + tz;
-    if constexpr (kCheckRange) {
-      if (!(vx >= 0.0 && vx < kSpan && vy >= 0.0 && vy < kSpan && vz >= 0.0 && vz < kSpan)) {
-        ++*dropped;
-        continue;
-      }
+    std::uint64_t key;
+    if (!storedPointKey<kCheckRange>(m, sp.x, sp.y, sp.z, key)) {
+      ++*dropped;
+      continue;
     }
-    const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::int64_t>(vx)) << 42) |
-                              (static_cast<std::uint64_t>(static_cast<std::int64_t>(vy)) << 21) |
-                              static_cast<std::uint64_t>(static_cast<std::int64_t>(vz));
-    const std::uint16_t seg = sp.segment;
-    const std::uint32_t w = segments[seg].weight;
-    std::uint32_t voxel;
-    if (key == prev_key) {
-      if (seg == prev_seg) {
-        local_contribs_[prev_contrib].weight += w;
-        continue;
-      }
-      voxel = prev_voxel;
+    const std::uint32_t w = segments[sp.segment].weight;
+    if (key == cur.key && sp.segment == cur.segment) {
+      cur.pending += w;
     } else {
-      LocalCacheEntry& ce = cache[localCacheSlot(key)];
-      if (ce.key == key) {
-        voxel = ce.index;
-      } else {
-        auto [slot, inserted] = local_index_.findOrInsert(key);
-        if (inserted) {
-          *slot = static_cast<std::uint32_t>(local_voxels_.size());
-          local_voxels_.push_back(
-              LocalVoxel{key, static_cast<std::uint32_t>(local_contribs_.size()), 1});
-          local_contribs_.push_back(LocalContribution{seg, w, kNone});
-          ce = LocalCacheEntry{key, *slot};
-          prev_key = key;
-          prev_voxel = *slot;
-          prev_seg = seg;
-          prev_contrib = static_cast<std::uint32_t>(local_contribs_.size() - 1);
-          continue;
-        }
-        voxel = *slot;
-        ce = LocalCacheEntry{key, voxel};
-      }
+      addToAggregate(cur, key, sp.segment, w);
     }
-    // The voxel's contributions, one per segment (usually one or two).
-    LocalVoxel& lv = local_voxels_[voxel];
-    std::uint32_t c = lv.first;
-    std::uint32_t last = kNone;
-    while (c != kNone && local_contribs_[c].segment != seg) {
-      last = c;
-      c = local_contribs_[c].next;
-    }
-    if (c == kNone) {
-      c = static_cast<std::uint32_t>(local_contribs_.size());
-      local_contribs_.push_back(LocalContribution{seg, 0, kNone});
-      local_contribs_[last].next = c;
-      ++lv.count;
-    }
-    local_contribs_[c].weight += w;
-    prev_key = key;
-    prev_voxel = voxel;
-    prev_seg = seg;
-    prev_contrib = c;
   }
+  finishAggregate(cur);
 }
 
 void SemanticVoxelMap::aggregate(const KeyframeLog& log, std::size_t* out_of_range) const {
-  local_voxels_.clear();
-  local_contribs_.clear();
-  local_index_.clearKeepCapacity();
-  local_cache_.assign(kLocalCacheSize, LocalCacheEntry{PackedVoxelKey::kEmpty, kNone});
-
-  const Mat3 R = log.T_world_sensor.linear() * (quantum_ * inv_voxel_size_);
-  const Vec3 t = log.T_world_sensor.translation() * inv_voxel_size_ -
-                 Vec3::Constant(static_cast<double>(PackedVoxelKey::kMin));
-  const double m[12] = {R(0, 0), R(0, 1), R(0, 2), t.x(),   R(1, 0), R(1, 1),
-                        R(1, 2), t.y(),   R(2, 0), R(2, 1), R(2, 2), t.z()};
-  // Stored coordinates are within +-32767 quanta, so the whole keyframe fits the key range when
-  // its bounding box does; the per-point range test is needed only near the edge of the range.
-  constexpr double kSpan = static_cast<double>(1ULL << 21);
-  bool inside = true;
-  for (int a = 0; a < 3; ++a) {
-    const double extent = 32767.0 * (std::abs(R(a, 0)) + std::abs(R(a, 1)) + std::abs(R(a, 2)));
-    inside = inside && t(a) - extent >= 1.0 && t(a) + extent < kSpan - 1.0;
-  }
+  resetAggregate();
+  const QuantaToVoxels qv = quantaToVoxels(log.T_world_sensor);
   std::size_t dropped = 0;
-  if (inside) {
-    aggregatePoints<false>(log, m, &dropped);
+  if (qv.inside) {
+    aggregatePoints<false>(log, qv.m, &dropped);
   } else {
-    aggregatePoints<true>(log, m, &dropped);
+    aggregatePoints<true>(log, qv.m, &dropped);
   }
   if (out_of_range != nullptr) *out_of_range = dropped;
 }
@@ -404,50 +557,17 @@ void SemanticVoxelMap::markRemoved(std::uint64_t packed, const VoxelData& d) {
 // ---------------------------------------------------------------------------------------------
 // Applying one keyframe's aggregate
 
-void SemanticVoxelMap::orderForApply() const {
-  const std::size_t n = local_voxels_.size();
-  apply_order_.resize(n);
-  // A table much larger than the caches is visited in bucket order: the frame's few thousand
-  // voxels then sweep the table monotonically (page walks and DRAM rows shared) instead of
-  // jumping around it. Results do not depend on the order, only the order of dirty keys does.
-  constexpr std::size_t kSortAboveBytes = std::size_t{32} << 20;
-  if (voxels_.memoryBytes() < kSortAboveBytes || n < 2) {
-    for (std::size_t i = 0; i < n; ++i) apply_order_[i] = static_cast<std::uint32_t>(i);
-    return;
-  }
-  // LSD radix sort of (bucket << 32 | index) on the bucket bits, 11 bits a pass.
-  sort_scratch_.resize(2 * n);
-  std::uint64_t* a = sort_scratch_.data();
-  std::uint64_t* b = a + n;
-  for (std::size_t i = 0; i < n; ++i) {
-    a[i] = (static_cast<std::uint64_t>(voxels_.bucketOf(local_voxels_[i].key)) << 32) | i;
-  }
-  int bucket_bits = 1;
-  while (bucket_bits < 32 && (std::size_t{1} << bucket_bits) < voxels_.capacity()) ++bucket_bits;
-  constexpr int kRadixBits = 11;
-  constexpr std::size_t kRadix = std::size_t{1} << kRadixBits;
-  std::array<std::uint32_t, kRadix> count{};
-  for (int shift = 32; shift < 32 + bucket_bits; shift += kRadixBits) {
-    count.fill(0);
-    for (std::size_t i = 0; i < n; ++i) ++count[(a[i] >> shift) & (kRadix - 1)];
-    std::uint32_t sum = 0;
-    for (auto& c : count) {
-      const std::uint32_t here = c;
-      c = sum;
-      sum += here;
-    }
-    for (std::size_t i = 0; i < n; ++i) b[count[(a[i] >> shift) & (kRadix - 1)]++] = a[i];
-    std::swap(a, b);
-  }
-  for (std::size_t i = 0; i < n; ++i) apply_order_[i] = static_cast<std::uint32_t>(a[i]);
-}
-
 bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::size_t count) {
-  constexpr std::size_t kPrefetch = 16;
-  const std::uint32_t* order = apply_order_.data();
+  // Two-stage prefetch: a voxel's block header 16 voxels ahead, its run 8 ahead (by then the
+  // header is cached). Consecutive local voxels mostly share blocks (first-seen order follows
+  // the raster), so a frame touches few distinct blocks and cache lines.
+  constexpr std::size_t kPrefetchHeader = 16;
+  constexpr std::size_t kPrefetchRun = 8;
+  const LocalVoxel* order = local_voxels_.data();
   for (std::size_t k = 0; k < count; ++k) {
-    if (k + kPrefetch < count) voxels_.prefetch(local_voxels_[order[k + kPrefetch]].key);
-    const LocalVoxel& lv = local_voxels_[order[k]];
+    if (k + kPrefetchHeader < count) voxels_.prefetch(order[k + kPrefetchHeader].key);
+    if (k + kPrefetchRun < count) voxels_.prefetchRun(order[k + kPrefetchRun].key);
+    const LocalVoxel& lv = order[k];
     if (sign > 0) {
       auto [d, inserted] = voxels_.findOrInsert(lv.key);
       if (inserted) {
@@ -552,10 +672,8 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
   }
 }
 
-void SemanticVoxelMap::integrateLog(KeyframeLog& log) {
-  std::size_t dropped = 0;
-  aggregate(log, &dropped);
-  orderForApply();
+void SemanticVoxelMap::integrateLog(KeyframeLog& log, bool aggregated, std::size_t dropped) {
+  if (!aggregated) aggregate(log, &dropped);
   if (!applyAggregate(log, +1, local_voxels_.size())) {
     throw std::overflow_error("voxel map: a voxel's class weight would overflow 32 bits");
   }
@@ -579,7 +697,6 @@ void SemanticVoxelMap::integrateLog(KeyframeLog& log) {
 
 void SemanticVoxelMap::deintegrateLog(KeyframeLog& log) {
   aggregate(log, nullptr);
-  orderForApply();
   applyAggregate(log, -1, local_voxels_.size());
   applySplitEvidence(log, -1);
 }
@@ -594,9 +711,9 @@ void SemanticVoxelMap::integrate(KeyframeId id, const Isometry3& T_world_sensor,
   requireValidPose(T_world_sensor, "voxel map: " + kfName(id) + " T_world_sensor");
   IntegrationStats stats;
   stats.points_in = cloud.points.size();
-  KeyframeLog log = makeLog(T_world_sensor, cloud, stats);
+  KeyframeLog log = makeLog(T_world_sensor, cloud, stats);  // also aggregates
   last_stats_ = stats;
-  integrateLog(log);
+  integrateLog(log, /*aggregated=*/true, 0);
   keyframes_.emplace(id, std::move(log));
 }
 
@@ -780,6 +897,7 @@ std::size_t SemanticVoxelMap::memoryBytes() const {
   bytes += split_edges_.bucket_count() * sizeof(void*);
   bytes += dirty_.keys_.capacity() * sizeof(VoxelKey);
   bytes += dirty_.removed_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));
+  bytes += point_keys_.capacity() * sizeof(std::uint64_t);
   bytes += local_index_.memoryBytes() + local_voxels_.capacity() * sizeof(LocalVoxel) +
            local_contribs_.capacity() * sizeof(LocalContribution);
   return bytes;

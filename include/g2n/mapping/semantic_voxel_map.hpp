@@ -11,11 +11,12 @@
 // integration as well, so re-integrating with a corrected pose gives exactly what a fresh build
 // with that pose gives. Subsampling is decided at projection time (LabelProjectorConfig).
 //
-// Footprint. One 32-byte slot per occupied voxel in a flat open-addressing table (load 0.53-0.8):
-// the key, up to kInlineLabels class weights held inline (the lowest class ids present, in
-// ascending order, so the layout is canonical whatever the order of integration), a keyframe
-// count and flags. A voxel that has seen more classes keeps the rest in an overflow side table:
-// nothing is evicted, the posterior stays exact. memoryBytes() counts all of it.
+// Footprint. One 24-byte VoxelData per occupied voxel in a spatially blocked table (4x4x4 blocks,
+// voxel_block_table.hpp): up to kInlineLabels class weights held inline (the lowest class ids
+// present, in ascending order, so the layout is canonical whatever the order of integration), a
+// keyframe count and flags. A voxel that has seen more classes keeps the rest in an overflow side
+// table: nothing is evicted, the posterior stays exact. memoryBytes() counts all of it, including
+// block headers and unused run capacity.
 //
 // Instance evidence (for splitting touching same-class instances). When a keyframe's dominant
 // segment in voxel u and in a 26-neighbour v are two different segments of the same thing class,
@@ -26,10 +27,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
+#include <type_traits>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "g2n/core/keyframe.hpp"
@@ -38,6 +42,7 @@
 #include "g2n/mapping/flat_key_map.hpp"
 #include "g2n/mapping/label_fusion.hpp"
 #include "g2n/mapping/label_projector.hpp"
+#include "g2n/mapping/voxel_block_table.hpp"
 #include "g2n/mapping/voxel_key.hpp"
 
 namespace g2n {
@@ -186,7 +191,7 @@ class SemanticVoxelMap {
   std::size_t keyframeMemoryBytes() const;
 
   // Raw access for the extractor.
-  const FlatKeyMap<VoxelData>& voxelTable() const { return voxels_; }
+  const VoxelBlockTable<VoxelData>& voxelTable() const { return voxels_; }
   VoxelLabel labelOf(std::uint64_t packed, const VoxelData& d) const;
 
  private:
@@ -200,10 +205,29 @@ class SemanticVoxelMap {
     std::uint32_t weight = 0;
     bool is_thing = false;
   };
+  // Leaves elements default-initialised on resize: the point buffer is written once, in full.
+  template <typename T>
+  struct DefaultInitAllocator : std::allocator<T> {
+    template <typename U>
+    struct rebind {
+      using other = DefaultInitAllocator<U>;
+    };
+    DefaultInitAllocator() noexcept = default;
+    template <typename U>
+    DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}  // NOLINT: rebind
+    template <typename U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+      ::new (static_cast<void*>(p)) U;
+    }
+    template <typename U, typename... A>
+    void construct(U* p, A&&... a) {
+      ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+    }
+  };
   struct KeyframeLog {
     Isometry3 T_world_sensor = Isometry3::Identity();
     std::vector<StoredSegment> segments;
-    std::vector<StoredPoint> points;
+    std::vector<StoredPoint, DefaultInitAllocator<StoredPoint>> points;
     // Voxels touched at the current pose (packed), sorted lazily for keyframesObserving().
     mutable std::vector<std::uint64_t> voxels;
     mutable bool voxels_sorted = false;
@@ -230,18 +254,43 @@ class SemanticVoxelMap {
     std::uint32_t next;  // next contribution of the same voxel, or kNone
   };
 
+  // The row-major 3x4 map from sensor quanta to offset voxel units at a pose, and whether every
+  // representable stored point lands inside the key range (then no per-point range test).
+  struct QuantaToVoxels {
+    double m[12];
+    bool inside;
+  };
+  // The run of consecutive points in one voxel and segment, while aggregating.
+  struct AggregateCursor {
+    std::uint64_t key = PackedVoxelKey::kEmpty;
+    std::uint32_t voxel = ~0u;
+    std::uint16_t segment = 0;
+    std::uint32_t contrib = ~0u;
+    std::uint32_t pending = 0;  // weight of the run not yet added to local_contribs_[contrib]
+  };
+
+  // Validates and quantises the cloud into a log and, in the same pass, aggregates the stored
+  // points at T_world_sensor into local_voxels_ / local_contribs_ (as aggregate(log) would).
   KeyframeLog makeLog(const Isometry3& T_world_sensor, const LabeledCloud& cloud,
                       IntegrationStats& stats) const;
+  template <bool kCheckRange>
+  void quantiseAndAggregate(const LabeledCloud& cloud, const QuantaToVoxels& qv, KeyframeLog& log,
+                            IntegrationStats& stats, std::size_t* dropped) const;
+  bool quantiseAndAggregateFast(const LabeledCloud& cloud, const QuantaToVoxels& qv,
+                                KeyframeLog& log, IntegrationStats& stats) const;
+  QuantaToVoxels quantaToVoxels(const Isometry3& T_world_sensor) const;
+  void resetAggregate() const;
+  void addToAggregate(AggregateCursor& cur, std::uint64_t key, std::uint16_t seg,
+                      std::uint32_t w) const;
+  void finishAggregate(const AggregateCursor& cur) const;
   // Aggregates the log's points at its pose into local_voxels_ / local_contribs_.
   void aggregate(const KeyframeLog& log, std::size_t* out_of_range) const;
-  // The point loop of aggregate(); m = the row-major 3x4 quanta -> offset voxel units map.
+  // The point loop of aggregate().
   template <bool kCheckRange>
   void aggregatePoints(const KeyframeLog& log, const double* m, std::size_t* dropped) const;
   // Index into local_voxels_ of a key of this keyframe, or kNone; through local_cache_.
   std::uint32_t findLocal(std::uint64_t packed) const;
-  // The order in which applyAggregate visits local_voxels_ (apply_order_).
-  void orderForApply() const;
-  // Applies the first `count` voxels of apply_order_ with sign +1 / -1. Returns false (after
+  // Applies the first `count` voxels of local_voxels_ with sign +1 / -1. Returns false (after
   // undoing itself) on overflow.
   bool applyAggregate(const KeyframeLog& log, int sign, std::size_t count);
   void applySplitEvidence(const KeyframeLog& log, int sign);
@@ -251,7 +300,8 @@ class SemanticVoxelMap {
   void markDirty(std::uint64_t packed, VoxelData& d);
   void markRemoved(std::uint64_t packed, const VoxelData& d);
   void gatherWeights(std::uint64_t packed, const VoxelData& d, std::vector<ClassWeight>& out) const;
-  void integrateLog(KeyframeLog& log);    // aggregate + apply (+) + record footprint
+  // [aggregate unless already aggregated] + apply (+) + record footprint
+  void integrateLog(KeyframeLog& log, bool aggregated = false, std::size_t dropped = 0);
   void deintegrateLog(KeyframeLog& log);  // aggregate + apply (-)
 
   friend class DirtyVoxelSet;
@@ -262,7 +312,7 @@ class SemanticVoxelMap {
   double inv_voxel_size_;
   double quantum_;
 
-  FlatKeyMap<VoxelData> voxels_;
+  VoxelBlockTable<VoxelData> voxels_;
   std::unordered_map<std::uint64_t, std::vector<ClassWeight>> overflow_;  // classes 4.. by id
   std::unordered_map<EdgeKey, std::uint32_t, EdgeKeyHash> split_edges_;
   std::map<KeyframeId, KeyframeLog> keyframes_;
@@ -286,10 +336,10 @@ class SemanticVoxelMap {
   static std::size_t localCacheSlot(std::uint64_t packed) {
     return static_cast<std::size_t>((packed * 0x9E3779B97F4A7C15ULL) >> (64 - kLocalCacheBits));
   }
-  mutable std::vector<std::uint32_t> local_dominant_;
-  mutable std::vector<std::uint32_t> apply_order_;
-  mutable std::vector<std::uint64_t> sort_scratch_;  // dominant thing segment per local voxel
+  mutable std::vector<std::uint32_t> local_dominant_;  // dominant thing segment per local voxel
   mutable std::vector<LocalCacheEntry> local_cache_;
+  mutable std::vector<std::uint64_t> point_keys_;       // per point, integrate's first pass
+  mutable std::vector<std::uint32_t> segment_weights_;  // per stored segment
 };
 
 }  // namespace g2n

@@ -1,0 +1,221 @@
+#pragma once
+// The voxel map's storage: a spatially blocked table. Voxels are grouped in blocks of 4x4x4; a
+// flat hash table (FlatKeyMap) maps a block's key to its header (a 64-bit occupancy mask and the
+// offset of its run in one pool), and the block's occupied voxels lie contiguously in the pool in
+// the order of their bit in the mask (rank = popcount of the lower bits). A frame touches a few
+// thousand blocks instead of tens of thousands of scattered slots, and the voxels of one block
+// share cache lines and pages, so integration cost stays flat as the map grows to millions of
+// voxels. Compact runs (power-of-two capacities, 1..64, recycled through free lists) keep the
+// footprint per occupied voxel close to sizeof(V); memoryBytes() counts everything, including the
+// slack of runs, free runs and the pool's unused capacity.
+//
+// Same interface as FlatKeyMap where the map and the extractor use it: find / findOrInsert / erase
+// by packed voxel key, forEach(packed key, value), size. As with FlatKeyMap, an insertion or
+// erasure may move values: pointers from find() stay valid only until the next change.
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "g2n/mapping/flat_key_map.hpp"
+#include "g2n/mapping/huge_page_allocator.hpp"
+
+namespace g2n {
+
+template <typename V>
+class VoxelBlockTable {
+  static_assert(std::is_trivially_copyable_v<V>, "values are moved with memmove");
+
+ public:
+  // Low 2 bits of each packed axis field: the voxel's place inside its 4x4x4 block.
+  static constexpr std::uint64_t kLocalMask = (3ULL << 42) | (3ULL << 21) | 3ULL;
+  static constexpr int kVoxelsPerBlock = 64;
+
+  static std::uint64_t blockOf(std::uint64_t packed) { return packed & ~kLocalMask; }
+  static unsigned localOf(std::uint64_t packed) {
+    return static_cast<unsigned>((((packed >> 42) & 3) << 4) | (((packed >> 21) & 3) << 2) |
+                                 (packed & 3));
+  }
+  static std::uint64_t voxelOf(std::uint64_t block, unsigned local) {
+    return block | (static_cast<std::uint64_t>(local >> 4) << 42) |
+           (static_cast<std::uint64_t>((local >> 2) & 3) << 21) |
+           static_cast<std::uint64_t>(local & 3);
+  }
+
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  std::size_t numBlocks() const { return blocks_.size(); }
+
+  // Block table + pool capacity + free-run lists.
+  std::size_t memoryBytes() const {
+    std::size_t bytes = blocks_.memoryBytes() + pool_.capacity() * sizeof(V);
+    for (const auto& f : free_) bytes += f.capacity() * sizeof(std::uint32_t);
+    return bytes;
+  }
+
+  void clear() {
+    blocks_.clear();
+    pool_.clear();
+    pool_.shrink_to_fit();
+    for (auto& f : free_) {
+      f.clear();
+      f.shrink_to_fit();
+    }
+    size_ = 0;
+  }
+
+  // Makes room for about n more voxels in m more blocks without growing step by step.
+  void reserveBlocks(std::size_t more_blocks) { blocks_.reserve(blocks_.size() + more_blocks); }
+
+  V* find(std::uint64_t packed) {
+    const Block* b = blocks_.find(blockOf(packed));
+    if (b == nullptr) return nullptr;
+    const unsigned local = localOf(packed);
+    if (((b->mask >> local) & 1) == 0) return nullptr;
+    return pool_.data() + b->offset + rankBelow(b->mask, local);
+  }
+  const V* find(std::uint64_t packed) const {
+    return const_cast<VoxelBlockTable*>(this)->find(packed);
+  }
+
+  // Prefetches the block header of a voxel (the first miss of a lookup).
+  void prefetch(std::uint64_t packed) const { blocks_.prefetch(blockOf(packed)); }
+  // Prefetches the voxel's run in the pool; worthwhile once the header is cached (prefetch()
+  // some iterations earlier).
+  void prefetchRun(std::uint64_t packed) const {
+    if (const Block* b = blocks_.find(blockOf(packed)))
+      __builtin_prefetch(pool_.data() + b->offset);
+  }
+
+  // Value for the key, value-initialised and inserted when missing; second = inserted.
+  std::pair<V*, bool> findOrInsert(std::uint64_t packed) {
+    auto [b, new_block] = blocks_.findOrInsert(blockOf(packed));
+    const unsigned local = localOf(packed);
+    if (new_block) {
+      b->mask = 0;
+      b->offset = allocateRun(0);
+      b->capacity_class = 0;
+    } else if ((b->mask >> local) & 1) {
+      return {pool_.data() + b->offset + rankBelow(b->mask, local), false};
+    }
+    const unsigned count = static_cast<unsigned>(std::popcount(b->mask));
+    const unsigned rank = rankBelow(b->mask, local);
+    if (count == (1u << b->capacity_class)) {
+      // Full run: move to one twice the size, leaving a gap at rank.
+      const std::uint32_t grown = allocateRun(b->capacity_class + 1);  // may move pool_
+      V* src = pool_.data() + b->offset;
+      V* dst = pool_.data() + grown;
+      std::memcpy(static_cast<void*>(dst), src, rank * sizeof(V));
+      std::memcpy(static_cast<void*>(dst + rank + 1), src + rank, (count - rank) * sizeof(V));
+      freeRun(b->offset, b->capacity_class);
+      b->offset = grown;
+      ++b->capacity_class;
+    } else {
+      V* run = pool_.data() + b->offset;
+      std::memmove(static_cast<void*>(run + rank + 1), run + rank, (count - rank) * sizeof(V));
+    }
+    b->mask |= 1ULL << local;
+    ++size_;
+    V* v = pool_.data() + b->offset + rank;
+    *v = V{};
+    return {v, true};
+  }
+
+  bool erase(std::uint64_t packed) {
+    const std::uint64_t block_key = blockOf(packed);
+    Block* b = blocks_.find(block_key);
+    if (b == nullptr) return false;
+    const unsigned local = localOf(packed);
+    if (((b->mask >> local) & 1) == 0) return false;
+    const unsigned count = static_cast<unsigned>(std::popcount(b->mask));
+    const unsigned rank = rankBelow(b->mask, local);
+    --size_;
+    b->mask &= ~(1ULL << local);
+    if (count == 1) {
+      freeRun(b->offset, b->capacity_class);
+      blocks_.erase(block_key);
+      if (size_ == 0) clear();  // an emptied map gives its memory back
+      return true;
+    }
+    V* run = pool_.data() + b->offset;
+    std::memmove(static_cast<void*>(run + rank), run + rank + 1, (count - rank - 1) * sizeof(V));
+    // Shrink a run that is at most a quarter full (hysteresis: no thrashing at a boundary).
+    const unsigned left = count - 1;
+    if (b->capacity_class >= 2 && left <= (1u << (b->capacity_class - 2))) {
+      const std::uint8_t smaller = static_cast<std::uint8_t>(b->capacity_class - 1);
+      const std::uint32_t moved = allocateRun(smaller);
+      std::memcpy(static_cast<void*>(pool_.data() + moved), pool_.data() + b->offset,
+                  left * sizeof(V));
+      freeRun(b->offset, b->capacity_class);
+      b->offset = moved;
+      b->capacity_class = smaller;
+    }
+    return true;
+  }
+
+  // f(packed key, V&) / f(packed key, const V&) for every voxel, block by block.
+  template <typename F>
+  void forEach(F&& f) {
+    blocks_.forEach([&](std::uint64_t block_key, const Block& b) {
+      V* run = pool_.data() + b.offset;
+      for (std::uint64_t m = b.mask; m != 0; m &= m - 1) {
+        f(voxelOf(block_key, static_cast<unsigned>(std::countr_zero(m))), *run++);
+      }
+    });
+  }
+  template <typename F>
+  void forEach(F&& f) const {
+    blocks_.forEach([&](std::uint64_t block_key, const Block& b) {
+      const V* run = pool_.data() + b.offset;
+      for (std::uint64_t m = b.mask; m != 0; m &= m - 1) {
+        f(voxelOf(block_key, static_cast<unsigned>(std::countr_zero(m))), *run++);
+      }
+    });
+  }
+
+ private:
+  struct Block {
+    std::uint64_t mask = 0;           // occupied voxels, bit = localOf(key)
+    std::uint32_t offset = 0;         // run start in pool_
+    std::uint8_t capacity_class = 0;  // run capacity = 1 << capacity_class
+  };
+  static constexpr int kClasses = 7;  // capacities 1, 2, ..., 64
+
+  static unsigned rankBelow(std::uint64_t mask, unsigned local) {
+    return static_cast<unsigned>(std::popcount(mask & ((1ULL << local) - 1)));
+  }
+
+  std::uint32_t allocateRun(int capacity_class) {
+    auto& free_list = free_[static_cast<std::size_t>(capacity_class)];
+    if (!free_list.empty()) {
+      const std::uint32_t off = free_list.back();
+      free_list.pop_back();
+      return off;
+    }
+    const std::size_t cap = std::size_t{1} << capacity_class;
+    const std::size_t off = pool_.size();
+    if (off + cap > 0xFFFFFFFFull) throw std::length_error("voxel table: pool beyond 2^32 voxels");
+    if (off + cap > pool_.capacity()) {
+      // 1.25x growth: the unused capacity is part of the per-voxel footprint.
+      pool_.reserve(std::max(off + cap, pool_.capacity() + pool_.capacity() / 4 + 256));
+    }
+    pool_.resize(off + cap);
+    return static_cast<std::uint32_t>(off);
+  }
+  void freeRun(std::uint32_t offset, int capacity_class) {
+    free_[static_cast<std::size_t>(capacity_class)].push_back(offset);
+  }
+
+  FlatKeyMap<Block> blocks_;
+  std::vector<V, HugePageAllocator<V>> pool_;
+  std::array<std::vector<std::uint32_t>, kClasses> free_;
+  std::size_t size_ = 0;
+};
+
+}  // namespace g2n
