@@ -13,6 +13,7 @@
 #include "g2n/planning/nav_grid.hpp"
 #include "g2n/planning/plan_parser.hpp"
 #include "g2n/planning/prompt_builder.hpp"
+#include "g2n/planning/viewpoint.hpp"
 
 namespace {
 
@@ -128,24 +129,20 @@ std::string jsonAnswer(int stops) {
   return s;
 }
 
-void BM_ParseSayNavPlan(benchmark::State& state) {
-  const std::string text = sayNavAnswer(static_cast<int>(state.range(0)));
+// Both plan formats go through the same parser entry point; only the answer text differs.
+void parsePlanBench(benchmark::State& state, std::string (*answer)(int)) {
+  const std::string text = answer(static_cast<int>(state.range(0)));
   for (auto _ : state) {
     auto r = planning::parsePlan(text);
     benchmark::DoNotOptimize(r.plan.steps.data());
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * text.size()));
 }
+
+void BM_ParseSayNavPlan(benchmark::State& state) { parsePlanBench(state, sayNavAnswer); }
 BENCHMARK(BM_ParseSayNavPlan)->ArgName("stops")->Arg(10)->Unit(benchmark::kMicrosecond);
 
-void BM_ParseJsonPlan(benchmark::State& state) {
-  const std::string text = jsonAnswer(static_cast<int>(state.range(0)));
-  for (auto _ : state) {
-    auto r = planning::parsePlan(text);
-    benchmark::DoNotOptimize(r.plan.steps.data());
-  }
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * text.size()));
-}
+void BM_ParseJsonPlan(benchmark::State& state) { parsePlanBench(state, jsonAnswer); }
 BENCHMARK(BM_ParseJsonPlan)->ArgName("stops")->Arg(10)->Unit(benchmark::kMicrosecond);
 
 void BM_HeuristicPlan(benchmark::State& state) {
@@ -169,27 +166,71 @@ BENCHMARK(BM_HeuristicPlan)
     ->Args({20, 1})
     ->Unit(benchmark::kMicrosecond);
 
-// A* across the search world (corner to opposite corner, through the doors in the apartment).
-void BM_GridAStar(benchmark::State& state) {
+// The search world's grids: where the robot may stand (inflated) and what blocks sight (raw).
+struct WorldGrids {
+  std::string label;
+  planning::NavGrid nav, sight;
+};
+WorldGrids worldGrids(bool apartment) {
   experiments::ScenarioOptions o;
-  o.world = state.range(0) == 0 ? "lab" : "apartment";
+  o.world = apartment ? "apartment" : "lab";
   o.seed = 1;
   const auto s = experiments::makeSearchScenario(o);
   const auto& occ = *s.occupancy;
-  planning::NavGrid nav(occ.origin(), occ.resolution(), occ.width(), occ.height());
-  for (int y = 0; y < occ.height(); ++y)
-    for (int x = 0; x < occ.width(); ++x) nav.setBlocked(x, y, occ.blocked({x, y}));
-  const Vec2 from = *nav.nearestFree(nav.centerOf(2, 2), 3.0);
-  const Vec2 to = *nav.nearestFree(nav.centerOf(occ.width() - 3, occ.height() - 3), 3.0);
+  WorldGrids g{o.world + " " + std::to_string(occ.width()) + "x" + std::to_string(occ.height()),
+               planning::NavGrid(occ.origin(), occ.resolution(), occ.width(), occ.height()),
+               planning::NavGrid(occ.origin(), occ.resolution(), occ.width(), occ.height())};
+  for (int y = 0; y < occ.height(); ++y) {
+    for (int x = 0; x < occ.width(); ++x) {
+      g.nav.setBlocked(x, y, occ.blocked({x, y}));
+      g.sight.setBlocked(x, y, occ.obstacle({x, y}));
+    }
+  }
+  return g;
+}
+
+// A* across the search world (corner to opposite corner, through the doors in the apartment).
+void BM_GridAStar(benchmark::State& state) {
+  const WorldGrids g = worldGrids(state.range(0) != 0);
+  const Vec2 from = *g.nav.nearestFree(g.nav.centerOf(2, 2), 3.0);
+  const Vec2 to = *g.nav.nearestFree(g.nav.centerOf(g.nav.width() - 3, g.nav.height() - 3), 3.0);
   double length = 0.0;
   for (auto _ : state) {
-    const auto path = planning::planGridPath(nav, from, to, 1.0);
+    const auto path = planning::planGridPath(g.nav, from, to, 1.0);
     length = path ? path->length_m : -1.0;
     benchmark::DoNotOptimize(length);
   }
-  state.SetLabel(o.world + " " + std::to_string(occ.width()) + "x" + std::to_string(occ.height()));
+  state.SetLabel(g.label);
   state.counters["path_m"] = length;
 }
 BENCHMARK(BM_GridAStar)->ArgName("apartment")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// Standing points for a three-object group (a table and two chairs) in the middle of the world:
+// 2 rings × 4 distances × 24 headings, each with sight lines to the three footprints.
+void BM_RankViewpoints(benchmark::State& state) {
+  const WorldGrids g = worldGrids(state.range(0) != 0);
+  const Vec2 c = g.nav.centerOf(g.nav.width() / 2, g.nav.height() / 2);
+  auto box = [](ObjectId id, Vec2 lo, Vec2 hi) {
+    planning::ViewTarget t;
+    t.id = id;
+    t.min = lo;
+    t.max = hi;
+    return t;
+  };
+  const std::vector<planning::ViewTarget> group = {
+      box(1, c - Vec2(0.4, 0.7), c + Vec2(0.4, 0.7)),
+      box(2, c + Vec2(0.6, -0.25), c + Vec2(1.1, 0.25)),
+      box(3, c - Vec2(1.1, 0.25), c - Vec2(0.6, -0.25))};
+  const planning::ViewpointConfig config;
+  std::size_t sees = 0;
+  for (auto _ : state) {
+    const auto ranked = planning::rankViewpoints(g.nav, g.sight, group, Vec2(1.0, 1.0), config);
+    sees = ranked.empty() ? 0 : ranked.front().sees.size();
+    benchmark::DoNotOptimize(sees);
+  }
+  state.SetLabel(g.label);
+  state.counters["best_sees"] = static_cast<double>(sees);
+}
+BENCHMARK(BM_RankViewpoints)->ArgName("apartment")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -25,6 +25,7 @@ void SearchEpisodeConfig::validate() const {
   if (!(keyframe_angle_deg > 0 && keyframe_angle_deg <= 180))
     bad("keyframe_angle_deg", "must be in (0, 180]");
   if (!(standoff_m > 0)) bad("standoff_m", "must be > 0");
+  if (!(inspect_range_m > 0)) bad("inspect_range_m", "must be > 0");
   if (!(planning_time_s >= 0)) bad("planning_time_s", "must be >= 0");
   if (!(max_time_s > 0)) bad("max_time_s", "must be > 0");
   if (!(view_range_m > 0)) bad("view_range_m", "must be > 0");
@@ -95,6 +96,11 @@ class Episode {
         obstacle_[idx(x, y)] = occ.obstacle({x, y}) ? 1 : 0;
       }
     }
+    sight_ = planning::NavGrid(occ.origin(), occ.resolution(), occ.width(), occ.height());
+    for (int y = 0; y < occ.height(); ++y)
+      for (int x = 0; x < occ.width(); ++x) sight_.setBlocked(x, y, obstacle_[idx(x, y)] != 0);
+    view_.standoff_m = c.standoff_m;
+    view_.max_view_m = c.inspect_range_m;
     if (!planner_) {
       planning::HeuristicPlannerConfig hc = c.heuristic;
       hc.use_relations = c.use_relations;
@@ -110,6 +116,12 @@ class Episode {
   SearchEpisodeResult run() {
     log("start at " + fmtXY(xy_) + ", target " + s_.target_class + " " +
         (c_.use_relations ? "with" : "without") + " relations, planner " + planner_->name());
+    // Ground truth, for reading the log only (nothing below decides on it).
+    if (const auto* t = s_.world->find(s_.target_instance)) {
+      const auto* a = s_.world->find(s_.anchor_instance);
+      log("(truth) target at " + fmtXY(t->gt.centroid.head<2>()) + ", " + s_.placement + " " +
+          s_.anchor_class + (a ? " at " + fmtXY(a->gt.centroid.head<2>()) : std::string()));
+    }
     point("start");
     keyframe("start");
     if (!found_) lookAround("look around");
@@ -196,6 +208,10 @@ class Episode {
     r_.sim_wall_s += std::chrono::duration<double>(t1 - t0).count();
     ++r_.keyframes;
     since_dist_ = since_angle_ = 0.0;
+    std::size_t target_px = 0;  // ground truth, for the log only
+    for (int y = 0; y < frame.instance_ids.height(); ++y)
+      for (int x = 0; x < frame.instance_ids.width(); ++x)
+        target_px += frame.instance_ids(x, y) == s_.target_instance ? 1 : 0;
     for (std::size_t i = 0; i < em.graph.segments.size(); ++i) {
       if (em.graph.segments[i].class_id == target_class_id_ && i < em.sources.size() &&
           em.sources[i].instance == s_.target_instance) {
@@ -217,7 +233,12 @@ class Episode {
     r_.pipeline_wall_s += std::chrono::duration<double>(Clock::now() - t1).count();
     markSeen(T_world_camera);
     point(found_ ? "found" : event);
-    if (found_) log("target detected in keyframe " + std::to_string(id) + " (" + event + ")");
+    if (found_) {
+      log("target detected in keyframe " + std::to_string(id) + " (" + event + ")");
+    } else if (target_px > 0) {
+      log("(truth) target shows " + std::to_string(target_px) + " px in keyframe " +
+          std::to_string(id) + " (" + event + ") from " + fmtXY(xy_) + ", not detected");
+    }
   }
 
   // 2D visibility sweep over the horizontal field of view, stopped by obstacles.
@@ -337,37 +358,41 @@ class Episode {
     return true;
   }
 
+  // The sight grid: obstacles block sight, except the footprints of mapped objects lower than
+  // the camera (it looks over tables and beds).
+  planning::NavGrid sightGrid() const {
+    planning::NavGrid g = sight_;
+    for (const auto& [id, o] : g2n_.graph().objects()) {
+      if (!o.is_large || o.aabb.max.z() >= c_.camera_height_m) continue;
+      const auto [x0, y0] = g.cellOf(o.aabb.min.head<2>());
+      const auto [x1, y1] = g.cellOf(o.aabb.max.head<2>());
+      for (int y = std::max(0, y0); y <= std::min(g.height() - 1, y1); ++y)
+        for (int x = std::max(0, x0); x <= std::min(g.width() - 1, x1); ++x)
+          g.setBlocked(x, y, false);
+    }
+    return g;
+  }
+
   // Where to stand to look at `objects` (the first is the stop's anchor): a free, reachable spot
-  // standoff_m beyond the anchor's footprint, close to the robot and to the covered objects.
+  // that sees the anchor and as many of the others as possible (planning::rankViewpoints), near
+  // the robot.
   std::optional<Vec2> standoff(const std::vector<const ObjectNode*>& objects,
                                const Vec2& fallback) {
     if (objects.empty()) return nav_.nearestFree(fallback, 2.0);
-    const ObjectNode& a = *objects.front();
-    const Vec2 c = a.centroid.head<2>();
-    const double radius = 0.5 * std::hypot(a.aabb.size().x(), a.aabb.size().y());
-    struct Cand {
-      double score;
-      Vec2 p;
-    };
-    std::vector<Cand> cands;
-    for (const double extra : {c_.standoff_m, c_.standoff_m + 0.4, c_.standoff_m + 0.9}) {
-      for (int k = 0; k < 24; ++k) {
-        const double ang = 2.0 * M_PI * k / 24.0;
-        const Vec2 p = c + (radius + extra) * Vec2(std::cos(ang), std::sin(ang));
-        if (!nav_.freeAt(p)) continue;
-        double score = (p - xy_).norm();
-        for (std::size_t i = 1; i < objects.size(); ++i) {
-          score += 1.5 * std::max(0.0, (objects[i]->centroid.head<2>() - p).norm() - 1.5);
-        }
-        cands.push_back({score + 0.5 * extra, p});
+    std::vector<planning::ViewTarget> targets;
+    for (const ObjectNode* o : objects) targets.push_back(planning::ViewTarget::of(*o));
+    const auto ranked = planning::rankViewpoints(nav_, sightGrid(), targets, xy_, view_);
+    for (std::size_t i = 0; i < ranked.size() && i < 8; ++i) {
+      if (planning::planGridPath(nav_, xy_, ranked[i].xy, 0.2)) {
+        std::snprintf(buf, sizeof buf, "viewpoint %s sees %zu of %zu", fmtXY(ranked[i].xy).c_str(),
+                      ranked[i].sees.size(), targets.size());
+        log(buf);
+        return ranked[i].xy;
       }
     }
-    std::sort(cands.begin(), cands.end(),
-              [](const Cand& x, const Cand& y) { return x.score < y.score; });
-    for (std::size_t i = 0; i < cands.size() && i < 6; ++i) {
-      if (planning::planGridPath(nav_, xy_, cands[i].p, 0.2)) return cands[i].p;
-    }
-    return nav_.nearestFree(c, radius + 2.0);
+    const ObjectNode& a = *objects.front();
+    return nav_.nearestFree(a.centroid.head<2>(),
+                            0.5 * std::hypot(a.aabb.size().x(), a.aabb.size().y()) + 2.0);
   }
 
   // ---- planning ----
@@ -522,8 +547,26 @@ class Episode {
     } else {
       lookAt(points);
     }
-    for (const ObjectId id : seen_ids)
-      if (const auto* o = g2n_.graph().findObject(id)) markInspected(*o);
+    // A look inspects the stop's anchor and those of the other objects the robot can see from
+    // where it stands; the rest stay candidates (after two looks that missed one, it counts as
+    // inspected so the plan cannot loop).
+    std::string names, missed;
+    const planning::NavGrid sight = sightGrid();
+    for (std::size_t k = 0; k < seen_ids.size(); ++k) {
+      const auto* o = g2n_.graph().findObject(seen_ids[k]);
+      if (!o) continue;
+      const std::string item = o->name + " " + fmtXY(o->centroid.head<2>());
+      if (k > 0 &&
+          !planning::seesFootprint(sight, xy_, planning::ViewTarget::of(*o), c_.inspect_range_m) &&
+          ++missed_[o->id] < 2) {
+        missed += (missed.empty() ? "" : ", ") + item;
+        continue;
+      }
+      markInspected(*o);
+      names += (names.empty() ? "" : ", ") + item;
+    }
+    log("inspected " + (names.empty() ? std::string("nothing") : names) +
+        (missed.empty() ? std::string() : "; not in view: " + missed));
   }
 
   // Unseen free space worth a trip (a frontier with unseen area behind it), then a look around.
@@ -595,7 +638,9 @@ class Episode {
   ClassId target_class_id_;
   planning::SearchPlanner* planner_;
   std::unique_ptr<planning::SearchPlanner> own_planner_;
-  planning::NavGrid nav_;
+  planning::NavGrid nav_, sight_;
+  planning::ViewpointConfig view_;
+  std::map<ObjectId, int> missed_;  // looks that did not see a covered object
   std::vector<std::uint8_t> obstacle_, seen_;
   Vec2 xy_ = Vec2::Zero();
   double yaw_ = 0.0;

@@ -18,6 +18,7 @@
 #include "g2n/pipeline/graph2nav.hpp"
 #include "g2n/planning/nav_grid.hpp"
 #include "g2n/planning/search_planner.hpp"
+#include "g2n/planning/viewpoint.hpp"
 
 namespace g2n::experiments {
 
@@ -35,9 +36,12 @@ struct SearchEpisodeConfig {
   double keyframe_distance_m = 0.75;  // a keyframe when moved this far …
   double keyframe_angle_deg = 30.0;   // … or turned this much
   double standoff_m = 0.8;            // stop this far from an object's footprint
-  double planning_time_s = 1.0;       // modelled time per (re)plan, counted in the search time
-  double max_time_s = 900.0;          // give up after this much search time
-  double view_range_m = 5.0;          // for marking explored space
+  // A look inspects an object only when its footprint is this close and in sight (a small target
+  // beside it is rarely detected from farther at the episode camera's resolution).
+  double inspect_range_m = 2.5;
+  double planning_time_s = 1.0;  // modelled time per (re)plan, counted in the search time
+  double max_time_s = 900.0;     // give up after this much search time
+  double view_range_m = 5.0;     // for marking explored space
   // Pipeline settings for episodes (cheaper than the mapping defaults; documented in
   // docs/BENCHMARKS.md): map resolution, depth pixel stride, and how often an object must be
   // seen before it becomes a graph node (suppresses one-frame false positives).
