@@ -50,28 +50,49 @@ void unite(std::vector<std::uint32_t>& parent, std::uint32_t a, std::uint32_t b)
   }
 }
 
-// LSD radix sort by key (11-bit digits), skipping digits every key shares.
+// LSD radix sort by key. The digits run over a compacted key - each axis offset by its minimum
+// and given only the bits its range needs - which keeps the (x, y, z) order and takes 2-3 passes
+// for a building-sized map instead of 5-6 over the packed 63 bits.
 template <typename R>
 void sortByKey(std::vector<R>& v, std::vector<R>& tmp) {
   if (v.size() < 2048) {
     std::sort(v.begin(), v.end(), [](const R& a, const R& b) { return a.key < b.key; });
     return;
   }
+  constexpr std::uint64_t kAxis = (1ULL << 21) - 1;
+  std::uint64_t lo[3] = {kAxis, kAxis, kAxis}, hi[3] = {0, 0, 0};
+  for (const R& r : v) {
+    const std::uint64_t c[3] = {r.key >> 42, (r.key >> 21) & kAxis, r.key & kAxis};
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], c[a]);
+      hi[a] = std::max(hi[a], c[a]);
+    }
+  }
+  int bits[3];
+  for (int a = 0; a < 3; ++a) {
+    bits[a] = 0;
+    while ((hi[a] - lo[a]) >> bits[a]) ++bits[a];
+  }
+  const int total = bits[0] + bits[1] + bits[2];
+  auto compact = [&](std::uint64_t key) {
+    return (((key >> 42) - lo[0]) << (bits[1] + bits[2])) |
+           ((((key >> 21) & kAxis) - lo[1]) << bits[2]) | ((key & kAxis) - lo[2]);
+  };
+  const int passes = std::max(1, (total + 10) / 11);
+  const int digit = (total + passes - 1) / passes;
+  const std::size_t buckets = std::size_t{1} << digit;
   tmp.resize(v.size());
-  constexpr int kBits = 11;
-  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
-  std::vector<std::size_t> count(kBuckets);
-  for (int shift = 0; shift < 63; shift += kBits) {
+  std::vector<std::size_t> count(buckets);
+  for (int shift = 0; shift < total; shift += digit) {
     std::fill(count.begin(), count.end(), 0);
-    for (const R& c : v) ++count[(c.key >> shift) & (kBuckets - 1)];
-    if (count[(v.front().key >> shift) & (kBuckets - 1)] == v.size()) continue;
+    for (const R& r : v) ++count[(compact(r.key) >> shift) & (buckets - 1)];
     std::size_t sum = 0;
     for (auto& c : count) {
       const std::size_t n = c;
       c = sum;
       sum += n;
     }
-    for (const R& c : v) tmp[count[(c.key >> shift) & (kBuckets - 1)]++] = c;
+    for (const R& r : v) tmp[count[(compact(r.key) >> shift) & (buckets - 1)]++] = r;
     v.swap(tmp);
   }
 }
