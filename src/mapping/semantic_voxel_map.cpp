@@ -8,15 +8,26 @@
 #include <stdexcept>
 #include <string>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#include <xmmintrin.h>
+#endif
+
 namespace g2n {
 
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
-// Sensor-frame quantisation: round half away from zero (|s| < 32767.5 checked by the caller).
-inline std::int16_t quantise(double s) {
-  return static_cast<std::int16_t>(static_cast<std::int32_t>(s + std::copysign(0.5, s)));
+// Sensor-frame quantisation in single precision: q = round half away from zero of x / quantum.
+// False (q unset) for a non-finite point or one beyond the int16 range (|q| <= 32767 after
+// rounding <=> |x / quantum| < 32767.5). The SSE2 pass in quantiseAndAggregateFast computes the
+// same operations lane by lane, so both give identical quanta.
+inline bool quantiseAxis(float x, float inv_q, std::int32_t& q) {
+  const float s = x * inv_q;
+  if (!(std::abs(s) < 32767.5f)) return false;
+  q = static_cast<std::int32_t>(s + std::copysign(0.5f, s));
+  return true;
 }
 
 std::string kfName(KeyframeId id) { return "keyframe " + std::to_string(id); }
@@ -103,20 +114,22 @@ SemanticVoxelMap::SemanticVoxelMap(const SemanticVoxelMapConfig& config, const L
 
 SemanticVoxelMap::QuantaToVoxels SemanticVoxelMap::quantaToVoxels(
     const Isometry3& T_world_sensor) const {
-  // Sensor quanta map to world voxel units by one affine map whose translation carries the
-  // packing offset -kMin, so floor() is a truncation of a non-negative number and the truncated
-  // coordinates are the packed fields directly.
   const Mat3 R = T_world_sensor.linear() * (quantum_ * inv_voxel_size_);
   const Vec3 t = T_world_sensor.translation() * inv_voxel_size_ -
                  Vec3::Constant(static_cast<double>(PackedVoxelKey::kMin));
-  QuantaToVoxels qv{{R(0, 0), R(0, 1), R(0, 2), t.x(), R(1, 0), R(1, 1), R(1, 2), t.y(), R(2, 0),
-                     R(2, 1), R(2, 2), t.z()},
-                    true};
-  // Stored coordinates are within +-32767 quanta, so the whole keyframe fits the key range when
-  // its bounding box does; the per-point range test is needed only near the edge of the range.
+  QuantaToVoxels qv{};
+  qv.inside = true;
   constexpr double kSpan = static_cast<double>(1ULL << 21);
   for (int a = 0; a < 3; ++a) {
+    // Stored coordinates are within +-32767 quanta: the rotated part stays within +-extent.
     const double extent = 32767.0 * (std::abs(R(a, 0)) + std::abs(R(a, 1)) + std::abs(R(a, 2)));
+    const double bias = std::ceil(extent) + 1.0;
+    const double t_int = std::floor(t(a));
+    for (int j = 0; j < 3; ++j) qv.r[3 * a + j] = static_cast<float>(R(a, j));
+    qv.c[a] = static_cast<float>(t(a) - t_int + bias);
+    qv.base[a] = static_cast<std::int64_t>(t_int - bias);
+    // The whole keyframe fits the key range when its bounding box does (margin of one voxel for
+    // rounding); the per-point range test is needed only near the edge of the range.
     qv.inside = qv.inside && t(a) - extent >= 1.0 && t(a) + extent < kSpan - 1.0;
   }
   return qv;
@@ -181,23 +194,29 @@ void SemanticVoxelMap::finishAggregate(const AggregateCursor& cur) const {
 
 namespace {
 
-// The packed key of a stored point (quanta) under the map m (quantaToVoxels); false when it falls
-// outside the key range (tested only when kCheckRange). The one place keys of stored points are
-// computed, so integration and de-integration agree exactly.
+// The packed key of a stored point (quanta) under qv (see QuantaToVoxels); false when it falls
+// outside the key range (tested only when kCheckRange). Integration and de-integration compute
+// every key through this formula (or its lane-by-lane SSE2 copy), so they agree exactly.
 template <bool kCheckRange>
-inline bool storedPointKey(const double* m, double x, double y, double z, std::uint64_t& key) {
-  const double vx = m[0] * x + m[1] * y + m[2] * z + m[3];
-  const double vy = m[4] * x + m[5] * y + m[6] * z + m[7];
-  const double vz = m[8] * x + m[9] * y + m[10] * z + m[11];
+inline bool storedPointKey(const float* r, const float* c, const std::int64_t* base,
+                           std::int32_t qx, std::int32_t qy, std::int32_t qz, std::uint64_t& key) {
+  const float fx = static_cast<float>(qx), fy = static_cast<float>(qy), fz = static_cast<float>(qz);
+  std::int64_t k[3];
+  for (int a = 0; a < 3; ++a) {
+    float v = r[3 * a] * fx;
+    v = v + r[3 * a + 1] * fy;
+    v = v + r[3 * a + 2] * fz;
+    v = v + c[a];
+    k[a] = static_cast<std::int64_t>(static_cast<std::int32_t>(v)) + base[a];
+  }
   if constexpr (kCheckRange) {
-    constexpr double kSpan = static_cast<double>(1ULL << 21);
-    if (!(vx >= 0.0 && vx < kSpan && vy >= 0.0 && vy < kSpan && vz >= 0.0 && vz < kSpan)) {
+    constexpr std::int64_t kSpan = std::int64_t{1} << 21;
+    if (k[0] < 0 || k[0] >= kSpan || k[1] < 0 || k[1] >= kSpan || k[2] < 0 || k[2] >= kSpan) {
       return false;
     }
   }
-  key = (static_cast<std::uint64_t>(static_cast<std::int64_t>(vx)) << 42) |
-        (static_cast<std::uint64_t>(static_cast<std::int64_t>(vy)) << 21) |
-        static_cast<std::uint64_t>(static_cast<std::int64_t>(vz));
+  key = (static_cast<std::uint64_t>(k[0]) << 42) | (static_cast<std::uint64_t>(k[1]) << 21) |
+        static_cast<std::uint64_t>(k[2]);
   return true;
 }
 
@@ -233,10 +252,8 @@ void SemanticVoxelMap::quantiseAndAggregate(const LabeledCloud& cloud, const Qua
   std::uint16_t last_seg = 0;
   std::uint32_t last_weight = 0;
   AggregateCursor cur;
-  const double inv_q = 1.0 / quantum_;
+  const float inv_q = static_cast<float>(1.0 / quantum_);
   const auto num_classes = static_cast<std::uint32_t>(labels_->numClasses());
-  // |q| <= 32767 after rounding half away from zero <=> |p / quantum| < 32767.5.
-  constexpr double kLim = 32767.5;
   for (std::size_t i = 0; i < n; ++i) {
     const LabeledPoint& lp = cloud.points[i];
     const float x = lp.p_S.x(), y = lp.p_S.y(), z = lp.p_S.z();
@@ -246,10 +263,9 @@ void SemanticVoxelMap::quantiseAndAggregate(const LabeledCloud& cloud, const Qua
     if (!valid) [[unlikely]] {
       throwInvalidPoint(*labels_, lp, i);
     }
-    const double sx = static_cast<double>(x) * inv_q;
-    const double sy = static_cast<double>(y) * inv_q;
-    const double sz = static_cast<double>(z) * inv_q;
-    if (!(std::abs(sx) < kLim && std::abs(sy) < kLim && std::abs(sz) < kLim)) [[unlikely]] {
+    std::int32_t qx = 0, qy = 0, qz = 0;
+    if (!(quantiseAxis(x, inv_q, qx) && quantiseAxis(y, inv_q, qy) && quantiseAxis(z, inv_q, qz)))
+        [[unlikely]] {
       ++stats.points_out_of_range;
       continue;
     }
@@ -280,10 +296,10 @@ void SemanticVoxelMap::quantiseAndAggregate(const LabeledCloud& cloud, const Qua
       last_tag = tag;
       have_last = true;
     }
-    const std::int16_t qx = quantise(sx), qy = quantise(sy), qz = quantise(sz);
-    out[kept++] = StoredPoint{qx, qy, qz, last_seg};
+    out[kept++] = StoredPoint{static_cast<std::int16_t>(qx), static_cast<std::int16_t>(qy),
+                              static_cast<std::int16_t>(qz), last_seg};
     std::uint64_t key;
-    if (!storedPointKey<kCheckRange>(qv.m, qx, qy, qz, key)) {
+    if (!storedPointKey<kCheckRange>(qv.r, qv.c, qv.base, qx, qy, qz, key)) {
       ++*dropped;
       continue;
     }
@@ -310,62 +326,124 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
                                                 KeyframeLog& log, IntegrationStats& stats) const {
   if (!qv.inside) return false;
   const std::size_t n = cloud.points.size();
+  const auto num_classes = static_cast<std::uint32_t>(labels_->numClasses());
+  // Pass 1: segment of every point (a tag compare per point; the lookup only on a change).
+  point_segments_.resize(n);
+  std::uint16_t* segs = point_segments_.data();
+  {
+    std::map<SegmentTag, std::uint16_t> seg_index;
+    SegmentTag last_tag{kVoidSegment, kNoClass, 0};
+    bool have_last = false;
+    std::uint16_t last_seg = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const LabeledPoint& lp = cloud.points[i];
+      std::uint32_t score_bits;
+      std::memcpy(&score_bits, &lp.score, sizeof score_bits);
+      if (!have_last || lp.segment != last_tag.segment || lp.class_id != last_tag.class_id ||
+          score_bits != last_tag.score_bits) [[unlikely]] {
+        if (static_cast<std::uint32_t>(lp.class_id) >= num_classes ||
+            !(lp.score >= 0.0f && lp.score <= 1.0f)) {
+          log.segments.clear();
+          return false;
+        }
+        const SegmentTag tag{lp.segment, lp.class_id, score_bits};
+        auto [it, inserted] =
+            seg_index.emplace(tag, static_cast<std::uint16_t>(log.segments.size()));
+        if (inserted) {
+          if (log.segments.size() >= 0xFFFF) {
+            log.segments.clear();
+            return false;
+          }
+          log.segments.push_back(StoredSegment{lp.segment, lp.class_id,
+                                               fusion_.observationWeight(lp.score),
+                                               labels_->isThing(lp.class_id)});
+        }
+        last_seg = it->second;
+        last_tag = tag;
+        have_last = true;
+      }
+      segs[i] = last_seg;
+    }
+  }
+  // Pass 2: quantise and key, no data-dependent branch (four points a lane with SSE2).
   point_keys_.resize(n);
   std::uint64_t* keys = point_keys_.data();
   StoredPoint* out = log.points.data();
-  std::map<SegmentTag, std::uint16_t> seg_index;
-  SegmentTag last_tag{kVoidSegment, kNoClass, 0};
-  bool have_last = false;
-  std::uint16_t last_seg = 0;
-  const double inv_q = 1.0 / quantum_;
-  const auto num_classes = static_cast<std::uint32_t>(labels_->numClasses());
-  constexpr double kLim = 32767.5;
-  const double* m = qv.m;
+  const float inv_q = static_cast<float>(1.0 / quantum_);
   bool ok = true;
-  for (std::size_t i = 0; i < n; ++i) {
-    const LabeledPoint& lp = cloud.points[i];
-    const float x = lp.p_S.x(), y = lp.p_S.y(), z = lp.p_S.z();
-    std::uint32_t score_bits;
-    std::memcpy(&score_bits, &lp.score, sizeof score_bits);
-    if (!have_last || lp.segment != last_tag.segment || lp.class_id != last_tag.class_id ||
-        score_bits != last_tag.score_bits) [[unlikely]] {
-      if (static_cast<std::uint32_t>(lp.class_id) >= num_classes ||
-          !(lp.score >= 0.0f && lp.score <= 1.0f)) {
-        return false;
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  {
+    const __m128 v_inv_q = _mm_set1_ps(inv_q);
+    const __m128 v_sign = _mm_set1_ps(-0.0f);
+    const __m128 v_half = _mm_set1_ps(0.5f);
+    const __m128 v_lim = _mm_set1_ps(32767.5f);
+    __m128 r[9], c[3];
+    for (int k = 0; k < 9; ++k) r[k] = _mm_set1_ps(qv.r[k]);
+    for (int k = 0; k < 3; ++k) c[k] = _mm_set1_ps(qv.c[k]);
+    __m128 all_ok = _mm_castsi128_ps(_mm_set1_epi32(-1));
+    alignas(16) std::int32_t q[3][4];
+    alignas(16) std::int32_t kf[3][4];
+    for (; i + 4 <= n; i += 4) {
+      // x y z (segment) of four points, transposed to one register per axis.
+      __m128 p0 = _mm_loadu_ps(cloud.points[i].p_S.data());
+      __m128 p1 = _mm_loadu_ps(cloud.points[i + 1].p_S.data());
+      __m128 p2 = _mm_loadu_ps(cloud.points[i + 2].p_S.data());
+      __m128 p3 = _mm_loadu_ps(cloud.points[i + 3].p_S.data());
+      _MM_TRANSPOSE4_PS(p0, p1, p2, p3);
+      const __m128 axis[3] = {p0, p1, p2};
+      __m128 qf[3];
+      for (int a = 0; a < 3; ++a) {
+        const __m128 sc = _mm_mul_ps(axis[a], v_inv_q);
+        all_ok = _mm_and_ps(all_ok, _mm_cmplt_ps(_mm_andnot_ps(v_sign, sc), v_lim));
+        const __m128 rounded = _mm_add_ps(sc, _mm_or_ps(_mm_and_ps(sc, v_sign), v_half));
+        const __m128i qi = _mm_cvttps_epi32(rounded);
+        _mm_store_si128(reinterpret_cast<__m128i*>(q[a]), qi);
+        qf[a] = _mm_cvtepi32_ps(qi);
       }
-      const SegmentTag tag{lp.segment, lp.class_id, score_bits};
-      auto [it, inserted] = seg_index.emplace(tag, static_cast<std::uint16_t>(log.segments.size()));
-      if (inserted) {
-        if (log.segments.size() >= 0xFFFF) return false;
-        log.segments.push_back(StoredSegment{lp.segment, lp.class_id,
-                                             fusion_.observationWeight(lp.score),
-                                             labels_->isThing(lp.class_id)});
+      for (int a = 0; a < 3; ++a) {
+        __m128 v = _mm_mul_ps(r[3 * a], qf[0]);
+        v = _mm_add_ps(v, _mm_mul_ps(r[3 * a + 1], qf[1]));
+        v = _mm_add_ps(v, _mm_mul_ps(r[3 * a + 2], qf[2]));
+        v = _mm_add_ps(v, c[a]);
+        _mm_store_si128(reinterpret_cast<__m128i*>(kf[a]), _mm_cvttps_epi32(v));
       }
-      last_seg = it->second;
-      last_tag = tag;
-      have_last = true;
+      for (int j = 0; j < 4; ++j) {
+        out[i + j] =
+            StoredPoint{static_cast<std::int16_t>(q[0][j]), static_cast<std::int16_t>(q[1][j]),
+                        static_cast<std::int16_t>(q[2][j]), segs[i + j]};
+        keys[i + j] = (static_cast<std::uint64_t>(kf[0][j] + qv.base[0]) << 42) |
+                      (static_cast<std::uint64_t>(kf[1][j] + qv.base[1]) << 21) |
+                      static_cast<std::uint64_t>(kf[2][j] + qv.base[2]);
+      }
     }
-    // Clamped, so that a bad point costs no undefined conversion before it is reported.
-    const double sx = std::clamp(static_cast<double>(x) * inv_q, -kLim, kLim);
-    const double sy = std::clamp(static_cast<double>(y) * inv_q, -kLim, kLim);
-    const double sz = std::clamp(static_cast<double>(z) * inv_q, -kLim, kLim);
-    // Finite and inside the int16 range (NaN fails every comparison).
-    ok &= std::abs(sx) < kLim && std::abs(sy) < kLim && std::abs(sz) < kLim;
-    const std::int16_t qx = quantise(sx), qy = quantise(sy), qz = quantise(sz);
-    out[i] = StoredPoint{qx, qy, qz, last_seg};
-    storedPointKey<false>(m, qx, qy, qz, keys[i]);
+    ok = _mm_movemask_ps(all_ok) == 0xF;
+  }
+#endif
+  for (; i < n; ++i) {
+    const LabeledPoint& lp = cloud.points[i];
+    std::int32_t qx = 0, qy = 0, qz = 0;
+    if (!(quantiseAxis(lp.p_S.x(), inv_q, qx) && quantiseAxis(lp.p_S.y(), inv_q, qy) &&
+          quantiseAxis(lp.p_S.z(), inv_q, qz))) {
+      ok = false;
+      break;
+    }
+    out[i] = StoredPoint{static_cast<std::int16_t>(qx), static_cast<std::int16_t>(qy),
+                         static_cast<std::int16_t>(qz), segs[i]};
+    storedPointKey<false>(qv.r, qv.c, qv.base, qx, qy, qz, keys[i]);
   }
   if (!ok) {
     log.segments.clear();
     return false;
   }
+  // Pass 3: aggregate.
   std::vector<std::uint32_t>& weights = segment_weights_;
   weights.resize(log.segments.size());
   for (std::size_t s = 0; s < log.segments.size(); ++s) weights[s] = log.segments[s].weight;
   AggregateCursor cur;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint64_t key = keys[i];
-    const std::uint16_t seg = out[i].segment;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint64_t key = keys[k];
+    const std::uint16_t seg = segs[k];
     if (key == cur.key && seg == cur.segment) {
       cur.pending += weights[seg];
     } else {
@@ -397,13 +475,13 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
 }
 
 template <bool kCheckRange>
-void SemanticVoxelMap::aggregatePoints(const KeyframeLog& log, const double* m,
+void SemanticVoxelMap::aggregatePoints(const KeyframeLog& log, const QuantaToVoxels& qv,
                                        std::size_t* dropped) const {
   const StoredSegment* segments = log.segments.data();
   AggregateCursor cur;
   for (const StoredPoint& sp : log.points) {
     std::uint64_t key;
-    if (!storedPointKey<kCheckRange>(m, sp.x, sp.y, sp.z, key)) {
+    if (!storedPointKey<kCheckRange>(qv.r, qv.c, qv.base, sp.x, sp.y, sp.z, key)) {
       ++*dropped;
       continue;
     }
@@ -422,9 +500,9 @@ void SemanticVoxelMap::aggregate(const KeyframeLog& log, std::size_t* out_of_ran
   const QuantaToVoxels qv = quantaToVoxels(log.T_world_sensor);
   std::size_t dropped = 0;
   if (qv.inside) {
-    aggregatePoints<false>(log, qv.m, &dropped);
+    aggregatePoints<false>(log, qv, &dropped);
   } else {
-    aggregatePoints<true>(log, qv.m, &dropped);
+    aggregatePoints<true>(log, qv, &dropped);
   }
   if (out_of_range != nullptr) *out_of_range = dropped;
 }
@@ -897,7 +975,8 @@ std::size_t SemanticVoxelMap::memoryBytes() const {
   bytes += split_edges_.bucket_count() * sizeof(void*);
   bytes += dirty_.keys_.capacity() * sizeof(VoxelKey);
   bytes += dirty_.removed_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));
-  bytes += point_keys_.capacity() * sizeof(std::uint64_t);
+  bytes += point_keys_.capacity() * sizeof(std::uint64_t) +
+           point_segments_.capacity() * sizeof(std::uint16_t);
   bytes += local_index_.memoryBytes() + local_voxels_.capacity() * sizeof(LocalVoxel) +
            local_contribs_.capacity() * sizeof(LocalContribution);
   return bytes;

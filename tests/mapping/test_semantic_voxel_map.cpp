@@ -124,6 +124,34 @@ TEST(SemanticVoxelMap, IntegrationOrderDoesNotMatter) {
   EXPECT_TRUE(snapshot(a) == snapshot(c));
 }
 
+// Integration has a fast path (SSE2 lanes where available) and a careful per-point path taken
+// when a point is out of the quantisation range; both must give the same map, and de-integration
+// (which re-keys the stored points) must undo either exactly.
+TEST(SemanticVoxelMap, FastAndCarefulIntegrationPathsAgree) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto frames = test::renderFrames(test::roomBoxes(labels), test::roomPoses(4), labels);
+  SemanticVoxelMap fast(SemanticVoxelMapConfig{}, labels),
+      careful(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) {
+    fast.integrate(f.id, f.T_world_camera, f.cloud);
+    LabeledCloud with_far_point = f.cloud;
+    ASSERT_FALSE(with_far_point.points.empty());
+    LabeledPoint far = with_far_point.points.back();
+    far.p_S = Vec3f(0.0f, 0.0f, 5000.0f);  // beyond +-32767 quanta of 3.125 mm
+    with_far_point.points.push_back(far);
+    careful.integrate(f.id, f.T_world_camera, with_far_point);
+    EXPECT_EQ(careful.lastIntegrationStats().points_out_of_range, 1u);
+    EXPECT_EQ(careful.storedPoints(f.id), fast.storedPoints(f.id));
+  }
+  EXPECT_TRUE(snapshot(fast) == snapshot(careful));
+  for (const auto& f : frames) {
+    fast.deintegrate(f.id);
+    careful.deintegrate(f.id);
+  }
+  EXPECT_EQ(fast.numVoxels(), 0u);
+  EXPECT_EQ(careful.numVoxels(), 0u);
+}
+
 TEST(SemanticVoxelMap, LoopClosureEqualsFreshBuildWithCorrectedPoses) {
   const LabelSpace& labels = LabelSpace::psg();
   const auto boxes = test::roomBoxes(labels);
@@ -292,8 +320,9 @@ TEST(FlatKeyMap, MatchesStdUnorderedMapUnderRandomInsertErase) {
   }
   EXPECT_EQ(flat.size(), ref.size());
   for (const auto& [k, v] : ref) {
-    ASSERT_NE(flat.find(k), nullptr);
-    EXPECT_EQ(*flat.find(k), v);
+    const std::uint32_t* found = flat.find(k);
+    ASSERT_NE(found, nullptr);
+    EXPECT_EQ(*found, v);
   }
   std::size_t n = 0;
   flat.forEach([&](std::uint64_t k, std::uint32_t v) {
@@ -301,6 +330,47 @@ TEST(FlatKeyMap, MatchesStdUnorderedMapUnderRandomInsertErase) {
     ++n;
   });
   EXPECT_EQ(n, ref.size());
+}
+
+// The blocked voxel table against std::unordered_map: random inserts and erasures in a small
+// region (blocks fill, grow, shrink and empty), then every value, forEach, and an emptied table
+// gives its memory back.
+TEST(VoxelBlockTable, MatchesStdUnorderedMapUnderRandomInsertErase) {
+  VoxelBlockTable<std::uint32_t> table;
+  std::unordered_map<std::uint64_t, std::uint32_t> ref;
+  std::mt19937_64 rng(5);
+  auto randomKey = [&] {
+    return PackedVoxelKey::pack(VoxelKey{static_cast<int>(rng() % 24) - 12,
+                                         static_cast<int>(rng() % 24) - 12,
+                                         static_cast<int>(rng() % 9) - 4});
+  };
+  for (int i = 0; i < 200000; ++i) {
+    const std::uint64_t k = randomKey();
+    if (rng() % 3 == 0) {
+      EXPECT_EQ(table.erase(k), ref.erase(k) == 1);
+    } else {
+      auto [v, inserted] = table.findOrInsert(k);
+      EXPECT_EQ(inserted, ref.count(k) == 0);
+      *v += 1;
+      ref[k] += 1;
+    }
+  }
+  EXPECT_EQ(table.size(), ref.size());
+  for (const auto& [k, v] : ref) {
+    const std::uint32_t* found = table.find(k);
+    ASSERT_NE(found, nullptr);
+    EXPECT_EQ(*found, v);
+  }
+  std::size_t n = 0;
+  table.forEach([&](std::uint64_t k, std::uint32_t v) {
+    EXPECT_EQ(ref.at(k), v);
+    ++n;
+  });
+  EXPECT_EQ(n, ref.size());
+  for (const auto& [k, v] : ref) EXPECT_TRUE(table.erase(k));
+  EXPECT_TRUE(table.empty());
+  EXPECT_EQ(table.find(randomKey()), nullptr);
+  EXPECT_EQ(table.memoryBytes(), 0u);
 }
 
 TEST(PackedVoxelKey, RoundTripsAndOrdersLikeVoxelKey) {

@@ -254,10 +254,15 @@ class SemanticVoxelMap {
     std::uint32_t next;  // next contribution of the same voxel, or kNone
   };
 
-  // The row-major 3x4 map from sensor quanta to offset voxel units at a pose, and whether every
+  // Stored point (quanta) -> packed key fields at a pose, in single precision around the pose:
+  // field_a = int(((r[3a] qx + r[3a+1] qy) + r[3a+2] qz) + c[a]) + base[a], where c carries the
+  // sub-voxel part of the translation plus a bias that keeps the sum positive (truncation is
+  // floor) and base the integer part, the packing offset -kMin and minus the bias. `inside`: every
   // representable stored point lands inside the key range (then no per-point range test).
   struct QuantaToVoxels {
-    double m[12];
+    float r[9];
+    float c[3];
+    std::int64_t base[3];
     bool inside;
   };
   // The run of consecutive points in one voxel and segment, while aggregating.
@@ -287,7 +292,8 @@ class SemanticVoxelMap {
   void aggregate(const KeyframeLog& log, std::size_t* out_of_range) const;
   // The point loop of aggregate().
   template <bool kCheckRange>
-  void aggregatePoints(const KeyframeLog& log, const double* m, std::size_t* dropped) const;
+  void aggregatePoints(const KeyframeLog& log, const QuantaToVoxels& qv,
+                       std::size_t* dropped) const;
   // Index into local_voxels_ of a key of this keyframe, or kNone; through local_cache_.
   std::uint32_t findLocal(std::uint64_t packed) const;
   // Applies the first `count` voxels of local_voxels_ with sign +1 / -1. Returns false (after
@@ -338,7 +344,8 @@ class SemanticVoxelMap {
   }
   mutable std::vector<std::uint32_t> local_dominant_;  // dominant thing segment per local voxel
   mutable std::vector<LocalCacheEntry> local_cache_;
-  mutable std::vector<std::uint64_t> point_keys_;       // per point, integrate's first pass
+  mutable std::vector<std::uint64_t> point_keys_;       // per point, integrate's fast path
+  mutable std::vector<std::uint16_t> point_segments_;   // per point, integrate's fast path
   mutable std::vector<std::uint32_t> segment_weights_;  // per stored segment
 };
 
