@@ -38,6 +38,7 @@ graph:
   min_observations: 1
   min_views: 2               # keyframes whose 2D segment was associated with an object
   centroid_from_aabb: true
+  box_trim_fraction: 0.04    # voxels left out at each end per axis for the object box (object_box.hpp)
   large_min_extent_m: 1
   geometry:
     contact_tolerance_m: 0.12

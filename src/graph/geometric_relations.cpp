@@ -143,29 +143,40 @@ GeometricVerdict GeometricRelations::evaluate(const GeometricBox& A, const Geome
     }
   }
   const bool stacked = on || in || overlap_small > 0.2;
+  // Vetoes need certainty: reconstructed boxes of neighbours overlap (a chair pushed under a table,
+  // a few bled voxels), so footprint overlap at the same height only withholds "beside" / "in front
+  // of"; they are impossible when one object rests on, sits in or floats over the other.
+  const bool stacked_vertically = on || in || (overlap_small > 0.2 && !heightsOverlap(a, b));
   if (beside_) {
     const double ea = horizontalExtent(a), eb = horizontalExtent(b);
     const double ratio = std::max(ea, eb) / std::max(1e-6, std::min(ea, eb));
     if (!stacked && gap <= config_.beside_max_gap_m && heightsOverlap(a, b) &&
         ratio <= config_.beside_max_extent_ratio) {
       v.holds.emplace_back(*beside_, 1.0 - 0.5 * gap / config_.beside_max_gap_m);
-    } else if (stacked || gap > 2.0 * config_.beside_max_gap_m) {
+    } else if (stacked_vertically || gap > 2.0 * config_.beside_max_gap_m) {
       v.impossible.push_back(*beside_);
     }
   }
-  if (front_ && B.front) {
-    const Vec2 f = *B.front;
-    const Vec2 d = A.centroid.head<2>() - B.centroid.head<2>();
-    const double along = d.dot(f);
-    const double lateral = std::abs(d.x() * f.y() - d.y() * f.x());
-    const Vec2 side(-f.y(), f.x());
-    const bool adjacent = gap <= config_.front_max_gap_m && heightsOverlap(a, b);
-    if (!stacked && adjacent && along > halfExtentAlong(b, f) &&
-        lateral <= halfExtentAlong(b, side) + config_.front_lateral_margin_m) {
-      v.holds.emplace_back(*front_, 1.0 - 0.5 * gap / config_.front_max_gap_m);
-    } else if (stacked || along < -halfExtentAlong(b, f) || gap > 2.0 * config_.front_max_gap_m) {
-      // Behind B (centre beyond B's back half), stacked or far. Beside B (a chair at a table's
-      // side) is not ruled out: the front is only the side the cameras saw B from.
+  if (front_) {
+    bool front_holds = false;
+    if (B.front) {
+      const Vec2 f = *B.front;
+      const Vec2 d = A.centroid.head<2>() - B.centroid.head<2>();
+      const double along = d.dot(f);
+      const double lateral = std::abs(d.x() * f.y() - d.y() * f.x());
+      const Vec2 side(-f.y(), f.x());
+      const bool adjacent = gap <= config_.front_max_gap_m && heightsOverlap(a, b);
+      if (!stacked && adjacent && along > halfExtentAlong(b, f) &&
+          lateral <= halfExtentAlong(b, side) + config_.front_lateral_margin_m) {
+        front_holds = true;
+        v.holds.emplace_back(*front_, 1.0 - 0.5 * gap / config_.front_max_gap_m);
+      }
+    }
+    // Ruled out only when resting on / in / over B, or far from it, whether or not B's front is
+    // known. Behind the estimated front is not: a 2D graph says "in front of" from its camera's
+    // side, and the front is only the side most cameras saw B from (chairs on both sides of a
+    // table are all "in front of" it).
+    if (!front_holds && (stacked_vertically || gap > 2.0 * config_.front_max_gap_m)) {
       v.impossible.push_back(*front_);
     }
   }

@@ -25,6 +25,9 @@ void GraphBuilderConfig::validate() const {
     fail("min_confidence", "must be in [0, 1]");
   if (!(tie_margin >= 0.0 && tie_margin <= 1.0)) fail("tie_margin", "must be in [0, 1]");
   if (!(large_min_extent_m > 0.0)) fail("large_min_extent_m", "must be positive");
+  if (!(box_trim_fraction >= 0.0 && box_trim_fraction <= 0.25)) {
+    fail("box_trim_fraction", "must be in [0, 0.25]");
+  }
   if (!(front_min_concentration >= 0.0 && front_min_concentration <= 1.0)) {
     fail("front_min_concentration", "must be in [0, 1]");
   }
@@ -259,7 +262,10 @@ void GraphBuilder::noteObjectChanges(const ObjectIndex& index, const std::vector
   }
   const auto ks = keyframesOf(lost);
   redo.insert(ks.begin(), ks.end());
-  for (const auto id : removed) last_voxel_count_.erase(id);
+  for (const auto id : removed) {
+    last_voxel_count_.erase(id);
+    boxes_.erase(id);
+  }
   for (const auto* list : {&added, &updated}) {
     for (const auto id : *list) {
       if (const auto it = objects.find(id); it != objects.end()) {
@@ -401,6 +407,19 @@ std::optional<Vec2> GraphBuilder::frontOf(const Object3D& o) const {
   return Vec2(sum / sum.norm());
 }
 
+const Aabb& GraphBuilder::boxOf(const Object3D& o) const {
+  CachedBox& c = boxes_[o.id];
+  const bool same = c.voxels == o.voxels.size() && c.hull.min == o.aabb.min &&
+                    c.hull.max == o.aabb.max && c.centroid == o.centroid;
+  if (!same || c.voxels == 0) {
+    c.voxels = o.voxels.size();
+    c.hull = o.aabb;
+    c.centroid = o.centroid;
+    c.box = trimmedBox(o, config_.box_trim_fraction);
+  }
+  return c.box;
+}
+
 ObjectNode GraphBuilder::makeNode(const Object3D& o) const {
   ObjectNode n;
   n.id = o.id;
@@ -409,8 +428,9 @@ ObjectNode GraphBuilder::makeNode(const Object3D& o) const {
   n.name = (labels_.validClass(o.class_id) ? labels_.shortName(o.class_id) : "object") + "_" +
            std::to_string(o.id);
   n.confidence = o.confidence;
-  n.centroid = config_.centroid_from_aabb ? o.aabb.center() : o.centroid;
-  n.aabb = o.aabb;
+  const Aabb& box = boxOf(o);
+  n.centroid = config_.centroid_from_aabb ? box.center() : o.centroid;
+  n.aabb = box;
   n.voxel_count = o.voxels.size();
   n.observations = o.observation_count;
   n.first_seen = o.first_seen;
@@ -422,7 +442,7 @@ ObjectNode GraphBuilder::makeNode(const Object3D& o) const {
     n.last_seen_stamp = it->second.stamp;
   }
   n.is_thing = labels_.isThing(o.class_id);
-  const Vec3 s = o.size();
+  const Vec3 s = box.size();
   n.is_large = labels_.isLarge(o.class_id) ||
                (n.is_thing && std::max(s.x(), s.y()) >= config_.large_min_extent_m);
   if (have_regions_) {
@@ -495,11 +515,11 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
     return out;
   }
 
-  GeometricBox a{s.aabb, s.centroid, frontOf(s)};
-  GeometricBox b{o.aabb, o.centroid, frontOf(o)};
+  GeometricBox a{boxOf(s), s.centroid, frontOf(s)};
+  GeometricBox b{boxOf(o), o.centroid, frontOf(o)};
   const GeometricVerdict verdict = geometry_.evaluate(a, b);
   // beside is symmetric: geometry states it once, with the smaller object as subject.
-  const double vs = boxVolume(s.aabb), vo = boxVolume(o.aabb);
+  const double vs = boxVolume(a.aabb), vo = boxVolume(b.aabb);
   const bool beside_subject = vs < vo || (vs == vo && s.id < o.id);
   auto geoScore = [&](PredicateId p) -> std::optional<double> {
     for (const auto& [q, score] : verdict.holds) {

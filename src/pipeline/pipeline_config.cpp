@@ -62,6 +62,7 @@ void visitConfig(V& v, PipelineConfig& c) {
     v.field("min_observations", g.min_observations);
     v.field("min_views", g.min_views);
     v.field("centroid_from_aabb", g.centroid_from_aabb);
+    v.field("box_trim_fraction", g.box_trim_fraction);
     v.field("large_min_extent_m", g.large_min_extent_m);
     v.section("geometry", [&] {
       auto& q = g.geometry;

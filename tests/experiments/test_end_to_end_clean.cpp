@@ -98,11 +98,17 @@ TEST_F(EndToEndClean, FindsLargeObjectsWithClassAndCentroid) {
   const auto& m = report_->objects;
   ASSERT_GE(m.gt_objects, 6u) << "the world's large objects must be in view";
   std::size_t good = 0;
+  std::string matches;
   for (const auto& match : m.matches) {
     if (match.same_class && match.error_m <= 0.3) ++good;
+    const auto& n = graph_->objects().at(match.estimate);
+    matches += "\n  gt " + std::to_string(match.gt_instance) + " -> " + n.class_name + " " +
+               std::to_string(match.estimate) + ": " + std::to_string(match.error_m) + " m" +
+               (match.same_class ? "" : " (other class)");
   }
   EXPECT_GE(static_cast<double>(good), 0.9 * static_cast<double>(m.gt_objects))
-      << good << " of " << m.gt_objects << " large objects found with class and centroid";
+      << good << " of " << m.gt_objects << " large objects found with class and centroid"
+      << matches;
   // Not over-segmented: no more graph objects than 1.5x the true ones.
   EXPECT_LE(static_cast<double>(m.estimated), 1.5 * static_cast<double>(m.gt_objects))
       << m.estimated << " large graph objects for " << m.gt_objects << " true ones";

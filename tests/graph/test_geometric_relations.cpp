@@ -67,7 +67,13 @@ TEST_F(Geometry, InFrontOfUsesTheObjectsFront) {
   const auto back_chair = box({0.5, 0.9, 0}, {1.0, 1.4, 0.9});
   EXPECT_TRUE(geo.evaluate(front_chair, desk).holdsPredicate(p("in front of")));
   EXPECT_FALSE(geo.evaluate(back_chair, desk).holdsPredicate(p("in front of")));
-  EXPECT_TRUE(geo.evaluate(back_chair, desk).rulesOut(p("in front of")));
+  // Behind the seen front it is not asserted, but not vetoed either: a camera on the far side
+  // sees that chair in front of the desk.
+  EXPECT_FALSE(geo.evaluate(back_chair, desk).rulesOut(p("in front of")));
+  // Far away, or standing on the desk, it is impossible.
+  EXPECT_TRUE(geo.evaluate(box({0.5, -3.5, 0}, {1.0, -3.0, 0.9}), desk).rulesOut(p("in front of")));
+  EXPECT_TRUE(
+      geo.evaluate(box({0.5, 0.1, 0.75}, {0.8, 0.4, 1.0}), desk).rulesOut(p("in front of")));
   // A chair at the desk's side (beyond its x extent, level with it) is not asserted, not vetoed.
   const auto side_chair = box({1.6, 0.1, 0}, {2.1, 0.6, 0.9});
   EXPECT_FALSE(geo.evaluate(side_chair, desk).holdsPredicate(p("in front of")));
@@ -76,6 +82,21 @@ TEST_F(Geometry, InFrontOfUsesTheObjectsFront) {
   const auto plain = box({0, 0, 0}, {1.4, 0.7, 0.75});
   EXPECT_FALSE(geo.evaluate(front_chair, plain).holdsPredicate(p("in front of")));
   EXPECT_FALSE(geo.evaluate(front_chair, plain).rulesOut(p("in front of")));
+}
+
+TEST_F(Geometry, OverlappingFootprintsAtOneHeightWithholdButDoNotVeto) {
+  // A chair whose reconstructed box reaches 0.2 m under the table top: neither beside nor in front
+  // of is asserted, and neither is ruled out (the 2D graph may say it).
+  const auto table = box({0, 0, 0}, {1.6, 0.9, 0.75});
+  const auto chair = box({1.4, 0.2, 0}, {1.9, 0.7, 0.9});
+  const auto v = geo.evaluate(chair, table);
+  EXPECT_FALSE(v.holdsPredicate(p("beside")));
+  EXPECT_FALSE(v.rulesOut(p("beside")));
+  EXPECT_FALSE(v.rulesOut(p("in front of")));
+  // The same footprint one metre up (a lamp hanging over the table): both are impossible.
+  const auto lamp = box({1.4, 0.2, 1.8}, {1.9, 0.7, 2.1});
+  const auto w = geo.evaluate(lamp, table);
+  EXPECT_TRUE(w.rulesOut(p("beside")));
 }
 
 TEST_F(Geometry, ConfigValidation) {

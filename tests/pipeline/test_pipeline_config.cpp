@@ -44,6 +44,7 @@ TEST(PipelineConfig, BadInputNamesFileLineAndKey) {
   expectError("graph: [1, 2]\n", "graph: expected a mapping");
   expectError("objects:\n  min_voxels: -3\n", "objects.min_voxels");
   expectError("map:\n  voxel_size_m: -1\n", "voxel_size_m");
+  expectError("graph:\n  box_trim_fraction: 0.4\n", "box_trim_fraction");
   expectError("map: {\n", "c.yaml:");
 }
 

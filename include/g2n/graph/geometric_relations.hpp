@@ -16,10 +16,13 @@
 //              from their open side): A adjacent to B (gap at most front_max_gap, heights
 //              overlapping), A's centre displaced from B's centre along that direction by more
 //              than half of B's extent along it, and laterally within B's half-width plus
-//              front_lateral_margin. Ruled out only when A is stacked on / under B, more than
-//              2 front_max_gap away, or behind B (centre displaced against the front by more
-//              than half of B's extent along it). Without a known front, never true and never
-//              vetoed.
+//              front_lateral_margin. Without a known front, never true.
+// Vetoes (`impossible`) need certainty, because reconstructed boxes of neighbours overlap (a chair
+// pushed under a table, a few bled voxels): beside and in front of are ruled out only when A rests
+// on or in B or hangs over it (footprints overlapping at different heights), or when A is more
+// than twice the predicate's gap away. Footprint overlap at the same height withholds them but does
+// not veto; being behind B's estimated front does not veto "in front of" either, since a 2D graph
+// says it from its own camera's side.
 // "under" is not a PSG predicate; it is the inverse of over and is not emitted.
 
 #include <optional>

@@ -42,6 +42,7 @@
 
 #include "g2n/core/panoptic_graph.hpp"
 #include "g2n/graph/geometric_relations.hpp"
+#include "g2n/graph/object_box.hpp"
 #include "g2n/graph/regions.hpp"
 #include "g2n/graph/scene_graph.hpp"
 #include "g2n/mapping/label_projector.hpp"
@@ -92,6 +93,9 @@ struct GraphBuilderConfig {
   // voxels (false). Voxels cover only the observed surface, so their mean leans towards the side
   // the camera saw; the box centre is the better estimate of the object's (volume) centroid.
   bool centroid_from_aabb = true;
+  // Share of an object's voxels left out at each end of each axis for its box (node aabb, the
+  // centroid above, size, geometric relations): see graph/object_box.hpp. 0 = the voxel hull.
+  double box_trim_fraction = 0.04;
   double large_min_extent_m = 1.0;  // things at least this large (x or y) are large whatever class
   RegionConfig regions;
 
@@ -193,6 +197,8 @@ class GraphBuilder {
   ObjectNode makeNode(const Object3D& o) const;
   std::vector<RelationEdge> pairRelations(const Object3D& s, const Object3D& o) const;
   std::optional<Vec2> frontOf(const Object3D& o) const;
+  // trimmedBox(o), cached per object until its voxels change.
+  const Aabb& boxOf(const Object3D& o) const;
 
   GraphBuilderConfig config_;
   const LabelSpace& labels_;
@@ -208,6 +214,13 @@ class GraphBuilder {
   std::map<ObjectId, ObjectViews> views_;
   std::map<ObjectId, std::size_t> last_voxel_count_;
   std::map<std::pair<ObjectId, ObjectId>, std::vector<RelationEdge>> pair_relations_;
+  struct CachedBox {
+    std::size_t voxels = 0;
+    Aabb hull;
+    Vec3 centroid = Vec3::Zero();
+    Aabb box;
+  };
+  mutable std::map<ObjectId, CachedBox> boxes_;
   RegionSegmentation last_regions_;
   bool have_regions_ = false;
   SceneGraph graph_;

@@ -1,0 +1,136 @@
+// GraphBuilder, fused relations: a table whose voxel cluster took in a sheet of bled voxels on the
+// side where a chair stands. The 2D graphs say "chair in front of table" in every keyframe; the
+// fused graph must keep that instead of reading the stretched hull as "chair in table".
+#include <gtest/gtest.h>
+
+#include "g2n/graph/graph_builder.hpp"
+
+namespace g2n {
+namespace {
+
+constexpr double kVoxel = 0.05;
+
+std::vector<VoxelKey> block(VoxelKey lo, int nx, int ny, int nz) {
+  std::vector<VoxelKey> out;
+  for (int x = 0; x < nx; ++x)
+    for (int y = 0; y < ny; ++y)
+      for (int z = 0; z < nz; ++z) out.push_back({lo.x + x, lo.y + y, lo.z + z});
+  return out;
+}
+
+Object3D objectOf(ObjectId id, ClassId c, std::vector<VoxelKey> voxels) {
+  Object3D o;
+  o.id = id;
+  o.class_id = c;
+  o.confidence = 0.9;
+  std::sort(voxels.begin(), voxels.end());
+  o.voxels = std::move(voxels);
+  VoxelKey lo = o.voxels.front(), hi = lo;
+  Vec3 sum = Vec3::Zero();
+  for (const auto& k : o.voxels) {
+    lo = {std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
+    hi = {std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
+    sum += (Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * kVoxel;
+  }
+  o.aabb.min = Vec3(lo.x, lo.y, lo.z) * kVoxel;
+  o.aabb.max = Vec3(hi.x + 1, hi.y + 1, hi.z + 1) * kVoxel;
+  o.centroid = sum / static_cast<double>(o.voxels.size());
+  o.observation_count = 5;
+  return o;
+}
+
+class VoxelIndex final : public ObjectIndex {
+ public:
+  void add(const Object3D& o) {
+    objects_[o.id] = o;
+    for (const auto& k : o.voxels) owner_[k] = o.id;
+  }
+  const std::map<ObjectId, Object3D>& objects() const override { return objects_; }
+  std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
+    const VoxelKey k{static_cast<std::int32_t>(std::floor(p_W.x() / kVoxel)),
+                     static_cast<std::int32_t>(std::floor(p_W.y() / kVoxel)),
+                     static_cast<std::int32_t>(std::floor(p_W.z() / kVoxel))};
+    const auto it = owner_.find(k);
+    if (it == owner_.end()) return std::nullopt;
+    return it->second;
+  }
+
+ private:
+  std::map<ObjectId, Object3D> objects_;
+  std::map<VoxelKey, ObjectId> owner_;
+};
+
+std::vector<Vec3> centres(const Object3D& o, std::size_t every) {
+  std::vector<Vec3> out;
+  for (std::size_t i = 0; i < o.voxels.size(); i += every) {
+    const auto& k = o.voxels[i];
+    out.push_back((Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * kVoxel);
+  }
+  return out;
+}
+
+TEST(GraphBuilderFusion, BledTableHullDoesNotSwallowTheChairInFrontOfIt) {
+  const auto& labels = LabelSpace::psg();
+  const ClassId chair_c = labels.requireClass("chair");
+  const ClassId table_c = labels.requireClass("dining table");
+  const PredicateId front = labels.requirePredicate("in front of");
+
+  // Table: x 0..1.6 m, y 0..0.9 m, a 5 cm top at 0.70..0.75 m on four legs.
+  auto table_voxels = block({0, 0, 14}, 32, 18, 1);
+  for (const VoxelKey leg :
+       {VoxelKey{0, 0, 0}, VoxelKey{30, 0, 0}, VoxelKey{0, 16, 0}, VoxelKey{30, 16, 0}}) {
+    const auto l = block(leg, 2, 2, 14);
+    table_voxels.insert(table_voxels.end(), l.begin(), l.end());
+  }
+  // Chair: x 1.75..2.2 m, y 0.2..0.65 m, up to 0.9 m; a thin bled sheet of table-class voxels
+  // lies on its far side (x 2.2 m), so the table's hull reaches over the whole chair.
+  const auto chair_voxels = block({35, 4, 0}, 9, 9, 18);
+  const auto sheet = block({44, 6, 4}, 1, 4, 6);
+  table_voxels.insert(table_voxels.end(), sheet.begin(), sheet.end());
+  VoxelIndex index;
+  index.add(objectOf(1, chair_c, chair_voxels));
+  index.add(objectOf(2, table_c, table_voxels));
+  ASSERT_GT(index.objects().at(2).aabb.max.x(), index.objects().at(1).aabb.max.x());
+
+  auto run = [&](double trim) {
+    GraphBuilderConfig cfg;
+    cfg.box_trim_fraction = trim;
+    GraphBuilder b(cfg, labels);
+    for (KeyframeId k = 1; k <= 3; ++k) {
+      PanopticGraph2D psg;
+      psg.segments.push_back(Segment{1, chair_c, 0.9f, true});
+      psg.segments.push_back(Segment{2, table_c, 0.9f, true});
+      psg.relations.push_back(Relation2D{0, 1, front, 0.8f});
+      LabeledCloud cloud;
+      for (const auto& p : centres(index.objects().at(1), 7)) {
+        cloud.points.push_back({p.cast<float>(), 1, chair_c, 0.9f});
+      }
+      for (const auto& p : centres(index.objects().at(2), 7)) {
+        cloud.points.push_back({p.cast<float>(), 2, table_c, 0.9f});
+      }
+      b.addKeyframe(b.makeRecord(k, 0.1 * k, Isometry3::Identity(), cloud, psg), index,
+                    k == 1 ? std::vector<ObjectId>{1, 2} : std::vector<ObjectId>{}, {}, {});
+    }
+    b.finalize(index);
+    return b.graph();
+  };
+
+  const SceneGraph trimmed = run(0.04);
+  ASSERT_EQ(trimmed.objects().size(), 2u);
+  // The table's node box ends at its own edge, not at the bled sheet.
+  EXPECT_NEAR(trimmed.objects().at(2).aabb.max.x(), 1.6, 1e-9);
+  ASSERT_EQ(trimmed.relations().size(), 1u);
+  const RelationEdge& e = trimmed.relations().front();
+  EXPECT_EQ(e.subject, 1u);
+  EXPECT_EQ(e.object, 2u);
+  EXPECT_EQ(e.predicate_name, "in front of");
+
+  // On the raw hull the chair sits inside the table's box: geometry vetoes the 2D vote (chair
+  // and table "stacked") and asserts "in" instead. This is the failure the trimmed box prevents.
+  const SceneGraph hull = run(0.0);
+  ASSERT_FALSE(hull.relations().empty());
+  EXPECT_NE(hull.relations().front().predicate_name, "in front of");
+}
+
+}  // namespace
+}  // namespace g2n

@@ -1,0 +1,96 @@
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "g2n/graph/object_box.hpp"
+
+namespace g2n {
+namespace {
+
+constexpr double kVoxel = 0.05;
+
+// An object whose hull is the cubes of its voxels, as the extractor builds it.
+Object3D objectOf(std::vector<VoxelKey> voxels) {
+  Object3D o;
+  o.id = 1;
+  std::sort(voxels.begin(), voxels.end());
+  o.voxels = std::move(voxels);
+  VoxelKey lo = o.voxels.front(), hi = lo;
+  for (const auto& k : o.voxels) {
+    lo = {std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
+    hi = {std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
+  }
+  o.aabb.min = Vec3(lo.x, lo.y, lo.z) * kVoxel;
+  o.aabb.max = Vec3(hi.x + 1, hi.y + 1, hi.z + 1) * kVoxel;
+  return o;
+}
+
+std::vector<VoxelKey> block(VoxelKey lo, int nx, int ny, int nz) {
+  std::vector<VoxelKey> out;
+  for (int x = 0; x < nx; ++x)
+    for (int y = 0; y < ny; ++y)
+      for (int z = 0; z < nz; ++z) out.push_back({lo.x + x, lo.y + y, lo.z + z});
+  return out;
+}
+
+void expectBox(const Aabb& b, const Vec3& min, const Vec3& max) {
+  EXPECT_TRUE(b.min.isApprox(min, 1e-9)) << b.min.transpose() << " vs " << min.transpose();
+  EXPECT_TRUE(b.max.isApprox(max, 1e-9)) << b.max.transpose() << " vs " << max.transpose();
+}
+
+TEST(ObjectBox, ZeroTrimIsTheHull) {
+  auto v = block({-4, 2, 0}, 6, 5, 4);
+  v.push_back({30, 2, 0});
+  const Object3D o = objectOf(v);
+  const Aabb b = trimmedBox(o, 0.0);
+  expectBox(b, o.aabb.min, o.aabb.max);
+}
+
+TEST(ObjectBox, BleedRowBeyondTheBulkIsLeftOut) {
+  // A 1.0 x 0.5 x 0.4 m table top of voxels, plus a thin row of mislabelled voxels 0.4 m beyond
+  // its +x face (0.25 % of the voxels): the hull reaches the row, the trimmed box stays on the
+  // table. (3 % of 1604 voxels is 48, less than one 80-voxel x layer of the table, so no face of
+  // the table itself is trimmed away.)
+  auto v = block({-10, -5, 0}, 20, 10, 8);
+  const std::size_t bulk = v.size();
+  for (int y = 0; y < 4; ++y) v.push_back({17, -5 + y, 3});
+  ASSERT_LT(static_cast<double>(v.size() - bulk) / static_cast<double>(v.size()), 0.03);
+  const Object3D o = objectOf(v);
+  EXPECT_NEAR(o.aabb.max.x(), 18 * kVoxel, 1e-9);
+  const Aabb b = trimmedBox(o, 0.03);
+  EXPECT_NEAR(b.max.x(), 10 * kVoxel, 1e-9);  // the table's own face
+  EXPECT_NEAR(b.min.x(), -10 * kVoxel, 1e-9);
+  EXPECT_NEAR(b.min.y(), -5 * kVoxel, 1e-9);
+  EXPECT_NEAR(b.max.y(), 5 * kVoxel, 1e-9);
+  EXPECT_NEAR(b.min.z(), 0.0, 1e-9);
+  EXPECT_NEAR(b.max.z(), 8 * kVoxel, 1e-9);
+}
+
+TEST(ObjectBox, SmallObjectsKeepTheirHull) {
+  auto v = block({0, 0, 0}, 2, 2, 2);
+  v.push_back({9, 0, 0});
+  const Object3D o = objectOf(v);
+  const Aabb b = trimmedBox(o, 0.25);
+  expectBox(b, o.aabb.min, o.aabb.max);
+}
+
+TEST(ObjectBox, BoxStaysInsideTheHull) {
+  std::vector<VoxelKey> v;
+  for (int i = 0; i < 200; ++i) v.push_back({(i * 37) % 23 - 11, (i * 11) % 17, (i * 7) % 5});
+  const Object3D o = objectOf(v);
+  for (const double t : {0.01, 0.05, 0.1, 0.25}) {
+    const Aabb b = trimmedBox(o, t);
+    EXPECT_TRUE((b.min.array() >= o.aabb.min.array() - 1e-12).all()) << t;
+    EXPECT_TRUE((b.max.array() <= o.aabb.max.array() + 1e-12).all()) << t;
+    EXPECT_TRUE((b.max.array() > b.min.array()).all()) << t;
+  }
+}
+
+TEST(ObjectBox, FractionOutsideRangeThrows) {
+  const Object3D o = objectOf(block({0, 0, 0}, 4, 4, 4));
+  EXPECT_THROW(trimmedBox(o, -0.01), std::invalid_argument);
+  EXPECT_THROW(trimmedBox(o, 0.3), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace g2n
