@@ -147,13 +147,16 @@ GeometricVerdict GeometricRelations::evaluate(const GeometricBox& A, const Geome
   // a few bled voxels), so footprint overlap at the same height only withholds "beside" / "in front
   // of"; they are impossible when one object rests on, sits in or floats over the other.
   const bool stacked_vertically = on || in || (overlap_small > 0.2 && !heightsOverlap(a, b));
+  // "Far" for a veto scales with the larger object: a bench 2 m from a tree's crown is still beside
+  // the tree, and a reconstructed fragment of the bench sits further from it than the bench does.
+  const double far_scale = std::max(horizontalExtent(a), horizontalExtent(b));
   if (beside_) {
     const double ea = horizontalExtent(a), eb = horizontalExtent(b);
     const double ratio = std::max(ea, eb) / std::max(1e-6, std::min(ea, eb));
     if (!stacked && gap <= config_.beside_max_gap_m && heightsOverlap(a, b) &&
         ratio <= config_.beside_max_extent_ratio) {
       v.holds.emplace_back(*beside_, 1.0 - 0.5 * gap / config_.beside_max_gap_m);
-    } else if (stacked_vertically || gap > 2.0 * config_.beside_max_gap_m) {
+    } else if (stacked_vertically || gap > std::max(2.0 * config_.beside_max_gap_m, far_scale)) {
       v.impossible.push_back(*beside_);
     }
   }
@@ -176,7 +179,8 @@ GeometricVerdict GeometricRelations::evaluate(const GeometricBox& A, const Geome
     // known. Behind the estimated front is not: a 2D graph says "in front of" from its camera's
     // side, and the front is only the side most cameras saw B from (chairs on both sides of a
     // table are all "in front of" it).
-    if (!front_holds && (stacked_vertically || gap > 2.0 * config_.front_max_gap_m)) {
+    if (!front_holds &&
+        (stacked_vertically || gap > std::max(2.0 * config_.front_max_gap_m, far_scale))) {
       v.impossible.push_back(*front_);
     }
   }

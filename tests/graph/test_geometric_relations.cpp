@@ -99,6 +99,20 @@ TEST_F(Geometry, OverlappingFootprintsAtOneHeightWithholdButDoNotVeto) {
   EXPECT_TRUE(w.rulesOut(p("beside")));
 }
 
+TEST_F(Geometry, FarForAVetoScalesWithTheLargerObject) {
+  // A bench 1.5 m from a 4 m tree crown: not asserted beside, but not impossible either; the same
+  // gap between two chairs is.
+  const auto tree = box({0, 0, 1.0}, {4, 4, 5.0});
+  const auto bench = box({-3.5, 1.5, 0}, {-1.5, 2.0, 0.8});
+  EXPECT_FALSE(geo.evaluate(bench, tree).holdsPredicate(p("beside")));
+  EXPECT_FALSE(geo.evaluate(bench, tree).rulesOut(p("beside")));
+  EXPECT_TRUE(geo.evaluate(bench, box({-3.5, 1.5, 8}, {-1.5, 2.0, 9})).rulesOut(p("beside")))
+      << "over it is still impossible";
+  const auto chair = box({0, 0, 0}, {0.5, 0.5, 0.9});
+  EXPECT_TRUE(geo.evaluate(box({2.0, 0, 0}, {2.5, 0.5, 0.9}), chair).rulesOut(p("beside")));
+  EXPECT_TRUE(geo.evaluate(box({9.0, 1.5, 0}, {10.0, 2.0, 0.8}), tree).rulesOut(p("beside")));
+}
+
 TEST_F(Geometry, ConfigValidation) {
   GeometricRelationConfig c;
   c.contact_tolerance_m = 0;

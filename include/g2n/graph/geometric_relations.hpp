@@ -19,8 +19,8 @@
 //              front_lateral_margin. Without a known front, never true.
 // Vetoes (`impossible`) need certainty, because reconstructed boxes of neighbours overlap (a chair
 // pushed under a table, a few bled voxels): beside and in front of are ruled out only when A rests
-// on or in B or hangs over it (footprints overlapping at different heights), or when A is more
-// than twice the predicate's gap away. Footprint overlap at the same height withholds them but does
+// on or in B or hangs over it (footprints overlapping at different heights), or when the gap
+// exceeds both twice the predicate's gap and the larger object's horizontal extent. Footprint overlap at the same height withholds them but does
 // not veto; being behind B's estimated front does not veto "in front of" either, since a 2D graph
 // says it from its own camera's side.
 // "under" is not a PSG predicate; it is the inverse of over and is not emitted.
