@@ -118,8 +118,12 @@ TEST_F(RunCommand, RelationSourcesAndNoFusion) {
     const json g = json::parse(io::readFile(out / "graph.json"));
     const json run = json::parse(io::readFile(out / "run.json"));
     for (const auto& rel : g["relations"]) {
-      if (std::string(flags) == "--relations 2d") EXPECT_EQ(rel["source"], "2d");
-      if (std::string(flags) == "--relations 3d") EXPECT_EQ(rel["source"], "3d");
+      if (std::string(flags) == "--relations 2d") {
+        EXPECT_EQ(rel["source"], "2d");
+      }
+      if (std::string(flags) == "--relations 3d") {
+        EXPECT_EQ(rel["source"], "3d");
+      }
     }
     if (std::string(flags) == "--no-fusion") {
       EXPECT_EQ(run["no_fusion"], true);
