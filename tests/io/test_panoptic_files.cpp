@@ -72,8 +72,12 @@ TEST(CocoPanopticReal, SparseCategoryIdsMapThroughTheCategoryList) {
     EXPECT_EQ(sorted[r].is_thing, labels.isThing(sorted[r].class_id)) << sorted[r].name;
   }
   for (const auto& c : file.categories) {
-    if (c.id == 1) EXPECT_EQ(c.class_id, labels.requireClass("person"));
-    if (c.id == 92) EXPECT_EQ(c.class_id, labels.requireClass("banner"));
+    if (c.id == 1) {
+      EXPECT_EQ(c.class_id, labels.requireClass("person"));
+    }
+    if (c.id == 92) {
+      EXPECT_EQ(c.class_id, labels.requireClass("banner"));
+    }
   }
 }
 

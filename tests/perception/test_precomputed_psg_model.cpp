@@ -51,7 +51,9 @@ TEST(PrecomputedPsgModel, KittiBoxFilesRasteriseAtTheKeyframeSize) {
   EXPECT_EQ(g.segment_ids(3, 2), g.segments[0].id);
   EXPECT_EQ(g.segment_ids(7, 5), kVoidSegment);
   EXPECT_EQ(model->infer(keyframe(5, 8, 6)).segments.size(), 1u);
-  EXPECT_THAT(errorOf([&] { model->infer(Keyframe{.id = 4}); }), HasSubstr("no image"));
+  Keyframe without_image;
+  without_image.id = 4;
+  EXPECT_THAT(errorOf([&] { model->infer(without_image); }), HasSubstr("no image"));
   test::writeText(tmp / "boxes" / "000006.txt", "Car 0.00 0\n");
   auto model2 = perception::openPsgFiles(tmp / "boxes", "boxes");
   EXPECT_THAT(errorOf([&] { model2->infer(keyframe(6, 8, 6)); }), HasSubstr("000006.txt:1"));
