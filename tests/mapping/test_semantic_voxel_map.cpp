@@ -303,6 +303,24 @@ TEST(SemanticVoxelMap, KeysCentresAndFootprint) {
   EXPECT_GE(map.memoryBytes(), map.voxelMemoryBytes() + map.keyframeMemoryBytes());
 }
 
+// Every key of `ref` is in `table` with its value, and forEach visits exactly `ref`.
+template <typename Table>
+void expectSameContents(const Table& table,
+                        const std::unordered_map<std::uint64_t, std::uint32_t>& ref) {
+  EXPECT_EQ(table.size(), ref.size());
+  for (const auto& [k, v] : ref) {
+    const std::uint32_t* found = table.find(k);
+    ASSERT_NE(found, nullptr);
+    EXPECT_EQ(*found, v);
+  }
+  std::size_t n = 0;
+  table.forEach([&](std::uint64_t k, std::uint32_t v) {
+    EXPECT_EQ(ref.at(k), v);
+    ++n;
+  });
+  EXPECT_EQ(n, ref.size());
+}
+
 TEST(FlatKeyMap, MatchesStdUnorderedMapUnderRandomInsertErase) {
   FlatKeyMap<std::uint32_t> flat;
   std::unordered_map<std::uint64_t, std::uint32_t> ref;
@@ -318,18 +336,7 @@ TEST(FlatKeyMap, MatchesStdUnorderedMapUnderRandomInsertErase) {
       ref[k] += 1;
     }
   }
-  EXPECT_EQ(flat.size(), ref.size());
-  for (const auto& [k, v] : ref) {
-    const std::uint32_t* found = flat.find(k);
-    ASSERT_NE(found, nullptr);
-    EXPECT_EQ(*found, v);
-  }
-  std::size_t n = 0;
-  flat.forEach([&](std::uint64_t k, std::uint32_t v) {
-    EXPECT_EQ(ref.at(k), v);
-    ++n;
-  });
-  EXPECT_EQ(n, ref.size());
+  expectSameContents(flat, ref);
 }
 
 // The blocked voxel table against std::unordered_map: random inserts and erasures in a small
@@ -355,18 +362,7 @@ TEST(VoxelBlockTable, MatchesStdUnorderedMapUnderRandomInsertErase) {
       ref[k] += 1;
     }
   }
-  EXPECT_EQ(table.size(), ref.size());
-  for (const auto& [k, v] : ref) {
-    const std::uint32_t* found = table.find(k);
-    ASSERT_NE(found, nullptr);
-    EXPECT_EQ(*found, v);
-  }
-  std::size_t n = 0;
-  table.forEach([&](std::uint64_t k, std::uint32_t v) {
-    EXPECT_EQ(ref.at(k), v);
-    ++n;
-  });
-  EXPECT_EQ(n, ref.size());
+  expectSameContents(table, ref);
   for (const auto& [k, v] : ref) EXPECT_TRUE(table.erase(k));
   EXPECT_TRUE(table.empty());
   EXPECT_EQ(table.find(randomKey()), nullptr);
