@@ -4,40 +4,14 @@
 #include <gtest/gtest.h>
 
 #include "g2n/graph/graph_builder.hpp"
+#include "graph/voxel_objects.hpp"
 
 namespace g2n {
 namespace {
 
-constexpr double kVoxel = 0.05;
-
-std::vector<VoxelKey> block(VoxelKey lo, int nx, int ny, int nz) {
-  std::vector<VoxelKey> out;
-  for (int x = 0; x < nx; ++x)
-    for (int y = 0; y < ny; ++y)
-      for (int z = 0; z < nz; ++z) out.push_back({lo.x + x, lo.y + y, lo.z + z});
-  return out;
-}
-
-Object3D objectOf(ObjectId id, ClassId c, std::vector<VoxelKey> voxels) {
-  Object3D o;
-  o.id = id;
-  o.class_id = c;
-  o.confidence = 0.9;
-  std::sort(voxels.begin(), voxels.end());
-  o.voxels = std::move(voxels);
-  VoxelKey lo = o.voxels.front(), hi = lo;
-  Vec3 sum = Vec3::Zero();
-  for (const auto& k : o.voxels) {
-    lo = {std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
-    hi = {std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
-    sum += (Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * kVoxel;
-  }
-  o.aabb.min = Vec3(lo.x, lo.y, lo.z) * kVoxel;
-  o.aabb.max = Vec3(hi.x + 1, hi.y + 1, hi.z + 1) * kVoxel;
-  o.centroid = sum / static_cast<double>(o.voxels.size());
-  o.observation_count = 5;
-  return o;
-}
+using test::objectOfVoxels;
+using test::voxelBlock;
+constexpr double kVoxel = test::kTestVoxel;
 
 class VoxelIndex final : public ObjectIndex {
  public:
@@ -76,20 +50,20 @@ TEST(GraphBuilderFusion, BledTableHullDoesNotSwallowTheChairInFrontOfIt) {
   const PredicateId front = labels.requirePredicate("in front of");
 
   // Table: x 0..1.6 m, y 0..0.9 m, a 5 cm top at 0.70..0.75 m on four legs.
-  auto table_voxels = block({0, 0, 14}, 32, 18, 1);
+  auto table_voxels = voxelBlock({0, 0, 14}, 32, 18, 1);
   for (const VoxelKey leg :
        {VoxelKey{0, 0, 0}, VoxelKey{30, 0, 0}, VoxelKey{0, 16, 0}, VoxelKey{30, 16, 0}}) {
-    const auto l = block(leg, 2, 2, 14);
+    const auto l = voxelBlock(leg, 2, 2, 14);
     table_voxels.insert(table_voxels.end(), l.begin(), l.end());
   }
   // Chair: x 1.75..2.2 m, y 0.2..0.65 m, up to 0.9 m; a thin bled sheet of table-class voxels
   // lies on its far side (x 2.2 m), so the table's hull reaches over the whole chair.
-  const auto chair_voxels = block({35, 4, 0}, 9, 9, 18);
-  const auto sheet = block({44, 6, 4}, 1, 4, 6);
+  const auto chair_voxels = voxelBlock({35, 4, 0}, 9, 9, 18);
+  const auto sheet = voxelBlock({44, 6, 4}, 1, 4, 6);
   table_voxels.insert(table_voxels.end(), sheet.begin(), sheet.end());
   VoxelIndex index;
-  index.add(objectOf(1, chair_c, chair_voxels));
-  index.add(objectOf(2, table_c, table_voxels));
+  index.add(objectOfVoxels(1, chair_c, chair_voxels));
+  index.add(objectOfVoxels(2, table_c, table_voxels));
   ASSERT_GT(index.objects().at(2).aabb.max.x(), index.objects().at(1).aabb.max.x());
 
   auto run = [&](double trim) {

@@ -3,34 +3,16 @@
 #include <stdexcept>
 
 #include "g2n/graph/object_box.hpp"
+#include "graph/voxel_objects.hpp"
 
 namespace g2n {
 namespace {
 
-constexpr double kVoxel = 0.05;
+constexpr double kVoxel = test::kTestVoxel;
+using test::voxelBlock;
 
-// An object whose hull is the cubes of its voxels, as the extractor builds it.
 Object3D objectOf(std::vector<VoxelKey> voxels) {
-  Object3D o;
-  o.id = 1;
-  std::sort(voxels.begin(), voxels.end());
-  o.voxels = std::move(voxels);
-  VoxelKey lo = o.voxels.front(), hi = lo;
-  for (const auto& k : o.voxels) {
-    lo = {std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
-    hi = {std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
-  }
-  o.aabb.min = Vec3(lo.x, lo.y, lo.z) * kVoxel;
-  o.aabb.max = Vec3(hi.x + 1, hi.y + 1, hi.z + 1) * kVoxel;
-  return o;
-}
-
-std::vector<VoxelKey> block(VoxelKey lo, int nx, int ny, int nz) {
-  std::vector<VoxelKey> out;
-  for (int x = 0; x < nx; ++x)
-    for (int y = 0; y < ny; ++y)
-      for (int z = 0; z < nz; ++z) out.push_back({lo.x + x, lo.y + y, lo.z + z});
-  return out;
+  return test::objectOfVoxels(1, kNoClass, std::move(voxels));
 }
 
 void expectBox(const Aabb& b, const Vec3& min, const Vec3& max) {
@@ -39,7 +21,7 @@ void expectBox(const Aabb& b, const Vec3& min, const Vec3& max) {
 }
 
 TEST(ObjectBox, ZeroTrimIsTheHull) {
-  auto v = block({-4, 2, 0}, 6, 5, 4);
+  auto v = voxelBlock({-4, 2, 0}, 6, 5, 4);
   v.push_back({30, 2, 0});
   const Object3D o = objectOf(v);
   const Aabb b = trimmedBox(o, 0.0);
@@ -51,7 +33,7 @@ TEST(ObjectBox, BleedRowBeyondTheBulkIsLeftOut) {
   // its +x face (0.25 % of the voxels): the hull reaches the row, the trimmed box stays on the
   // table. (3 % of 1604 voxels is 48, less than one 80-voxel x layer of the table, so no face of
   // the table itself is trimmed away.)
-  auto v = block({-10, -5, 0}, 20, 10, 8);
+  auto v = voxelBlock({-10, -5, 0}, 20, 10, 8);
   const std::size_t bulk = v.size();
   for (int y = 0; y < 4; ++y) v.push_back({17, -5 + y, 3});
   ASSERT_LT(static_cast<double>(v.size() - bulk) / static_cast<double>(v.size()), 0.03);
@@ -67,7 +49,7 @@ TEST(ObjectBox, BleedRowBeyondTheBulkIsLeftOut) {
 }
 
 TEST(ObjectBox, SmallObjectsKeepTheirHull) {
-  auto v = block({0, 0, 0}, 2, 2, 2);
+  auto v = voxelBlock({0, 0, 0}, 2, 2, 2);
   v.push_back({9, 0, 0});
   const Object3D o = objectOf(v);
   const Aabb b = trimmedBox(o, 0.25);
@@ -87,7 +69,7 @@ TEST(ObjectBox, BoxStaysInsideTheHull) {
 }
 
 TEST(ObjectBox, FractionOutsideRangeThrows) {
-  const Object3D o = objectOf(block({0, 0, 0}, 4, 4, 4));
+  const Object3D o = objectOf(voxelBlock({0, 0, 0}, 4, 4, 4));
   EXPECT_THROW(trimmedBox(o, -0.01), std::invalid_argument);
   EXPECT_THROW(trimmedBox(o, 0.3), std::invalid_argument);
 }
