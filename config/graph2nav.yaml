@@ -40,6 +40,14 @@ graph:
   centroid_from_aabb: true
   box_trim_fraction: 0.04    # voxels left out at each end per axis for the object box (object_box.hpp)
   large_min_extent_m: 1
+  amodal_centroids: false    # complete one-sided objects with class sizes (docs/amodal_centroids.md)
+  amodal:
+    min_view_concentration: 0.7  # views must come from one side (mean unit view vector length)
+    min_axis_alignment: 0.25     # footprint axes facing the view this much are completed
+    max_oversize_ratio: 1.5      # objects larger than the prior by this: no completion
+    min_points: 10
+    yaw_step_deg: 1              # footprint rectangle yaw search step
+    extent_trim_fraction: 0.02   # points left out at each end for the observed extents
   geometry:
     contact_tolerance_m: 0.12
     min_support_overlap: 0.3

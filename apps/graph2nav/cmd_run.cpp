@@ -45,6 +45,7 @@ PipelineConfig loadConfig(const RunOptions& opt) {
     config.graph.relations = *r;
   }
   if (opt.no_fusion) config.graph.no_fusion = true;
+  if (opt.amodal_centroids) config.graph.amodal_centroids = *opt.amodal_centroids;
   config.validate();
   return config;
 }
@@ -208,6 +209,7 @@ RunSummary runSequence(const RunOptions& opt) {
                     {"config_file", config_file.filename().string()},
                     {"relations", std::string(toString(config.graph.relations))},
                     {"no_fusion", config.graph.no_fusion},
+                    {"amodal_centroids", config.graph.amodal_centroids},
                     {"counts", counts},
                     {"latency_ms", latencyJson(pipeline.latency())},
                     {"map_memory_bytes", pipeline.map().memoryBytes()},
@@ -275,6 +277,13 @@ const bool registered = registerCommand(
       sub.add_flag("--no-fusion", opts->no_fusion,
                    "Single-keyframe baseline: no label check; each pair's relation from the "
                    "latest keyframe that saw both");
+      sub.add_option_function<std::string>(
+             "--amodal-centroids",
+             [opts](const std::string& v) { opts->amodal_centroids = v == "on"; },
+             "on | off: complete the centroids of objects seen from one side with their class's "
+             "typical size (config/graph/class_sizes.yaml; docs/amodal_centroids.md). Overrides "
+             "the config's graph.amodal_centroids (default off)")
+          ->check(CLI::IsMember({"on", "off"}));
       sub.add_flag("--quiet,-q", opts->quiet, "No progress bar or summary");
       sub.add_option("--format", opts->format,
                      "Input layout: auto (detect from the files), g2n-seq, tum, redwood, replica, "

@@ -34,6 +34,7 @@ struct RunOptions {
   std::optional<std::filesystem::path> config_file;
   std::optional<std::string> relations;  // 2d | 3d | fused (overrides the config)
   bool no_fusion = false;
+  std::optional<bool> amodal_centroids;  // --amodal-centroids on|off (overrides the config)
   std::string format = "auto";  // KeyframeSource format
   bool quiet = false;           // no progress bar / summary (tests, demo's own output)
   std::vector<KeyframeCallback> on_keyframe;

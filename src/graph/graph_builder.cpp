@@ -33,6 +33,7 @@ void GraphBuilderConfig::validate() const {
   }
   geometry.validate();
   regions.validate();
+  amodal.validate();
 }
 
 namespace {
@@ -56,6 +57,14 @@ GraphBuilder::GraphBuilder(const GraphBuilderConfig& config, const LabelSpace& l
   }
   for (const char* name : {"in", "on", "over", "in front of", "beside"}) {
     if (const auto p = labels_.predicateId(name)) geometric_priority_.push_back(*p);
+  }
+  if (config_.amodal_centroids) {
+    const ClassSizeTable& table =
+        config_.class_sizes ? *config_.class_sizes : ClassSizeTable::defaults();
+    table.requireKnownClasses(labels_, "GraphBuilderConfig.class_sizes");
+    for (const auto& [name, prior] : table.entries()) {
+      size_priors_[labels_.requireClass(name)] = prior;
+    }
   }
 }
 
@@ -420,6 +429,24 @@ const Aabb& GraphBuilder::boxOf(const Object3D& o) const {
   return c.box;
 }
 
+AmodalCentroid GraphBuilder::amodalCentroidOf(const Object3D& o,
+                                              const Vec3& base_centroid_W) const {
+  const auto prior = size_priors_.find(o.class_id);
+  if (prior == size_priors_.end()) {
+    return estimateAmodalCentroid(base_centroid_W, {}, {}, nullptr, config_.amodal);
+  }
+  std::vector<Vec3> sensors;
+  if (const auto it = views_.find(o.id); it != views_.end()) {
+    for (const KeyframeId k : it->second.keyframes) {
+      if (const auto r = records_.find(k); r != records_.end()) {
+        sensors.push_back(r->second.T_world_sensor.translation());
+      }
+    }
+  }
+  const std::vector<Vec3> points = voxelCentres(o);
+  return estimateAmodalCentroid(base_centroid_W, points, sensors, &prior->second, config_.amodal);
+}
+
 ObjectNode GraphBuilder::makeNode(const Object3D& o) const {
   ObjectNode n;
   n.id = o.id;
@@ -430,6 +457,7 @@ ObjectNode GraphBuilder::makeNode(const Object3D& o) const {
   n.confidence = o.confidence;
   const Aabb& box = boxOf(o);
   n.centroid = config_.centroid_from_aabb ? box.center() : o.centroid;
+  if (config_.amodal_centroids) n.centroid = amodalCentroidOf(o, n.centroid).centroid_W;
   n.aabb = box;
   n.voxel_count = o.voxels.size();
   n.observations = o.observation_count;

@@ -64,6 +64,16 @@ void visitConfig(V& v, PipelineConfig& c) {
     v.field("centroid_from_aabb", g.centroid_from_aabb);
     v.field("box_trim_fraction", g.box_trim_fraction);
     v.field("large_min_extent_m", g.large_min_extent_m);
+    v.field("amodal_centroids", g.amodal_centroids);
+    v.section("amodal", [&] {
+      auto& a = g.amodal;
+      v.field("min_view_concentration", a.min_view_concentration);
+      v.field("min_axis_alignment", a.min_axis_alignment);
+      v.field("max_oversize_ratio", a.max_oversize_ratio);
+      v.field("min_points", a.min_points);
+      v.field("yaw_step_deg", a.yaw_step_deg);
+      v.field("extent_trim_fraction", a.extent_trim_fraction);
+    });
     v.section("geometry", [&] {
       auto& q = g.geometry;
       v.field("contact_tolerance_m", q.contact_tolerance_m);

@@ -35,12 +35,15 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "g2n/core/panoptic_graph.hpp"
+#include "g2n/graph/amodal_centroid.hpp"
+#include "g2n/graph/class_sizes.hpp"
 #include "g2n/graph/geometric_relations.hpp"
 #include "g2n/graph/object_box.hpp"
 #include "g2n/graph/regions.hpp"
@@ -98,6 +101,16 @@ struct GraphBuilderConfig {
   double box_trim_fraction = 0.04;
   double large_min_extent_m = 1.0;  // things at least this large (x or y) are large whatever class
   RegionConfig regions;
+  // Amodal centroids (graph/amodal_centroid.hpp): the node centroid of an object seen from one
+  // side is completed with its class's typical size (config/graph/class_sizes.yaml), moving it
+  // away from the sensors by the depth its surface does not cover. The node box stays the observed
+  // box. Off by default: indoor objects are seen from several sides and most indoor classes have
+  // no prior (Table I indoors does not use it); for LiDAR outdoors see docs/amodal_centroids.md.
+  bool amodal_centroids = false;
+  AmodalCentroidConfig amodal;
+  // Class-size priors for amodal_centroids; null = ClassSizeTable::defaults(). Class names must be
+  // in the label space (checked at construction).
+  std::shared_ptr<const ClassSizeTable> class_sizes;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -199,6 +212,8 @@ class GraphBuilder {
   std::optional<Vec2> frontOf(const Object3D& o) const;
   // trimmedBox(o), cached per object until its voxels change.
   const Aabb& boxOf(const Object3D& o) const;
+  // The amodal estimate for the object (amodal_centroids), from the keyframes that viewed it.
+  AmodalCentroid amodalCentroidOf(const Object3D& o, const Vec3& base_centroid_W) const;
 
   GraphBuilderConfig config_;
   const LabelSpace& labels_;
@@ -206,6 +221,7 @@ class GraphBuilder {
   RegionSegmenter regions_;
   std::set<PredicateId> geometry_only_;
   std::vector<PredicateId> geometric_priority_;
+  std::map<ClassId, ClassSizePrior> size_priors_;  // amodal_centroids
 
   std::map<KeyframeId, KeyframeRecord> records_;
   std::map<Triplet, std::map<KeyframeId, float>> votes_;
