@@ -1,6 +1,7 @@
 #include "g2n/mapping/object_extractor.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -53,8 +54,9 @@ void unite(std::vector<std::uint32_t>& parent, std::uint32_t a, std::uint32_t b)
 // LSD radix sort by key. The digits run over a compacted key - each axis offset by its minimum
 // and given only the bits its range needs - which keeps the (x, y, z) order and takes 2-3 passes
 // for a building-sized map instead of 5-6 over the packed 63 bits.
+// `drop`: low bits of each axis that are zero in every key (2 for block keys).
 template <typename R>
-void sortByKey(std::vector<R>& v, std::vector<R>& tmp) {
+void sortByKey(std::vector<R>& v, std::vector<R>& tmp, int drop = 0) {
   if (v.size() < 2048) {
     std::sort(v.begin(), v.end(), [](const R& a, const R& b) { return a.key < b.key; });
     return;
@@ -62,7 +64,8 @@ void sortByKey(std::vector<R>& v, std::vector<R>& tmp) {
   constexpr std::uint64_t kAxis = (1ULL << 21) - 1;
   std::uint64_t lo[3] = {kAxis, kAxis, kAxis}, hi[3] = {0, 0, 0};
   for (const R& r : v) {
-    const std::uint64_t c[3] = {r.key >> 42, (r.key >> 21) & kAxis, r.key & kAxis};
+    const std::uint64_t c[3] = {r.key >> (42 + drop), ((r.key >> 21) & kAxis) >> drop,
+                                (r.key & kAxis) >> drop};
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], c[a]);
       hi[a] = std::max(hi[a], c[a]);
@@ -75,8 +78,9 @@ void sortByKey(std::vector<R>& v, std::vector<R>& tmp) {
   }
   const int total = bits[0] + bits[1] + bits[2];
   auto compact = [&](std::uint64_t key) {
-    return (((key >> 42) - lo[0]) << (bits[1] + bits[2])) |
-           ((((key >> 21) & kAxis) - lo[1]) << bits[2]) | ((key & kAxis) - lo[2]);
+    return (((key >> (42 + drop)) - lo[0]) << (bits[1] + bits[2])) |
+           (((((key >> 21) & kAxis) >> drop) - lo[1]) << bits[2]) |
+           (((key & kAxis) >> drop) - lo[2]);
   };
   const int passes = std::max(1, (total + 10) / 11);
   const int digit = (total + passes - 1) / passes;
@@ -95,6 +99,10 @@ void sortByKey(std::vector<R>& v, std::vector<R>& tmp) {
     for (const R& r : v) tmp[count[(compact(r.key) >> shift) & (buckets - 1)]++] = r;
     v.swap(tmp);
   }
+}
+
+unsigned rankBelow(std::uint64_t mask, unsigned local) {
+  return static_cast<unsigned>(std::popcount(mask & ((1ULL << local) - 1)));
 }
 
 // Connected components over voxels sorted by key: the component index per voxel in `comp`;
@@ -244,9 +252,10 @@ void ObjectExtractorConfig::validate() const {
 ObjectExtractor::ObjectExtractor(const ObjectExtractorConfig& config, const LabelSpace& labels)
     : config_((config.validate(), config)),
       labels_(&labels),
-      object_class_(labels.numClasses(), false) {
+      object_class_(labels.numClasses(), 0),
+      memo_(std::size_t{1} << kProbabilityMemoBits, ProbabilityMemo{}) {
   if (config_.things_are_objects) {
-    for (std::size_t c = 0; c < labels.numThingClasses(); ++c) object_class_[c] = true;
+    for (std::size_t c = 0; c < labels.numThingClasses(); ++c) object_class_[c] = 1;
   }
   const bool defaults =
       config_.stuff_object_classes == ObjectExtractorConfig::defaultStuffObjectClasses();
@@ -257,7 +266,7 @@ ObjectExtractor::ObjectExtractor(const ObjectExtractorConfig& config, const Labe
       throw std::invalid_argument(
           "object extractor: field 'stuff_object_classes': unknown class '" + name + "'");
     }
-    object_class_[static_cast<std::size_t>(*c)] = true;
+    object_class_[static_cast<std::size_t>(*c)] = 1;
   }
   for (const std::string& name : config_.excluded_classes) {
     const auto c = labels.classId(name);
@@ -265,7 +274,7 @@ ObjectExtractor::ObjectExtractor(const ObjectExtractorConfig& config, const Labe
       throw std::invalid_argument("object extractor: field 'excluded_classes': unknown class '" +
                                   name + "'");
     }
-    object_class_[static_cast<std::size_t>(*c)] = false;
+    object_class_[static_cast<std::size_t>(*c)] = 0;
   }
 }
 
@@ -281,22 +290,72 @@ const Object3D* ObjectExtractor::object(ObjectId id) const {
   return it == objects_.end() ? nullptr : &it->second;
 }
 
-// The voxel's clustering record when it takes part (object class, probability high enough).
+double ObjectExtractor::memoProbability(const LabelFusion& fusion, const ClassWeight* weights,
+                                        int count, int best) {
+  if (fusion.logRatio() != memo_log_ratio_ || fusion.numClasses() != memo_classes_) {
+    std::fill(memo_.begin(), memo_.end(), ProbabilityMemo{});
+    memo_log_ratio_ = fusion.logRatio();
+    memo_classes_ = fusion.numClasses();
+  }
+  std::uint32_t w[SemanticVoxelMap::kInlineLabels] = {0, 0, 0};
+  for (int k = 0; k < count; ++k) w[k] = weights[k].weight;
+  const std::uint64_t h = (w[0] * 0x9E3779B97F4A7C15ULL) ^ (w[1] * 0xC2B2AE3D27D4EB4FULL) ^
+                          (w[2] * 0x165667B19E3779F9ULL) ^
+                          (static_cast<std::uint64_t>(count * 4 + best) * 0x27D4EB2F165667C5ULL);
+  ProbabilityMemo& m = memo_[static_cast<std::size_t>(h >> (64 - kProbabilityMemoBits))];
+  if (m.count == count && m.best == best && m.w[0] == w[0] && m.w[1] == w[1] && m.w[2] == w[2]) {
+    return m.p;
+  }
+  // probabilityOf depends on the weights in slot order and on which one is the argmax only.
+  const double p =
+      fusion.probabilityOf(weights[best].class_id, std::span<const ClassWeight>(weights, count));
+  m = ProbabilityMemo{
+      {w[0], w[1], w[2]}, static_cast<std::uint8_t>(count), static_cast<std::uint8_t>(best), p};
+  return p;
+}
+
 bool ObjectExtractor::makeRecord(const SemanticVoxelMap& map, std::uint64_t key,
                                  const SemanticVoxelMap::VoxelData& d, CVoxel& out) {
-  // Argmax from the integer weights first; the posterior only for object classes.
+  if (d.flags & SemanticVoxelMap::VoxelData::kOverflow) return makeRecordOverflow(map, key, d, out);
+  // Argmax from the integer weights first (ties: lower class id; the slots ascend by class id);
+  // the posterior only for object classes.
+  ClassWeight weights[SemanticVoxelMap::kInlineLabels];
+  int count = 0, best_slot = -1;
+  std::uint32_t best_w = 0;
+  std::uint64_t total = 0;
+  for (; count < SemanticVoxelMap::kInlineLabels && d.cls[count] != SemanticVoxelMap::kNoSlotClass;
+       ++count) {
+    const ClassWeight cw{static_cast<ClassId>(d.cls[count]), d.w[count]};
+    weights[count] = cw;
+    total += cw.weight;
+    if (cw.weight > best_w ||
+        (cw.weight == best_w && best_slot >= 0 && cw.class_id < weights[best_slot].class_id)) {
+      best_w = cw.weight;
+      best_slot = count;
+    }
+  }
+  if (best_slot < 0 || !isObjectClass(weights[best_slot].class_id)) return false;
+  const double p = memoProbability(map.fusion(), weights, count, best_slot);
+  if (p < config_.min_probability) return false;
+  out.key = key;
+  out.weight = total;
+  out.keyframes = d.keyframes;
+  out.probability_q =
+      static_cast<std::uint32_t>(std::lround(std::clamp(p, 0.0, 1.0) * kProbabilityScale));
+  out.class_id = static_cast<std::uint16_t>(weights[best_slot].class_id);
+  out.cut = 0;
+  out.grew = 0;
+  return true;
+}
+
+// A voxel with more classes than the inline slots: the exact weights from the map.
+bool ObjectExtractor::makeRecordOverflow(const SemanticVoxelMap& map, std::uint64_t key,
+                                         const SemanticVoxelMap::VoxelData& d, CVoxel& out) {
   std::vector<ClassWeight>& weights = weights_;
-  weights.clear();
+  weights = map.classWeights(PackedVoxelKey::unpack(key));
   std::uint32_t best_w = 0;
   ClassId best = kNoClass;
   std::uint64_t total = 0;
-  for (int k = 0; k < SemanticVoxelMap::kInlineLabels && d.cls[k] != SemanticVoxelMap::kNoSlotClass;
-       ++k) {
-    weights.push_back(ClassWeight{static_cast<ClassId>(d.cls[k]), d.w[k]});
-  }
-  if (d.flags & SemanticVoxelMap::VoxelData::kOverflow) {
-    weights = map.classWeights(PackedVoxelKey::unpack(key));
-  }
   for (const ClassWeight& cw : weights) {
     total += cw.weight;
     if (cw.weight > best_w || (cw.weight == best_w && cw.class_id < best)) {
@@ -366,38 +425,101 @@ void ObjectExtractor::finishObject(Object3D& obj, const ObjectSums& sums, double
 
 ObjectUpdate ObjectExtractor::rebuild(const SemanticVoxelMap& map) { return rebuildImpl(map); }
 
-ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
-  const KeyframeDelta delta = syncKeyframes(map);
-  const auto& table = map.voxelTable();
+void ObjectExtractor::scanFull(const SemanticVoxelMap& map) {
+  using Table = VoxelBlockTable<SemanticVoxelMap::VoxelData>;
+  const Table& table = map.voxelTable();
+  scan_.clear();
+  table.forEachBlock(
+      [&](std::uint64_t key, std::uint64_t mask, const SemanticVoxelMap::VoxelData* run) {
+        scan_.push_back(ScanBlock{key, mask, run});
+      });
+  sortByKey(scan_, scan_tmp_, /*drop=*/2);
+  const std::size_t nb = scan_.size();
+  // The old states, one lookup per block (random probes: prefetched ahead).
+  scan_out_.resize(nb);
+  constexpr std::size_t kAhead = 8;
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (b + kAhead < nb) voxel_state_.prefetch(scan_[b + kAhead].key);
+    ScanOut& o = scan_out_[b];
+    o.object_mask = 0;
+    o.state_run = voxel_state_.findBlock(scan_[b].key, o.state_mask);
+  }
+  // Key order is (x, y, z) = (X, x & 3, Y, y & 3, Z, z & 3) for block coordinates X, Y, Z: within
+  // the blocks of one X (sorted by Y, Z), take each x & 3 in turn, and within it the blocks of one
+  // Y for each y & 3; each such column of a block holds 4 voxels along z.
   std::vector<CVoxel>& vox = vox_;
   vox.clear();
   vox.reserve(table.size());
-  table.forEach([&](std::uint64_t key, const SemanticVoxelMap::VoxelData& d) {
-    CVoxel c;
-    if (!makeRecord(map, key, d, c)) return;
-    vox.push_back(c);
-  });
-  // Old cluster ids: random probes, so prefetched a few voxels ahead (memory-bound otherwise).
-  constexpr std::size_t kAhead = 16;
-  for (std::size_t i = 0; i < vox.size(); ++i) {
-    if (i + kAhead < vox.size()) voxel_state_.prefetch(vox[i + kAhead].key);
-    const VoxelState* st = voxel_state_.find(vox[i].key);
-    vox[i].old_id = st ? st->id : 0;
+  std::vector<std::uint32_t>& groups = scan_groups_;
+  for (std::size_t g0 = 0; g0 < nb;) {
+    const std::uint64_t x_block = scan_[g0].key >> 44;
+    std::size_t g1 = g0 + 1;
+    while (g1 < nb && (scan_[g1].key >> 44) == x_block) ++g1;
+    groups.clear();  // starts of the runs of equal (X, Y), then g1
+    for (std::size_t b = g0; b < g1; ++b) {
+      if (b == g0 || (scan_[b].key >> 23) != (scan_[b - 1].key >> 23)) {
+        groups.push_back(static_cast<std::uint32_t>(b));
+      }
+    }
+    groups.push_back(static_cast<std::uint32_t>(g1));
+    for (unsigned xl = 0; xl < 4; ++xl) {
+      for (std::size_t g = 0; g + 1 < groups.size(); ++g) {
+        for (unsigned yl = 0; yl < 4; ++yl) {
+          const unsigned column = xl * 4 + yl;
+          const unsigned shift = column * 4;
+          for (std::uint32_t b = groups[g]; b < groups[g + 1]; ++b) {
+            const ScanBlock& blk = scan_[b];
+            ScanOut& o = scan_out_[b];
+            o.column_start[column] = static_cast<std::uint32_t>(vox.size());
+            for (std::uint64_t m = (blk.mask >> shift) & 15; m != 0; m &= m - 1) {
+              const unsigned local = shift + static_cast<unsigned>(std::countr_zero(m));
+              CVoxel c;
+              if (!makeRecord(map, Table::voxelOf(blk.key, local),
+                              blk.run[rankBelow(blk.mask, local)], c)) {
+                continue;
+              }
+              c.old_id = ((o.state_mask >> local) & 1)
+                             ? o.state_run[rankBelow(o.state_mask, local)].id
+                             : ObjectId{0};
+              o.object_mask |= 1ULL << local;
+              vox.push_back(c);
+            }
+          }
+        }
+      }
+    }
+    g0 = g1;
   }
+}
+
+std::uint32_t ObjectExtractor::scannedIndex(std::uint64_t key) const {
+  using Table = VoxelBlockTable<SemanticVoxelMap::VoxelData>;
+  const std::uint64_t block = Table::blockOf(key);
+  const auto it = std::lower_bound(scan_.begin(), scan_.end(), block,
+                                   [](const ScanBlock& b, std::uint64_t k) { return b.key < k; });
+  if (it == scan_.end() || it->key != block) return kNone;
+  const ScanOut& o = scan_out_[static_cast<std::size_t>(it - scan_.begin())];
+  const unsigned local = Table::localOf(key);
+  if (((o.object_mask >> local) & 1) == 0) return kNone;
+  const unsigned column = local >> 2;
+  const std::uint64_t below = (o.object_mask >> (column * 4)) & ((1ULL << (local & 3)) - 1);
+  return o.column_start[column] + static_cast<std::uint32_t>(std::popcount(below));
+}
+
+ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
+  const KeyframeDelta delta = syncKeyframes(map);
+  scanFull(map);
+  std::vector<CVoxel>& vox = vox_;
   // Cut edges from instance evidence.
   if (config_.split_instances && map.numSplitEdges() > 0) {
-    FlatKeyMap<std::uint32_t>& index = dirty_index_;
-    resetScratch(index, vox.size());
-    for (std::size_t i = 0; i < vox.size(); ++i) {
-      *index.findOrInsert(vox[i].key).first = static_cast<std::uint32_t>(i);
-    }
     map.forEachSplitEdge([&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
       if (count < config_.min_split_keyframes) return;
-      const std::uint32_t* ia = index.find(PackedVoxelKey::pack(a));
-      const std::uint32_t* ib = index.find(PackedVoxelKey::pack(b));
-      if (ia == nullptr || ib == nullptr) return;
-      CVoxel& va = vox[*ia];
-      CVoxel& vb = vox[*ib];
+      const std::uint32_t ia = scannedIndex(PackedVoxelKey::pack(a));
+      if (ia == kNone) return;
+      const std::uint32_t ib = scannedIndex(PackedVoxelKey::pack(b));
+      if (ib == kNone) return;
+      CVoxel& va = vox[ia];
+      CVoxel& vb = vox[ib];
       if (va.class_id != vb.class_id) return;
       if (static_cast<double>(count) <
           config_.split_fraction * std::min(va.keyframes, vb.keyframes))
@@ -626,7 +748,7 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
                                 const std::vector<ObjectId>& old_ids, bool full,
                                 bool exact_keyframes, const KeyframeDelta& delta,
                                 ObjectUpdate& result) {
-  sortByKey(vox, sort_tmp_);
+  if (!full) sortByKey(vox, sort_tmp_);
   const std::size_t n = vox.size();
   const std::size_t num_comp = clusterSorted(vox, config_.tolerance_voxels, config_.split_instances,
                                              parent_, comp_, comp_of_root_);
@@ -697,8 +819,6 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
     previous.swap(objects_);
     sums_.clear();
     fragments_.clear();
-    voxel_state_.clearKeepCapacity();
-    voxel_state_.reserve(n);
   } else {
     for (const ObjectId id : old_ids) {
       if (id & kFragmentBit) {
@@ -725,12 +845,31 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
       cluster_id[c] = comp_id[c] != 0 ? comp_id[c] : next_id_++;
     }
   }
-  constexpr std::size_t kAhead = 32;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i + kAhead < n) voxel_state_.prefetch(vox[i + kAhead].key);
+  auto stateOf = [&](std::size_t i) {
     const CVoxel& v = vox[i];
-    *voxel_state_.findOrInsert(v.key).first =
-        VoxelState{cluster_id[comp_[i]], v.weight, v.probability_q, v.keyframes, v.class_id, v.cut};
+    return VoxelState{cluster_id[comp_[i]], v.weight,   v.probability_q,
+                      v.keyframes,          v.class_id, v.cut};
+  };
+  if (full) {
+    // A fresh table, a block at a time (the scan's blocks, in their mask-bit order).
+    voxel_state_.clearKeepCapacity();
+    for (std::size_t b = 0; b < scan_.size(); ++b) {
+      const ScanOut& o = scan_out_[b];
+      if (o.object_mask == 0) continue;
+      VoxelState* run = voxel_state_.insertBlock(scan_[b].key, o.object_mask);
+      for (unsigned column = 0; column < 16; ++column) {
+        std::uint32_t i = o.column_start[column];
+        for (std::uint64_t m = (o.object_mask >> (column * 4)) & 15; m != 0; m &= m - 1) {
+          *run++ = stateOf(i++);
+        }
+      }
+    }
+  } else {
+    constexpr std::size_t kAhead = 32;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i + kAhead < n) voxel_state_.prefetch(vox[i + kAhead].key);
+      *voxel_state_.findOrInsert(vox[i].key).first = stateOf(i);
+    }
   }
 
   const double s = map.voxelSize();

@@ -43,6 +43,7 @@
 #include "g2n/mapping/flat_key_map.hpp"
 #include "g2n/mapping/object3d.hpp"
 #include "g2n/mapping/semantic_voxel_map.hpp"
+#include "g2n/mapping/voxel_block_table.hpp"
 
 namespace g2n {
 
@@ -80,7 +81,7 @@ class ObjectExtractor {
   const ObjectExtractorConfig& config() const { return config_; }
   bool isObjectClass(ClassId c) const {
     return c >= 0 && static_cast<std::size_t>(c) < object_class_.size() &&
-           object_class_[static_cast<std::size_t>(c)];
+           object_class_[static_cast<std::size_t>(c)] != 0;
   }
 
   // Re-clusters the map's dirty region and clears it.
@@ -140,11 +141,47 @@ class ObjectExtractor {
     bool takes_part;
   };
 
+  // A map block in the full pass (blocks sorted by key).
+  struct ScanBlock {
+    std::uint64_t key;   // block key (VoxelBlockTable::blockOf)
+    std::uint64_t mask;  // occupied voxels
+    const SemanticVoxelMap::VoxelData* run;
+  };
+  // What the full pass found in a block: its object voxels, and where each of its 16 (x, y)
+  // columns of 4 voxels starts in vox_ (the key-order traversal visits them apart).
+  struct ScanOut {
+    std::uint64_t object_mask;
+    std::uint64_t state_mask;  // the block in voxel_state_ before this pass
+    const VoxelState* state_run;
+    std::uint32_t column_start[16];
+  };
+  // Direct-mapped memo of the posterior of the argmax class for a voxel's inline weights: the
+  // same weights give bit-identical probabilities, and maps repeat a few weight patterns a lot.
+  struct ProbabilityMemo {
+    std::uint32_t w[SemanticVoxelMap::kInlineLabels];
+    std::uint8_t count;  // inline classes present; 0 = unused entry
+    std::uint8_t best;   // slot of the argmax
+    double p;
+  };
+  static constexpr std::size_t kProbabilityMemoBits = 9;
+
+  // The voxel's clustering record when it takes part (object class, probability high enough).
   bool makeRecord(const SemanticVoxelMap& map, std::uint64_t key,
                   const SemanticVoxelMap::VoxelData& d, CVoxel& out);
+  bool makeRecordOverflow(const SemanticVoxelMap& map, std::uint64_t key,
+                          const SemanticVoxelMap::VoxelData& d, CVoxel& out);
+  double memoProbability(const LabelFusion& fusion, const ClassWeight* weights, int count,
+                         int best);
+  // Full pass: the records of every taking-part voxel into vox_, in key order, straight from the
+  // map's blocks (sorted by block key, each visited column by column) - no sort of voxel records.
+  // Fills scan_ / scan_out_ for scannedIndex() and the state rebuild in recluster().
+  void scanFull(const SemanticVoxelMap& map);
+  // Index in vox_ of a packed key after scanFull(), or kNone when it takes no part.
+  std::uint32_t scannedIndex(std::uint64_t key) const;
   KeyframeDelta syncKeyframes(const SemanticVoxelMap& map);
   // Re-clusters `vox` (closed under links; every old cluster in old_ids complete) and replaces
   // the old clusters; full = the whole map.
+  // full: vox is vox_ as scanFull() left it (already in key order).
   void recluster(const SemanticVoxelMap& map, std::vector<CVoxel>& vox,
                  const std::vector<ObjectId>& old_ids, bool full, bool exact_keyframes,
                  const KeyframeDelta& delta, ObjectUpdate& result);
@@ -153,11 +190,13 @@ class ObjectExtractor {
 
   ObjectExtractorConfig config_;
   const LabelSpace* labels_;
-  std::vector<bool> object_class_;
+  std::vector<std::uint8_t> object_class_;
   std::map<ObjectId, Object3D> objects_;
   std::map<ObjectId, ObjectSums> sums_;
   std::map<ObjectId, Fragment> fragments_;
-  FlatKeyMap<VoxelState> voxel_state_;  // packed voxel key -> its cluster and clustered state
+  // Packed voxel key -> its cluster and clustered state; blocked like the map, so the full pass
+  // reads the old states and writes the new ones a block at a time.
+  VoxelBlockTable<VoxelState> voxel_state_;
   std::vector<KnownKeyframe> known_keyframes_;
   ObjectId next_id_ = 1;
   std::uint64_t next_fragment_id_ = 1;
@@ -169,6 +208,12 @@ class ObjectExtractor {
   std::vector<CVoxel> vox_, sort_tmp_;
   std::vector<std::uint32_t> parent_, comp_, comp_of_root_, member_start_, members_;
   std::vector<ClassWeight> weights_;
+  std::vector<ScanBlock> scan_, scan_tmp_;
+  std::vector<ScanOut> scan_out_;
+  std::vector<std::uint32_t> scan_groups_;
+  std::vector<ProbabilityMemo> memo_;
+  double memo_log_ratio_ = 0.0;  // the fusion the memo holds values of
+  std::size_t memo_classes_ = 0;
 };
 
 }  // namespace g2n

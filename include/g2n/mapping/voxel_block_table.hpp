@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -72,6 +73,53 @@ class VoxelBlockTable {
 
   // Makes room for about n more voxels in m more blocks without growing step by step.
   void reserveBlocks(std::size_t more_blocks) { blocks_.reserve(blocks_.size() + more_blocks); }
+
+  // Empties the table but keeps its storage (a table rebuilt in full on every call).
+  void clearKeepCapacity() {
+    blocks_.clearKeepCapacity();
+    pool_.clear();
+    for (auto& f : free_) f.clear();
+    size_ = 0;
+  }
+
+  // f(block key, occupancy mask, const V* run) for every block, in table order; run[i] is the
+  // voxel of the i-th set bit of the mask.
+  template <typename F>
+  void forEachBlock(F&& f) const {
+    blocks_.forEach([&](std::uint64_t block_key, const Block& b) {
+      f(block_key, b.mask, static_cast<const V*>(pool_.data() + b.offset));
+    });
+  }
+  // A block's run and occupancy mask; nullptr (mask 0) when no voxel of the block is present.
+  const V* findBlock(std::uint64_t block_key, std::uint64_t& mask) const {
+    const Block* b = blocks_.find(block_key);
+    if (b == nullptr) {
+      mask = 0;
+      return nullptr;
+    }
+    mask = b->mask;
+    return pool_.data() + b->offset;
+  }
+  // Inserts a block none of whose voxels is present yet with all the voxels of `mask` (!= 0),
+  // value-initialised, and returns its run in mask-bit order (valid until the next change): one
+  // allocation instead of popcount(mask) insertions.
+  V* insertBlock(std::uint64_t block_key, std::uint64_t mask) {
+    if (mask == 0) throw std::invalid_argument("voxel table: insertBlock with an empty mask");
+    if (blocks_.find(block_key) != nullptr) {
+      throw std::logic_error("voxel table: insertBlock of a block already present");
+    }
+    const unsigned count = static_cast<unsigned>(std::popcount(mask));
+    const std::uint8_t capacity_class = static_cast<std::uint8_t>(std::bit_width(count - 1));
+    const std::uint32_t offset = allocateRun(capacity_class);  // may throw: nothing changed yet
+    Block* b = blocks_.findOrInsert(block_key).first;
+    b->mask = mask;
+    b->offset = offset;
+    b->capacity_class = capacity_class;
+    size_ += count;
+    V* run = pool_.data() + offset;
+    std::fill_n(run, count, V{});
+    return run;
+  }
 
   V* find(std::uint64_t packed) {
     const Block* b = blocks_.find(blockOf(packed));
