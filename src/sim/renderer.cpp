@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -155,6 +156,7 @@ struct Renderer::Impl {
   RTCScene scene = nullptr;
   std::vector<std::uint64_t> instance_of_geom;
   std::vector<ClassId> class_of_geom;
+  std::vector<Rgb8> color_of_geom;  // class colour with the instance tint
   std::size_t triangles = 0;
 
   ~Impl() {
@@ -187,9 +189,11 @@ Renderer::Renderer(const World& world) : impl_(std::make_unique<Impl>()) {
     if (impl_->instance_of_geom.size() <= id) {
       impl_->instance_of_geom.resize(id + 1, 0);
       impl_->class_of_geom.resize(id + 1, kNoClass);
+      impl_->color_of_geom.resize(id + 1);
     }
     impl_->instance_of_geom[id] = o.gt.instance;
     impl_->class_of_geom[id] = o.gt.class_id;
+    impl_->color_of_geom[id] = classColor(o.gt.class_id, o.gt.instance);
     impl_->triangles += mesh.indices.size() / 3;
   }
   rtcCommitScene(impl_->scene);
@@ -233,14 +237,34 @@ std::optional<RayHit> Renderer::castRay(const Vec3& origin_W, const Vec3& dir_W,
 
 RgbdFrame Renderer::renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_world_camera,
                                KeyframeId frame, std::uint64_t seed) const {
+  RgbdFrame out;
+  renderRgbd(spec, T_world_camera, frame, seed, out);
+  return out;
+}
+
+void Renderer::renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_world_camera,
+                          KeyframeId frame, std::uint64_t seed, RgbdFrame& out) const {
   const auto& K = spec.intrinsics;
   const int W = K.width, H = K.height;
-  RgbdFrame out;
-  out.rgb = RgbImage(W, H, Rgb8{0, 0, 0});
-  out.depth_true_m = DepthImage(W, H, 0.0f);
-  out.depth_m = DepthImage(W, H, 0.0f);
-  out.instance_ids = SegmentIdImage(W, H, 0);
-  std::vector<ClassId> cls(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), kNoClass);
+  // Every pixel of every image is written below, so buffers of the right size are reused as they
+  // are. Fresh ones are first touched on all cores: page faults dominate a fresh 640x480 frame.
+  tbb::parallel_invoke(
+      [&] {
+        if (!out.rgb.sameSize(W, H)) out.rgb = RgbImage(W, H);
+      },
+      [&] {
+        if (!out.depth_true_m.sameSize(W, H)) out.depth_true_m = DepthImage(W, H);
+      },
+      [&] {
+        if (!out.depth_m.sameSize(W, H)) out.depth_m = DepthImage(W, H);
+      },
+      [&] {
+        if (!out.instance_ids.sameSize(W, H)) out.instance_ids = SegmentIdImage(W, H);
+      });
+  Rgb8* const rgb = out.rgb.data();
+  float* const depth_true = out.depth_true_m.data();
+  float* const depth = out.depth_m.data();
+  std::uint32_t* const ids = out.instance_ids.data();
 
   const Eigen::Matrix3f R = T_world_camera.linear().cast<float>();
   const Eigen::Vector3f o = T_world_camera.translation().cast<float>();
@@ -250,7 +274,13 @@ RgbdFrame Renderer::renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_wo
   const int tiles_x = (W + 3) / 4;
   const int tiles_y = (H + 3) / 4;
   const Impl& impl = *impl_;
+  // Normalised image coordinates of every column and row (padded to whole tiles).
+  std::vector<float> x_n(static_cast<std::size_t>(tiles_x) * 4),
+      y_n(static_cast<std::size_t>(tiles_y) * 4);
+  for (std::size_t u = 0; u < x_n.size(); ++u) x_n[u] = (static_cast<float>(u) - cx) / fx;
+  for (std::size_t v = 0; v < y_n.size(); ++v) y_n[v] = (static_cast<float>(v) - cy) / fy;
 
+  // 4x4 pixel tiles as coherent 16-ray packets.
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles_y), [&](const tbb::blocked_range<int>& rows) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -263,8 +293,8 @@ RgbdFrame Renderer::renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_wo
           const int u = tx * 4 + (i & 3), v = ty * 4 + (i >> 2);
           valid[i] = (u < W && v < H) ? -1 : 0;
           // Ray direction with unit optical-axis component, so t is the depth along z.
-          const Eigen::Vector3f d_C((static_cast<float>(u) - cx) / fx,
-                                    (static_cast<float>(v) - cy) / fy, 1.0f);
+          const Eigen::Vector3f d_C(x_n[static_cast<std::size_t>(u)],
+                                    y_n[static_cast<std::size_t>(v)], 1.0f);
           const Eigen::Vector3f d = R * d_C;
           rh.ray.org_x[i] = o.x();
           rh.ray.org_y[i] = o.y();
@@ -281,26 +311,33 @@ RgbdFrame Renderer::renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_wo
         }
         rtcIntersect16(valid, impl.scene, &ctx, &rh);
         for (int i = 0; i < 16; ++i) {
-          if (!valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+          if (!valid[i]) continue;
           const int u = tx * 4 + (i & 3), v = ty * 4 + (i >> 2);
-          const unsigned g = rh.hit.geomID[i];
           const std::size_t px = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) +
                                  static_cast<std::size_t>(u);
-          out.depth_true_m.data()[px] = rh.ray.tfar[i];
-          out.instance_ids.data()[px] = static_cast<std::uint32_t>(impl.instance_of_geom[g]);
-          cls[px] = impl.class_of_geom[g];
+          const unsigned g = rh.hit.geomID[i];
+          if (g == RTC_INVALID_GEOMETRY_ID) {
+            depth_true[px] = 0.0f;
+            ids[px] = 0;
+            rgb[px] = Rgb8{0, 0, 0};
+            continue;
+          }
+          depth_true[px] = rh.ray.tfar[i];
+          ids[px] = static_cast<std::uint32_t>(impl.instance_of_geom[g]);
           Eigen::Vector3f n(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
           n.normalize();
           const Eigen::Vector3f d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
           if (n.dot(d) > 0) n = -n;
           const float shade = 0.45f + 0.55f * std::abs(n.dot(light));
           const float fog = 1.0f / (1.0f + 0.01f * rh.ray.tfar[i]);
-          const Rgb8 base = classColor(impl.class_of_geom[g], impl.instance_of_geom[g]);
+          const Rgb8 base = impl.color_of_geom[g];
           const auto mix = [&](std::uint8_t c) {
-            return static_cast<std::uint8_t>(std::clamp(
-                static_cast<float>(c) * shade * fog + 200.0f * (1.0f - fog), 0.0f, 255.0f));
+            // min/max instead of std::clamp: branch-free, same value for every finite input.
+            return static_cast<std::uint8_t>(std::min(
+                std::max(static_cast<float>(c) * shade * fog + 200.0f * (1.0f - fog), 0.0f),
+                255.0f));
           };
-          out.rgb.data()[px] = Rgb8{mix(base.r), mix(base.g), mix(base.b)};
+          rgb[px] = Rgb8{mix(base.r), mix(base.g), mix(base.b)};
         }
       }
     }
@@ -309,52 +346,75 @@ RgbdFrame Renderer::renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_wo
   // Sensor model: range limits, range-growing noise, holes at depth edges, random holes.
   const std::uint64_t frame_seed = detail::mixSeed(seed, frame, 0x52474244ULL);
   const float min_d = static_cast<float>(K.min_depth_m), max_d = static_cast<float>(K.max_depth_m);
+  const float edge_jump = static_cast<float>(spec.edge_jump_m);
+  const std::size_t row_len = static_cast<std::size_t>(W);
   tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
+    // Inverse true depth of the rows above, at and below v, each computed once per pixel.
+    std::vector<float> inverse(3 * row_len);
+    float* inv_up = inverse.data();
+    float* inv_at = inv_up + row_len;
+    float* inv_down = inv_at + row_len;
+    const auto invertRow = [&](int v, float* dst) {
+      if (v < 0 || v >= H) return;
+      const float* z = depth_true + static_cast<std::size_t>(v) * row_len;
+      for (std::size_t u = 0; u < row_len; ++u) dst[u] = 1.0f / z[u];
+    };
+    if (spec.noise) {
+      invertRow(rows.begin() - 1, inv_up);
+      invertRow(rows.begin(), inv_at);
+    }
     for (int v = rows.begin(); v < rows.end(); ++v) {
-      for (int u = 0; u < W; ++u) {
-        const float z = out.depth_true_m(u, v);
-        if (z < min_d || z > max_d) continue;
-        if (!spec.noise) {
-          out.depth_m(u, v) = z;
-          continue;
+      const std::size_t row = static_cast<std::size_t>(v) * row_len;
+      const float* z_at = depth_true + row;
+      float* depth_row = depth + row;
+      if (!spec.noise) {
+        for (std::size_t u = 0; u < row_len; ++u) {
+          const float z = z_at[u];
+          depth_row[u] = (z < min_d || z > max_d) ? 0.0f : z;
         }
-        const std::uint64_t h = detail::mixSeed(
-            frame_seed, static_cast<std::uint64_t>(v) * static_cast<std::uint64_t>(W) +
-                            static_cast<std::uint64_t>(u));
+        continue;
+      }
+      invertRow(v + 1, inv_down);
+      const bool has_up = v > 0, has_down = v + 1 < H;
+      const float* z_up = has_up ? z_at - row_len : z_at;
+      const float* z_down = has_down ? z_at + row_len : z_at;
+      for (int u = 0; u < W; ++u) {
+        const auto uu = static_cast<std::size_t>(u);
+        const float z = z_at[uu];
+        depth_row[uu] = 0.0f;
+        if (z < min_d || z > max_d) continue;
+        const std::uint64_t h = detail::mixSeed(frame_seed, row + uu);
         // Depth edges: inverse depth is affine in (u, v) on a plane, so its second difference
         // flags discontinuities but not slanted floors; a missing neighbour is an edge too.
-        bool edge = false;
-        const float iz = 1.0f / z;
-        for (int axis = 0; axis < 2 && !edge; ++axis) {
-          const int u0 = u - (axis == 0), v0 = v - (axis == 1);
-          const int u1 = u + (axis == 0), v1 = v + (axis == 1);
-          const bool has0 = out.depth_true_m.contains(u0, v0),
-                     has1 = out.depth_true_m.contains(u1, v1);
-          const float z0 = has0 ? out.depth_true_m(u0, v0) : z;
-          const float z1 = has1 ? out.depth_true_m(u1, v1) : z;
-          if (z0 <= 0.0f || z1 <= 0.0f) {
-            edge = true;
-            break;
-          }
+        const float iz = inv_at[uu];
+        const auto jumps = [&](bool has0, bool has1, float z0, float z1, float iz0, float iz1) {
+          if (z0 <= 0.0f || z1 <= 0.0f) return true;
           float second = 0.0f;
           if (has0 && has1) {
-            second = 1.0f / z0 + 1.0f / z1 - 2.0f * iz;
-          } else {
-            second = (has0 ? 1.0f / z0 : 1.0f / z1) - iz;
+            second = iz0 + iz1 - 2.0f * iz;
+          } else if (has0 || has1) {
+            second = (has0 ? iz0 : iz1) - iz;
           }
-          edge = std::abs(second) * z * z > static_cast<float>(spec.edge_jump_m);
-        }
+          return std::abs(second) * z * z > edge_jump;
+        };
+        const bool has_left = u > 0, has_right = u + 1 < W;
+        const bool edge =
+            jumps(has_left, has_right, has_left ? z_at[uu - 1] : z, has_right ? z_at[uu + 1] : z,
+                  has_left ? inv_at[uu - 1] : iz, has_right ? inv_at[uu + 1] : iz) ||
+            jumps(has_up, has_down, z_up[uu], z_down[uu], has_up ? inv_up[uu] : iz,
+                  has_down ? inv_down[uu] : iz);
         const double r = detail::toUnit(detail::splitmix64(h ^ 0x484F4C45ULL));
         if ((edge && r < spec.edge_hole_probability) || r > 1.0 - spec.random_hole_probability) {
           continue;
         }
         const double sigma = spec.noise_sigma_base_m + spec.noise_sigma_quadratic * z * z;
         const double noisy = z + sigma * detail::hashNormal(h);
-        if (noisy >= min_d && noisy <= max_d) out.depth_m(u, v) = static_cast<float>(noisy);
+        if (noisy >= min_d && noisy <= max_d) depth_row[uu] = static_cast<float>(noisy);
       }
+      std::swap(inv_up, inv_at);
+      std::swap(inv_at, inv_down);
     }
   });
-  return out;
 }
 
 LidarSweep Renderer::renderLidar(const LidarSpec& spec, const Isometry3& T_world_lidar,

@@ -69,6 +69,10 @@ class Renderer {
   // Camera frame C: x right, y down, z forward.
   RgbdFrame renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_world_camera,
                        KeyframeId frame, std::uint64_t seed) const;
+  // The same frame rendered into out, whose images are reused when they already have the
+  // sensor's size (no allocation, no page faults), otherwise replaced.
+  void renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_world_camera, KeyframeId frame,
+                  std::uint64_t seed, RgbdFrame& out) const;
   LidarSweep renderLidar(const LidarSpec& spec, const Isometry3& T_world_lidar, KeyframeId frame,
                          std::uint64_t seed) const;
   // First hit along origin + t * dir (dir need not be unit), t in (0, max_distance].
