@@ -54,9 +54,20 @@ SingleImageBaseline singleImageBaseline(const std::vector<KeyframeObservations>&
 }
 
 SingleFrameRelationBaseline singleFrameRelationBaseline(
-    const std::vector<KeyframeRelations2D>& keyframes, const RelationMetrics& relations) {
+    const std::vector<KeyframeRelations2D>& keyframes, const RelationMetrics& relations,
+    int appear_min_pixels) {
   SingleFrameRelationBaseline b;
   b.gt_relations = relations.outcomes.size();
+  b.appear_min_pixels = appear_min_pixels;
+  for (const auto& kf : keyframes) {
+    if (kf.pixels.empty() && !kf.visible.empty()) ++b.keyframes_without_pixels;
+  }
+  auto appears = [&](const KeyframeRelations2D& kf, std::uint64_t instance) {
+    if (!kf.visible.count(instance)) return false;
+    if (kf.pixels.empty()) return true;  // an older frames.jsonl: "visible" is all there is
+    const auto it = kf.pixels.find(instance);
+    return it != kf.pixels.end() && it->second >= appear_min_pixels;
+  };
   std::map<std::string, std::vector<double>> per_predicate;
   double sum = 0.0;
   for (std::size_t i = 0; i < relations.outcomes.size(); ++i) {
@@ -64,7 +75,7 @@ SingleFrameRelationBaseline singleFrameRelationBaseline(
     const bool symmetric = isSymmetricPredicate(t.predicate_name);
     std::size_t appear = 0, right = 0;
     for (const auto& kf : keyframes) {
-      if (!kf.visible.count(t.subject) || !kf.visible.count(t.object)) continue;
+      if (!appears(kf, t.subject) || !appears(kf, t.object)) continue;
       ++appear;
       const InstanceRelation2D* top = nullptr;
       for (const auto& r : kf.relations) {

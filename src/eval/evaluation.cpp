@@ -31,6 +31,10 @@ void EvalConfig::validate() const {
   positive(gate_indoor_m, "gate_indoor_m");
   positive(gate_outdoor_m, "gate_outdoor_m");
   positive(door_gate_m, "door_gate_m");
+  if (appear_min_pixels < 1) {
+    throw std::invalid_argument("EvalConfig.appear_min_pixels: must be >= 1, got " +
+                                std::to_string(appear_min_pixels));
+  }
   visibility.validate();
 }
 
@@ -126,7 +130,8 @@ EvalReport evaluate(const io::GroundTruth& gt, const SceneGraph& graph,
     }
   }
   if (keyframes_2d) {
-    report.single_frame_2d = singleFrameRelationBaseline(*keyframes_2d, report.relations);
+    report.single_frame_2d =
+        singleFrameRelationBaseline(*keyframes_2d, report.relations, config.appear_min_pixels);
     std::size_t correct = 0;
     for (const auto& [index, acc] : report.single_frame_2d->per_relation_accuracy) {
       if (report.relations.outcomes[index].correct) ++correct;
@@ -260,6 +265,8 @@ nlohmann::json toJson(const EvalReport& r) {
                                       {"coobserved", s.coobserved},
                                       {"keyframe_judgements", s.keyframe_judgements},
                                       {"keyframes_without_label", s.keyframes_without_label},
+                                      {"appear_min_pixels", s.appear_min_pixels},
+                                      {"keyframes_without_pixels", s.keyframes_without_pixels},
                                       {"per_predicate", s.per_predicate_accuracy}}}};
   } else {
     baselines["single_frame_2d"] = nullptr;

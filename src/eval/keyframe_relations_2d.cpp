@@ -1,5 +1,6 @@
 #include "g2n/eval/keyframe_relations_2d.hpp"
 
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -39,8 +40,25 @@ std::vector<FrameTruth> parseFrameTruth(const std::string& text, const std::stri
     if (it == j.end()) throw std::runtime_error(where + "frame: missing");
     f.frame = static_cast<KeyframeId>(asInstance(*it, where + "frame"));
     const json& visible = requireArray(j, "visible", where);
+    std::vector<std::uint64_t> visible_order;
     for (std::size_t i = 0; i < visible.size(); ++i) {
-      f.visible.insert(asInstance(visible[i], where + "visible[" + std::to_string(i) + "]"));
+      visible_order.push_back(asInstance(visible[i], where + "visible[" + std::to_string(i) + "]"));
+      f.visible.insert(visible_order.back());
+    }
+    if (j.contains("pixels")) {
+      const json& pixels = requireArray(j, "pixels", where);
+      if (pixels.size() != visible_order.size()) {
+        throw std::runtime_error(where + "pixels: has " + std::to_string(pixels.size()) +
+                                 " entries but visible has " +
+                                 std::to_string(visible_order.size()));
+      }
+      for (std::size_t i = 0; i < pixels.size(); ++i) {
+        const std::uint64_t n = asInstance(pixels[i], where + "pixels[" + std::to_string(i) + "]");
+        if (n > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+          throw std::runtime_error(where + "pixels[" + std::to_string(i) + "]: too large");
+        }
+        f.pixels[visible_order[i]] = static_cast<int>(n);
+      }
     }
     const json& segments = requireArray(j, "segments", where);
     for (std::size_t i = 0; i < segments.size(); ++i) {
@@ -67,6 +85,7 @@ KeyframeRelations2D relationsOnInstances(const FrameTruth& truth, const Panoptic
   KeyframeRelations2D k;
   k.frame = truth.frame;
   k.visible = truth.visible;
+  k.pixels = truth.pixels;
   for (const Relation2D& r : graph.relations) {
     k.relations.push_back(InstanceRelation2D{truth.segment_instances.at(r.subject),
                                              truth.segment_instances.at(r.object), r.predicate,

@@ -166,10 +166,13 @@ CalibrationScene makeCalibrationRoom(const LabelSpace& labels, std::uint64_t see
   k.fx = k.fy = 0.5 * width;  // 90 deg horizontal field of view, like a D455
   k.cx = 0.5 * width - 0.5;
   k.cy = 0.5 * height - 0.5;
-  k.max_depth_m = 12.0;
+  k.max_depth_m = 8.0;  // the simulated RGB-D camera's range (io::SensorRig of `graph2nav sim`)
   scene.camera = PinholeCamera(k);
 
-  // Views: from free floor 1.2 m high, facing a furniture object 2-6 m away, pitched down 15 deg.
+  // Views like the simulated tours' (sim::SimulateOptions: camera 1.0 m above the floor, pitched
+  // 10 deg down, depth up to 8 m): from free floor, facing a furniture object 1-8 m away. (Until
+  // session 4 the views were 1.2 m high, 15 deg down, 2-6 m away: nearer and larger than what the
+  // tours see, so the profile detected more there than along the tours.)
   std::vector<Vec3> targets;
   for (const io::GtObject& o : scene.gt.objects) {
     if (labels.isThing(o.class_id) && o.is_large) targets.push_back(o.centroid);
@@ -179,13 +182,13 @@ CalibrationScene makeCalibrationRoom(const LabelSpace& labels, std::uint64_t see
       if (labels.isThing(o.class_id)) targets.push_back(o.centroid);
     }
   }
-  const double pitch = 15.0 * 3.141592653589793 / 180.0;
+  const double pitch = 10.0 * 3.141592653589793 / 180.0;
   for (std::uint64_t attempt = 0; scene.views.size() < num_views && attempt < 100000; ++attempt) {
     detail::PsgRng rng(seed, attempt, detail::RngPurpose::kDetect, 0xca11b);
-    const Vec3 eye(rng.uniform(0.6, X - 0.6), rng.uniform(0.6, Y - 0.6), 1.2);
+    const Vec3 eye(rng.uniform(0.6, X - 0.6), rng.uniform(0.6, Y - 0.6), 1.0);
     const Vec3 target = targets[rng.index(targets.size())];
     const double dist = (target - eye).head<2>().norm();
-    if (dist < 2.0 || dist > 6.0) continue;
+    if (dist < 1.0 || dist > 8.0) continue;
     bool inside = false;
     for (const CalibrationPart& p : scene.parts) {
       const Vec3 lo = p.box.min - Vec3::Constant(0.35), hi = p.box.max + Vec3::Constant(0.35);

@@ -30,6 +30,8 @@ EmulationStats& EmulationStats::operator+=(const EmulationStats& o) {
   true_relations_visible += o.true_relations_visible;
   true_relations_emitted += o.true_relations_emitted;
   true_relations_correct += o.true_relations_correct;
+  true_relations_appearing += o.true_relations_appearing;
+  true_relations_appearing_correct += o.true_relations_appearing_correct;
   predicate_confusions += o.predicate_confusions;
   spurious_relations += o.spurious_relations;
   relations_emitted += o.relations_emitted;
@@ -787,6 +789,7 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
   struct VisibleRelation {
     std::uint64_t subject = 0, object = 0;  // true instances
     PredicateId predicate = 0;
+    bool appearing = false;  // both objects have >= kAppearMinPixels
   };
   std::vector<VisibleRelation> visible_relations;
   for (std::size_t ri = 0; ri < gt.relations.size(); ++ri) {
@@ -803,7 +806,9 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
     if (!a.visible || !b.visible) continue;
     ++stats.true_relations_visible;
     const std::int32_t sa = mainSegment(a), sb = mainSegment(b);
-    visible_relations.push_back(VisibleRelation{r.subject, r.object, r.predicate});
+    const bool appearing = a.pixels >= kAppearMinPixels && b.pixels >= kAppearMinPixels;
+    if (appearing) ++stats.true_relations_appearing;
+    visible_relations.push_back(VisibleRelation{r.subject, r.object, r.predicate, appearing});
     if (sa == kNone || sb == kNone || sa == sb) continue;
     // Viewpoint: looking along the line joining the pair hides "beside" / "in front of".
     double cos_view = 0.0;
@@ -902,15 +907,15 @@ EmulationResult PsgEmulator::emulateWithStats(const TrueFrame& frame,
     const bool symmetric = labels_.predicateName(vr.predicate) == "beside";
     if (top->predicate == vr.predicate && (forward_top || symmetric)) {
       ++stats.true_relations_correct;
+      if (vr.appearing) ++stats.true_relations_appearing_correct;
     }
   }
+  // by_instance is in ascending instance order and instances are unique within a frame.
   for (const std::size_t li : by_instance) {
-    if (locals[li].visible) result.visible_instances.push_back(locals[li].instance);
+    if (!locals[li].visible) continue;
+    result.visible_instances.push_back(locals[li].instance);
+    result.visible_pixels.push_back(locals[li].pixels);
   }
-  std::sort(result.visible_instances.begin(), result.visible_instances.end());
-  result.visible_instances.erase(
-      std::unique(result.visible_instances.begin(), result.visible_instances.end()),
-      result.visible_instances.end());
   stats.relations_emitted = graph.relations.size();
   return result;
 }
@@ -920,6 +925,11 @@ std::string frameTruthJsonLine(KeyframeId frame, const EmulationResult& result) 
   for (std::size_t i = 0; i < result.visible_instances.size(); ++i) {
     if (i) line += ", ";
     line += std::to_string(result.visible_instances[i]);
+  }
+  line += "], \"pixels\": [";
+  for (std::size_t i = 0; i < result.visible_pixels.size(); ++i) {
+    if (i) line += ", ";
+    line += std::to_string(result.visible_pixels[i]);
   }
   line += "], \"segments\": [";
   for (std::size_t i = 0; i < result.sources.size(); ++i) {

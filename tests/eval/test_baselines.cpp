@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "eval/eval_fixtures.hpp"
 #include "g2n/eval/baselines.hpp"
 #include "g2n/eval/keyframe_relations_2d.hpp"
@@ -177,15 +179,15 @@ std::vector<KeyframeRelations2D> keyframes2d() {
   const PredicateId on = *labels.predicateId("on");
   return {
       // 0: chair beside table (right); table "on" tv: the tv relation swapped (wrong).
-      {0, {1, 2, 3}, {{1, 2, beside, 0.7}, {2, 3, on, 0.6}}},
+      {0, {1, 2, 3}, {{1, 2, beside, 0.7}, {2, 3, on, 0.6}}, {}},
       // 1: top label of chair-table is "in front of" (wrong), "beside" reversed scores lower.
-      {1, {1, 2}, {{1, 2, front, 0.9}, {2, 1, beside, 0.5}}},
+      {1, {1, 2}, {{1, 2, front, 0.9}, {2, 1, beside, 0.5}}, {}},
       // 2: only the chair appears: not a judgement.
-      {2, {1}, {}},
+      {2, {1}, {}, {}},
       // 3: both appear but the 2D graph missed the table: no label, wrong.
-      {3, {1, 2}, {{1, 0, beside, 0.8}}},
+      {3, {1, 2}, {{1, 0, beside, 0.8}}, {}},
       // 4: "beside" is symmetric: reversed is right.
-      {4, {1, 2, 7}, {{2, 1, beside, 0.6}}},
+      {4, {1, 2, 7}, {{2, 1, beside, 0.6}}, {}},
   };
 }
 
@@ -208,11 +210,47 @@ TEST(Baselines, SingleFrame2dAveragesOverKeyframesWhereBothAppear) {
 
 TEST(Baselines, SingleFrame2dSkipsRelationsNeverInViewTogether) {
   const auto s = scene();
-  const std::vector<KeyframeRelations2D> kfs = {{0, {1, 3}, {}}, {1, {2}, {}}};
+  const std::vector<KeyframeRelations2D> kfs = {{0, {1, 3}, {}, {}}, {1, {2}, {}, {}}};
   const auto b = singleFrameRelationBaseline(kfs, s.relations);
   EXPECT_EQ(b.coobserved, 0u);
   EXPECT_EQ(b.keyframe_judgements, 0u);
   EXPECT_DOUBLE_EQ(b.accuracy, 0.0);
+}
+
+TEST(Baselines, SingleFrame2dCountsKeyframesWhereBothObjectsHaveEnoughPixels) {
+  const auto s = scene();
+  auto kfs = keyframes2d();
+  // Keyframe 0 (right) sees the table small, keyframe 1 (wrong) sees both large; keyframes 3 and
+  // 4 keep no pixel counts (an older frames.jsonl) and are judged on "visible" alone.
+  kfs[0].pixels = {{1, 5000}, {2, 900}, {3, 3000}};
+  kfs[1].pixels = {{1, 5000}, {2, 1024}};
+  kfs[2].pixels = {{1, 5000}};
+  const auto b = singleFrameRelationBaseline(kfs, s.relations, 1024);
+  EXPECT_EQ(b.appear_min_pixels, 1024);
+  EXPECT_EQ(b.keyframes_without_pixels, 2u);
+  // chair beside table: keyframes 1, 3, 4; right in 4 -> 1/3. tv on table: keyframe 0 no longer
+  // counts (table below 1024 px): not co-observed.
+  EXPECT_EQ(b.coobserved, 1u);
+  EXPECT_EQ(b.keyframe_judgements, 3u);
+  EXPECT_DOUBLE_EQ(b.per_relation_accuracy.at(0), 1.0 / 3.0);
+  EXPECT_EQ(b.per_relation_accuracy.count(1), 0u);
+  // With a threshold of 1 pixel every visible keyframe counts again, as before.
+  const auto all = singleFrameRelationBaseline(kfs, s.relations, 1);
+  EXPECT_EQ(all.keyframe_judgements, 5u);
+  EXPECT_DOUBLE_EQ(all.accuracy, 0.25);
+}
+
+TEST(FrameTruth, ParsesPixelCountsInTheOrderOfVisible) {
+  const auto f = parseFrameTruth(
+      "{\"frame\": 4, \"visible\": [7, 3], \"pixels\": [1500, 60], \"segments\": [7]}\n"
+      "{\"frame\": 5, \"visible\": [3], \"segments\": []}\n",
+      "frames.jsonl");
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f[0].pixels, (std::map<std::uint64_t, int>{{7, 1500}, {3, 60}}));
+  EXPECT_TRUE(f[1].pixels.empty());
+  PanopticGraph2D g;
+  g.segments.resize(1);
+  EXPECT_EQ(relationsOnInstances(f[0], g, "psg/000004.json").pixels, f[0].pixels);
 }
 
 TEST(FrameTruth, ParsesAndMapsSegmentsToInstances) {
@@ -256,6 +294,15 @@ TEST(FrameTruth, BadLinesNameFileLineAndField) {
                 .find("visible: expected an array"),
             std::string::npos);
   EXPECT_NE(message("{frame").find("gt/frames.jsonl:1: malformed JSON"), std::string::npos);
+  EXPECT_NE(message("{\"frame\": 1, \"visible\": [2, 3], \"pixels\": [40], \"segments\": []}")
+                .find("gt/frames.jsonl:1: pixels: has 1 entries but visible has 2"),
+            std::string::npos);
+  EXPECT_NE(message("{\"frame\": 1, \"visible\": [2], \"pixels\": [-4], \"segments\": []}")
+                .find("gt/frames.jsonl:1: pixels[0]: expected a non-negative integer"),
+            std::string::npos);
+  EXPECT_NE(message("{\"frame\": 1, \"visible\": [2], \"pixels\": 4, \"segments\": []}")
+                .find("gt/frames.jsonl:1: pixels: expected an array"),
+            std::string::npos);
   EXPECT_NE(message("{\"visible\": [], \"segments\": []}").find("frame: missing"),
             std::string::npos);
   EXPECT_NE(message("[1]").find("expected a JSON object"), std::string::npos);

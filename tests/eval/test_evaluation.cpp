@@ -49,7 +49,7 @@ std::vector<KeyframeObservations> observations() {
 
 // Keyframe 0's 2D graph on true instances: chair "in front of" table (wrong); the tv appears
 // but has no relation (wrong).
-std::vector<KeyframeRelations2D> keyframes2d() { return {{0, {1, 2, 3}, {{1, 2, 1, 0.8}}}}; }
+std::vector<KeyframeRelations2D> keyframes2d() { return {{0, {1, 2, 3}, {{1, 2, 1, 0.8}}, {}}}; }
 
 TEST(Evaluation, ReportCombinesAllParts) {
   const auto r = evaluate(groundTruth(), graph(), observations(), std::nullopt, {},
@@ -115,6 +115,16 @@ TEST(Evaluation, MismatchedIdsAreNamed) {
   bad.gate_m = -1.0;
   EXPECT_THROW(evaluate(groundTruth(), graph(), std::nullopt, std::nullopt, bad),
                std::invalid_argument);
+  EvalConfig bad_pixels;
+  bad_pixels.appear_min_pixels = 0;
+  try {
+    bad_pixels.validate();
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("EvalConfig.appear_min_pixels: must be >= 1, got 0"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // A run directory and a sequence with gt/ on disk, as `graph2nav eval` sees them.

@@ -156,6 +156,41 @@ TEST(PsgEmulator, CleanProfileReproducesTheTruth) {
   EXPECT_EQ(r.stats.confused_things, 0u);
 }
 
+TEST(PsgEmulator, VisiblePixelsAndFrameTruthLineCountTheTruePixels) {
+  // A 640x480 office: the cup (20 x 20 px) is smaller than kAppearMinPixels, the rest larger.
+  const PaintedScene scene = officeScene(640, 480);
+  const PsgEmulator emu(NoiseProfile::named("clean"), LabelSpace::psg(), 7);
+  const TrueFrame frame = scene.frame(3);
+  const EmulationResult r = emu.emulateWithStats(frame, scene.gt());
+  std::map<std::uint64_t, int> truth;
+  for (int v = 0; v < frame.instance_ids.height(); ++v) {
+    for (int u = 0; u < frame.instance_ids.width(); ++u) ++truth[frame.instance_ids(u, v)];
+  }
+  ASSERT_EQ(r.visible_pixels.size(), r.visible_instances.size());
+  ASSERT_EQ(r.visible_instances.size(), truth.size());
+  std::string pixels_json;
+  for (std::size_t i = 0; i < r.visible_instances.size(); ++i) {
+    EXPECT_EQ(r.visible_pixels[i], truth.at(r.visible_instances[i])) << r.visible_instances[i];
+    if (i) pixels_json += ", ";
+    pixels_json += std::to_string(r.visible_pixels[i]);
+  }
+  EXPECT_LT(truth.at(12), kAppearMinPixels);  // the cup
+  EXPECT_GT(truth.at(10), kAppearMinPixels);  // the table
+  const std::string line = frameTruthJsonLine(3, r);
+  EXPECT_NE(line.find("\"pixels\": [" + pixels_json + "]"), std::string::npos) << line;
+  // The relation on the cup does not "appear"; the other five do, and all are right.
+  std::size_t appearing = 0;
+  for (const io::GtRelation& rel : scene.gt().relations) {
+    if (truth.at(rel.subject) >= kAppearMinPixels && truth.at(rel.object) >= kAppearMinPixels) {
+      ++appearing;
+    }
+  }
+  EXPECT_EQ(appearing, 5u);
+  EXPECT_EQ(r.stats.true_relations_appearing, appearing);
+  EXPECT_EQ(r.stats.true_relations_appearing_correct, appearing);
+  EXPECT_EQ(r.stats.true_relations_visible, scene.gt().relations.size());
+}
+
 TEST(PsgEmulator, SameSeedAndFrameGiveIdenticalOutputInAnyOrder) {
   const PaintedScene scene = officeScene();
   const PsgEmulator a(NoiseProfile::named("harsh"), LabelSpace::psg(), 42);

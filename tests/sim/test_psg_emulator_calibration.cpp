@@ -16,8 +16,11 @@ namespace g2n::sim {
 namespace {
 
 struct Calibration {
-  double relation_accuracy = 0.0;  // true relations between visible objects, right pair+predicate
-  double centroid_error_m = 0.0;   // mean over detected things, single image
+  // True relations whose two objects both appear (>= kAppearMinPixels true pixels), right pair and
+  // predicate: the statistic eval's 2D-graph baseline computes along a tour (docs/RESULTS.md).
+  double relation_accuracy = 0.0;
+  double visible_relation_accuracy = 0.0;  // the same over all visible (>= visible_min_pixels)
+  double centroid_error_m = 0.0;           // mean over detected things, single image
   std::size_t relations = 0;
   std::size_t objects = 0;
   EmulationStats stats;
@@ -69,21 +72,28 @@ Calibration runCalibration(const std::string& profile, std::size_t views, std::s
       }
     }
   }
-  c.relations = c.stats.true_relations_visible;
+  c.relations = c.stats.true_relations_appearing;
   c.relation_accuracy =
-      c.relations ? static_cast<double>(c.stats.true_relations_correct) / c.relations : 0.0;
+      c.relations ? static_cast<double>(c.stats.true_relations_appearing_correct) / c.relations
+                  : 0.0;
+  c.visible_relation_accuracy =
+      c.stats.true_relations_visible
+          ? static_cast<double>(c.stats.true_relations_correct) / c.stats.true_relations_visible
+          : 0.0;
   c.centroid_error_m = c.objects ? error_sum / c.objects : 0.0;
   std::printf(
-      "[calibration] %-9s relation accuracy %.3f (%zu visible true relations), centroid error "
-      "%.3f m (%zu objects), detection %.3f, confusion %.3f, spurious/frame %.2f, emitted %.3f, "
-      "predicate right %.3f\n",
-      profile.c_str(), c.relation_accuracy, c.relations, c.centroid_error_m, c.objects,
+      "[calibration] %-9s relation accuracy %.3f (%zu appearing true relations; %.3f over %zu "
+      "visible), centroid error %.3f m (%zu objects), detection %.3f, confusion %.3f, "
+      "spurious/frame %.2f, emitted %.3f, predicate right %.3f\n",
+      profile.c_str(), c.relation_accuracy, c.relations, c.visible_relation_accuracy,
+      c.stats.true_relations_visible, c.centroid_error_m, c.objects,
       static_cast<double>(c.stats.detected_things) /
           std::max<std::size_t>(1, c.stats.visible_things),
       static_cast<double>(c.stats.confused_things) /
           std::max<std::size_t>(1, c.stats.detected_things),
       static_cast<double>(c.stats.spurious_relations) / (repeats * std::min(views, frames.size())),
-      static_cast<double>(c.stats.true_relations_emitted) / std::max<std::size_t>(1, c.relations),
+      static_cast<double>(c.stats.true_relations_emitted) /
+          std::max<std::size_t>(1, c.stats.true_relations_visible),
       static_cast<double>(c.stats.true_relations_correct) /
           std::max<std::size_t>(1, c.stats.true_relations_emitted));
   return c;

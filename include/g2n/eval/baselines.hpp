@@ -10,8 +10,10 @@
 //    most points is that keyframe's view. Per true object, the error is the mean over the
 //    keyframes that observed it; the baseline is the mean (and median) over objects.
 //  - 2D graph (Table II): for a true relation (s, p, o), each keyframe in which both objects
-//    appear — both have at least the noise profile's visible_min_pixels pixels in the frame
-//    (gt/frames.jsonl), the same "visible" the PSG emulator is calibrated on — is judged on that
+//    appear — both are visible (gt/frames.jsonl) with at least `appear_min_pixels` true pixels
+//    (EvalConfig: 1024 = 32², COCO's bound between small and medium objects at PSG's ~640×480;
+//    the PSG emulator's calibration statistic uses the same rule, sim::kAppearMinPixels; a
+//    frames.jsonl without "pixels" falls back to "visible") — is judged on that
 //    keyframe's own 2D graph (psg/NNNNNN.json, segments identified with true objects by the
 //    simulator): its highest-scoring relation between a segment of s and a segment of o (either
 //    direction) must carry p in the right direction (rules as in relation_metrics.hpp). No such
@@ -44,6 +46,9 @@ struct SingleFrameRelationBaseline {
   std::size_t coobserved = 0;    // of those, with >= 1 keyframe showing both objects
   std::size_t keyframe_judgements = 0;
   std::size_t keyframes_without_label = 0;  // judgements with no 2D relation on the pair
+  int appear_min_pixels = 1;                // the "appear" threshold applied
+  // Keyframes judged on "visible" alone because frames.jsonl had no "pixels" for them.
+  std::size_t keyframes_without_pixels = 0;
   double accuracy = 0.0;  // mean over co-observed relations of per-relation accuracy
   std::map<std::size_t, double> per_relation_accuracy;   // index into RelationMetrics::outcomes
   std::map<std::string, double> per_predicate_accuracy;  // mean over co-observed relations
@@ -54,7 +59,10 @@ SingleImageBaseline singleImageBaseline(const std::vector<KeyframeObservations>&
                                         const ClassCompatibility& compatibility);
 
 // `relations`: the graph's evaluation (its outcomes are the evaluated true relations).
+// `appear_min_pixels`: both objects need at least this many true pixels in a keyframe for it to
+// count (where the keyframe lists pixels).
 SingleFrameRelationBaseline singleFrameRelationBaseline(
-    const std::vector<KeyframeRelations2D>& keyframes, const RelationMetrics& relations);
+    const std::vector<KeyframeRelations2D>& keyframes, const RelationMetrics& relations,
+    int appear_min_pixels = 1);
 
 }  // namespace g2n::eval

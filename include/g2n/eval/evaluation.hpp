@@ -25,6 +25,8 @@ struct EvalConfig {
   bool similar_classes = true;
   VisibilityConfig visibility;
   double door_gate_m = 1.5;
+  // 2D-graph baseline: true pixels each object needs in a keyframe to "appear" (baselines.hpp).
+  int appear_min_pixels = 1024;
   void validate() const;  // throws std::invalid_argument naming the field
 };
 

@@ -4,13 +4,15 @@
 // instance it came from, and the true instances that appear in the keyframe. Both come from the
 // simulator's gt/frames.jsonl (written by sim::simulate, format in sim/psg_emulator.hpp):
 //
-//   {"frame": 12, "visible": [3, 7, 9], "segments": [7, 0, 3]}
+//   {"frame": 12, "visible": [3, 7, 9], "pixels": [4100, 77, 1520], "segments": [7, 0, 3]}
 //
 // "visible": true instances with at least the noise profile's visible_min_pixels pixels in the
-// frame (the PSG emulator's "visible"); "segments": the true instance of each psg segment, in
+// frame (the PSG emulator's "visible"); "pixels" (optional; written since session 4): their true
+// pixel counts, in the order of "visible"; "segments": the true instance of each psg segment, in
 // segments_info order (0 = a hallucinated segment).
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -26,6 +28,7 @@ struct FrameTruth {
   KeyframeId frame = 0;
   std::set<std::uint64_t> visible;
   std::vector<std::uint64_t> segment_instances;  // per psg segment index; 0 = none
+  std::map<std::uint64_t, int> pixels;  // true pixels per visible instance; empty = unknown
 };
 
 // gt/frames.jsonl. Throws std::runtime_error naming `source_name`, the line and the field.
@@ -43,6 +46,7 @@ struct KeyframeRelations2D {
   KeyframeId frame = 0;
   std::set<std::uint64_t> visible;
   std::vector<InstanceRelation2D> relations;
+  std::map<std::uint64_t, int> pixels;  // as FrameTruth::pixels (empty = unknown)
 };
 
 // Re-expresses one keyframe's 2D graph on true instances. Throws std::runtime_error naming

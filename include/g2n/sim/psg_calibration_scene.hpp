@@ -24,7 +24,8 @@ struct CalibrationScene {
   std::vector<CalibrationPart> parts;  // every solid (things and stuff slabs)
   io::GroundTruth gt;                  // objects (centroid: volume-weighted over parts), relations
   PinholeCamera camera;
-  std::vector<Isometry3> views;  // T_world_camera, 1.2 m high, 2-6 m from what they face
+  std::vector<Isometry3> views;  // T_world_camera, 1.0 m high, 10 deg down, 1-8 m from what
+                                 // they face (like the simulated tours)
 };
 
 // An 8 m x 6 m x 3 m room: floor, walls, ceiling, a dining table with four chairs and a laptop,

@@ -31,6 +31,12 @@ struct TrueFrame {
   DepthImage depth_m;           // true, noise-free depth along the optical axis
 };
 
+// True pixels both objects of a true relation need in a frame to "appear" for the single-frame
+// relation statistic (true_relations_appearing): 32² = 1024, COCO's bound between small and
+// medium objects at PSG's ~640×480 images (PSG's images and annotations are COCO's). The same
+// rule is eval's 2D-graph baseline (eval::EvalConfig::appear_min_pixels, docs/RESULTS.md).
+inline constexpr int kAppearMinPixels = 1024;
+
 // What one emulate() call did, for tests and docs. Counts are per frame; add them up over frames.
 struct EmulationStats {
   // things
@@ -52,6 +58,10 @@ struct EmulationStats {
   // correct / visible is the single-frame relation accuracy (paper Table II baseline).
   std::size_t true_relations_emitted = 0;
   std::size_t true_relations_correct = 0;
+  // The same statistic over the true relations whose two objects both have >= kAppearMinPixels
+  // true pixels (the paper's "keyframes in which both objects appear", docs/RESULTS.md).
+  std::size_t true_relations_appearing = 0;
+  std::size_t true_relations_appearing_correct = 0;
   std::size_t predicate_confusions = 0;  // emitted with a confused predicate
   std::size_t spurious_relations = 0;    // emitted between pairs with no true relation
   std::size_t relations_emitted = 0;     // all relations in the output
@@ -72,14 +82,18 @@ struct EmulationResult {
   // True instances (things and stuff) with >= visible_min_pixels pixels in the frame, ascending:
   // the objects that "appear" in this keyframe.
   std::vector<std::uint64_t> visible_instances;
+  // True pixels of each visible instance (parallel to visible_instances): what the 2D-graph
+  // baseline's "appear" threshold is judged on (eval::EvalOptions::appear_min_pixels).
+  std::vector<int> visible_pixels;
   EmulationStats stats;
 };
 
 // One line of gt/frames.jsonl (written by sim::simulate, read by eval/frame_truth.hpp): what
 // the emulator knows about keyframe `frame`'s 2D graph, without the trailing newline:
-//   {"frame": 12, "visible": [3, 7, 9], "segments": [7, 0, 3]}
-// "visible": result.visible_instances; "segments": the true instance of each output segment, in
-// psg/NNNNNN.json segments_info order (0 = hallucinated; a fragment names its object).
+//   {"frame": 12, "visible": [3, 7, 9], "pixels": [4100, 77, 1520], "segments": [7, 0, 3]}
+// "visible": result.visible_instances; "pixels": their true pixel counts (result.visible_pixels);
+// "segments": the true instance of each output segment, in psg/NNNNNN.json segments_info order
+// (0 = hallucinated; a fragment names its object).
 std::string frameTruthJsonLine(KeyframeId frame, const EmulationResult& result);
 
 class PsgEmulator {
