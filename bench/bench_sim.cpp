@@ -54,6 +54,25 @@ void BM_RenderRgbd640x480(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderRgbd640x480)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same frames rendered into one reused RgbdFrame: no allocation, so no page faults on the
+// 4.5 MB of fresh images (what a caller that keeps a frame per thread pays).
+void BM_RenderRgbd640x480Reuse(benchmark::State& state) {
+  auto& s = lab();
+  const auto limit = threadLimit(state);
+  const g2n::sim::RgbdSensorSpec spec;
+  const g2n::Isometry3 T_base_camera = g2n::sim::baseToCamera(1.0, 10.0);
+  g2n::sim::RgbdFrame f;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& pose = s.poses[i++ % s.poses.size()];
+    s.renderer.renderRgbd(spec, pose.T_world_base * T_base_camera, i, 1, f);
+    benchmark::DoNotOptimize(f.depth_m.data());
+  }
+  state.counters["rays/s"] =
+      benchmark::Counter(640.0 * 480.0, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_RenderRgbd640x480Reuse)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_RenderLidarSweep(benchmark::State& state) {
   auto& s = lab();
   const auto limit = threadLimit(state);
