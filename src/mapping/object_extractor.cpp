@@ -101,8 +101,15 @@ void sortByKey(std::vector<R>& v, std::vector<R>& tmp, int drop = 0) {
   }
 }
 
-unsigned rankBelow(std::uint64_t mask, unsigned local) {
-  return static_cast<unsigned>(std::popcount(mask & ((1ULL << local) - 1)));
+// Bit count without a library call (the baseline x86-64 target has no popcnt instruction).
+inline unsigned bitCount(std::uint64_t x) {
+  x -= (x >> 1) & 0x5555555555555555ULL;
+  x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+  x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0FULL;
+  return static_cast<unsigned>((x * 0x0101010101010101ULL) >> 56);
+}
+inline unsigned rankBelow(std::uint64_t mask, unsigned local) {
+  return bitCount(mask & ((1ULL << local) - 1));
 }
 
 // Connected components over voxels sorted by key: the component index per voxel in `comp`;
@@ -314,8 +321,10 @@ double ObjectExtractor::memoProbability(const LabelFusion& fusion, const ClassWe
   return p;
 }
 
-bool ObjectExtractor::makeRecord(const SemanticVoxelMap& map, std::uint64_t key,
-                                 const SemanticVoxelMap::VoxelData& d, CVoxel& out) {
+[[gnu::always_inline]] inline bool ObjectExtractor::makeRecord(const SemanticVoxelMap& map,
+                                                               std::uint64_t key,
+                                                               const SemanticVoxelMap::VoxelData& d,
+                                                               CVoxel& out) {
   if (d.flags & SemanticVoxelMap::VoxelData::kOverflow) return makeRecordOverflow(map, key, d, out);
   // Argmax from the integer weights first (ties: lower class id; the slots ascend by class id);
   // the posterior only for object classes.
@@ -503,7 +512,7 @@ std::uint32_t ObjectExtractor::scannedIndex(std::uint64_t key) const {
   if (((o.object_mask >> local) & 1) == 0) return kNone;
   const unsigned column = local >> 2;
   const std::uint64_t below = (o.object_mask >> (column * 4)) & ((1ULL << (local & 3)) - 1);
-  return o.column_start[column] + static_cast<std::uint32_t>(std::popcount(below));
+  return o.column_start[column] + bitCount(below);
 }
 
 ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
@@ -752,40 +761,67 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   const std::size_t n = vox.size();
   const std::size_t num_comp = clusterSorted(vox, config_.tolerance_voxels, config_.split_instances,
                                              parent_, comp_, comp_of_root_);
-  // Members of each component, in key order.
-  member_start_.assign(num_comp + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++member_start_[comp_[i] + 1];
-  for (std::size_t c = 0; c < num_comp; ++c) member_start_[c + 1] += member_start_[c];
-  members_.resize(n);
-  {
-    std::vector<std::uint32_t> fill(member_start_.begin(), member_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members_[fill[comp_[i]]++] = static_cast<std::uint32_t>(i);
-  }
-  auto compSize = [&](std::size_t c) { return member_start_[c + 1] - member_start_[c]; };
-
-  // Overlap of each component with the old objects (fragments do not pass on ids).
+  // Component sizes, then one pass in key order (a component's voxels come in key order, so no
+  // per-component gather through an index): each component's voxels, and for objects their exact
+  // sums, box and overlaps with the old objects (fragments do not pass on ids).
+  std::vector<std::uint32_t> comp_size(num_comp, 0);
+  for (std::size_t i = 0; i < n; ++i) ++comp_size[comp_[i]];
+  auto compSize = [&](std::size_t c) { return comp_size[c]; };
+  struct Gathered {
+    std::vector<VoxelKey> voxels;
+    ObjectSums sums;
+    VoxelKey lo, hi;
+    std::uint16_t class_id = 0;
+  };
+  std::vector<Gathered> gathered(num_comp);
+  for (std::size_t c = 0; c < num_comp; ++c) gathered[c].voxels.reserve(comp_size[c]);
   struct Overlap {
     ObjectId id;
     std::uint32_t n;
+    std::uint32_t next;  // the component's next overlap, or kNone
   };
   std::vector<Overlap> overlaps;
-  std::vector<std::uint32_t> overlap_start(num_comp + 1, 0);
-  for (std::size_t c = 0; c < num_comp; ++c) {
-    overlap_start[c] = static_cast<std::uint32_t>(overlaps.size());
-    if (compSize(c) < config_.min_voxels) continue;
-    for (std::uint32_t m = member_start_[c]; m < member_start_[c + 1]; ++m) {
-      const ObjectId id = vox[members_[m]].old_id;
-      if (id == 0 || (id & kFragmentBit)) continue;
-      auto it = std::find_if(overlaps.begin() + overlap_start[c], overlaps.end(),
-                             [&](const Overlap& o) { return o.id == id; });
-      if (it == overlaps.end()) {
-        overlaps.push_back(Overlap{id, 1});
-      } else {
-        ++it->n;
-      }
+  std::vector<std::uint32_t> overlap_head(num_comp, kNone);
+  for (std::size_t i = 0; i < n; ++i) {
+    const CVoxel& v = vox[i];
+    const std::uint32_t c = comp_[i];
+    Gathered& g = gathered[c];
+    const VoxelKey k = PackedVoxelKey::unpack(v.key);
+    g.voxels.push_back(k);
+    if (comp_size[c] < config_.min_voxels) continue;
+    if (g.voxels.size() == 1) {
+      g.lo = g.hi = k;
+      g.class_id = v.class_id;
+    } else {
+      g.lo = VoxelKey{std::min(g.lo.x, k.x), std::min(g.lo.y, k.y), std::min(g.lo.z, k.z)};
+      g.hi = VoxelKey{std::max(g.hi.x, k.x), std::max(g.hi.y, k.y), std::max(g.hi.z, k.z)};
+    }
+    ObjectSums& sums = g.sums;
+    sums.w += v.weight;
+    sums.wx += static_cast<Int128>(v.weight) * k.x;
+    sums.wy += static_cast<Int128>(v.weight) * k.y;
+    sums.wz += static_cast<Int128>(v.weight) * k.z;
+    sums.probability_q += v.probability_q;
+    const ObjectId id = v.old_id;
+    if (id == 0 || (id & kFragmentBit)) continue;
+    std::uint32_t o = overlap_head[c];
+    while (o != kNone && overlaps[o].id != id) o = overlaps[o].next;
+    if (o == kNone) {
+      overlaps.push_back(Overlap{id, 1, overlap_head[c]});
+      overlap_head[c] = static_cast<std::uint32_t>(overlaps.size() - 1);
+    } else {
+      ++overlaps[o].n;
     }
   }
-  overlap_start[num_comp] = static_cast<std::uint32_t>(overlaps.size());
+  // Members of each component in key order, for the keyframe bookkeeping of an incremental pass.
+  if (!exact_keyframes) {
+    member_start_.assign(num_comp + 1, 0);
+    for (std::size_t c = 0; c < num_comp; ++c)
+      member_start_[c + 1] = member_start_[c] + comp_size[c];
+    members_.resize(n);
+    std::vector<std::uint32_t> fill(member_start_.begin(), member_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members_[fill[comp_[i]]++] = static_cast<std::uint32_t>(i);
+  }
 
   // Ids: each component takes the old object it overlaps most; each old id goes once.
   struct Candidate {
@@ -796,7 +832,7 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   std::vector<Candidate> candidates;
   candidates.reserve(overlaps.size());
   for (std::size_t c = 0; c < num_comp; ++c) {
-    for (std::uint32_t o = overlap_start[c]; o < overlap_start[c + 1]; ++o) {
+    for (std::uint32_t o = overlap_head[c]; o != kNone; o = overlaps[o].next) {
       candidates.push_back(Candidate{overlaps[o].n, overlaps[o].id, static_cast<std::uint32_t>(c)});
     }
   }
@@ -877,51 +913,34 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   std::vector<VoxelKey> rest, grew;
   std::vector<ObjectId> kept;  // old ids passed on
   for (std::size_t c = 0; c < num_comp; ++c) {
-    const std::uint32_t* mb = members_.data() + member_start_[c];
-    const std::uint32_t* me = members_.data() + member_start_[c + 1];
-    const std::size_t size = static_cast<std::size_t>(me - mb);
+    Gathered& g = gathered[c];
+    const std::size_t size = comp_size[c];
     if (size < config_.min_voxels) {
-      Fragment& f = fragments_[cluster_id[c]];
-      f.voxels.reserve(size);
-      for (const std::uint32_t* m = mb; m != me; ++m) {
-        f.voxels.push_back(PackedVoxelKey::unpack(vox[*m].key));
-      }
+      fragments_[cluster_id[c]].voxels = std::move(g.voxels);
       continue;
     }
     const ObjectId id = cluster_id[c];
     Object3D obj;
     obj.id = id;
-    obj.class_id = vox[*mb].class_id;
-    obj.voxels.resize(size);
-    ObjectSums sums;
-    VoxelKey lo = PackedVoxelKey::unpack(vox[*mb].key), hi = lo;
-    for (std::size_t j = 0; j < size; ++j) {
-      const CVoxel& v = vox[mb[j]];
-      const VoxelKey k = PackedVoxelKey::unpack(v.key);
-      obj.voxels[j] = k;
-      sums.w += v.weight;
-      sums.wx += static_cast<Int128>(v.weight) * k.x;
-      sums.wy += static_cast<Int128>(v.weight) * k.y;
-      sums.wz += static_cast<Int128>(v.weight) * k.z;
-      sums.probability_q += v.probability_q;
-      lo = VoxelKey{std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
-      hi = VoxelKey{std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
-    }
-    obj.aabb.min = Vec3(lo.x * s, lo.y * s, lo.z * s);
-    obj.aabb.max = Vec3((hi.x + 1) * s, (hi.y + 1) * s, (hi.z + 1) * s);
+    obj.class_id = g.class_id;
+    obj.voxels = std::move(g.voxels);
+    const ObjectSums& sums = g.sums;
+    obj.aabb.min = Vec3(g.lo.x * s, g.lo.y * s, g.lo.z * s);
+    obj.aabb.max = Vec3((g.hi.x + 1) * s, (g.hi.y + 1) * s, (g.hi.z + 1) * s);
     if (exact_keyframes) {
       obj.keyframes = map.keyframesObserving(obj.voxels);
     } else {
       // Keyframes were only added: an old object wholly inside keeps its observers; the new
       // keyframes are found from raised keyframe counts; voxels new to the object are queried.
       whole.clear();
-      for (std::uint32_t o = overlap_start[c]; o < overlap_start[c + 1]; ++o) {
+      for (std::uint32_t o = overlap_head[c]; o != kNone; o = overlaps[o].next) {
         if (overlaps[o].n == previous.at(overlaps[o].id).voxels.size()) {
           whole.push_back(overlaps[o].id);
         }
       }
       rest.clear();
       grew.clear();
+      const std::uint32_t* mb = members_.data() + member_start_[c];
       for (std::size_t j = 0; j < size; ++j) {
         const CVoxel& v = vox[mb[j]];
         const bool in_whole = v.old_id != 0 && !(v.old_id & kFragmentBit) &&
