@@ -45,8 +45,8 @@ graph:
     min_view_concentration: 0.7  # views must come from one side (mean unit view vector length)
     min_axis_alignment: 0.25     # footprint axes facing the view this much are completed
     max_oversize_ratio: 1.5      # objects larger than the prior by this: no completion
-    min_points: 10
-    yaw_step_deg: 1              # footprint rectangle yaw search step
+    min_points: 5
+    yaw_step_deg: 1              # footprint yaw search step (after a 5-degree pass)
     extent_trim_fraction: 0.02   # points left out at each end for the observed extents
   geometry:
     contact_tolerance_m: 0.12

@@ -106,11 +106,10 @@ AmodalCentroid estimateAmodalCentroid(const Vec3& base_centroid_W, std::span<con
   // criterion of L-shape fitting (Zhang et al., "Efficient L-shape fitting for vehicle detection
   // using laser scanners", IV 2017): the rectangle whose edges most points lie close to. The
   // smallest-area rectangle cuts the corner of an L with one long and one short leg.
-  const double step = config.yaw_step_deg * std::numbers::pi / 180.0;
+  // Coarse 5-degree pass over the quarter turn, then yaw_step_deg steps around the best coarse yaw.
   constexpr double kMinEdgeDistance = 0.05;  // half a 10 cm voxel: points this close all count
-  double best_score = -1.0, best_yaw = 0.0;
   std::vector<double> c1(points_W.size()), c2(points_W.size());
-  for (double yaw = 0.0; yaw < 0.5 * std::numbers::pi - 1e-12; yaw += step) {
+  auto closeness = [&](double yaw) {
     const Vec2 a1(std::cos(yaw), std::sin(yaw)), a2(-std::sin(yaw), std::cos(yaw));
     double lo1 = std::numeric_limits<double>::infinity(), hi1 = -lo1, lo2 = lo1, hi2 = -lo1;
     for (std::size_t k = 0; k < points_W.size(); ++k) {
@@ -123,7 +122,19 @@ AmodalCentroid estimateAmodalCentroid(const Vec3& base_centroid_W, std::span<con
       const double edge = std::min({c1[k] - lo1, hi1 - c1[k], c2[k] - lo2, hi2 - c2[k]});
       score += 1.0 / std::max(edge, kMinEdgeDistance);
     }
-    if (score > best_score + 1e-9) best_score = score, best_yaw = yaw;
+    return score;
+  };
+  const double deg = std::numbers::pi / 180.0, quarter = 0.5 * std::numbers::pi;
+  const double coarse = std::max(5.0, config.yaw_step_deg) * deg;
+  double best_score = -1.0, best_yaw = 0.0;
+  for (double yaw = 0.0; yaw < quarter - 1e-12; yaw += coarse) {
+    if (const double sc = closeness(yaw); sc > best_score + 1e-9) best_score = sc, best_yaw = yaw;
+  }
+  const double centre_yaw = best_yaw, fine = config.yaw_step_deg * deg;
+  for (double t = -coarse + fine; t < coarse - 1e-12; t += fine) {
+    if (std::abs(t) < 1e-12) continue;
+    const double yaw = std::fmod(centre_yaw + t + quarter, quarter);
+    if (const double sc = closeness(yaw); sc > best_score + 1e-9) best_score = sc, best_yaw = yaw;
   }
   out.footprint_yaw_rad = best_yaw;
   const Vec2 a1(std::cos(best_yaw), std::sin(best_yaw)),

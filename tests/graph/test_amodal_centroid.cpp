@@ -126,7 +126,7 @@ TEST(AmodalCentroid, NoPriorNoViewsOrSeveralSidesKeepTheBase) {
   EXPECT_EQ(no_views.outcome, AmodalOutcome::kNoViews);
   EXPECT_EQ(no_views.centroid_W, base);
 
-  const std::vector<Vec3> few(pts.begin(), pts.begin() + 5);
+  const std::vector<Vec3> few(pts.begin(), pts.begin() + 4);
   EXPECT_EQ(estimateAmodalCentroid(base, few, one, &car, {}).outcome, AmodalOutcome::kTooFewPoints);
 
   // Driven around: seen from four sides, every face is observed.

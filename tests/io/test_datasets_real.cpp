@@ -9,11 +9,13 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "g2n/graph/graph_builder.hpp"
 #include "g2n/io/box_masks.hpp"
 #include "g2n/io/datasets.hpp"
 #include "g2n/io/kitti.hpp"
 #include "g2n/io/ply_mesh.hpp"
 #include "g2n/mapping/label_projector.hpp"
+#include "g2n/mapping/object_extractor.hpp"
 #include "g2n/mapping/semantic_voxel_map.hpp"
 #include "support/test_support.hpp"
 
@@ -323,47 +325,33 @@ TEST(KittiReal, LidarProjectsWithTheRealCalibration) {
   }
 }
 
-// Largest Euclidean cluster (link distance `link_m`) of a small point set.
-std::vector<Vec3> largestCluster(const std::vector<Vec3>& pts, double link_m) {
-  std::vector<int> comp(pts.size(), -1);
-  int best = -1;
-  std::size_t best_size = 0;
-  for (std::size_t s = 0; s < pts.size(); ++s) {
-    if (comp[s] >= 0) continue;
-    const int c = static_cast<int>(s);
-    std::vector<std::size_t> stack = {s};
-    comp[s] = c;
-    std::size_t size = 0;
-    while (!stack.empty()) {
-      const std::size_t i = stack.back();
-      stack.pop_back();
-      ++size;
-      for (std::size_t j = 0; j < pts.size(); ++j) {
-        if (comp[j] < 0 && (pts[i] - pts[j]).norm() <= link_m) {
-          comp[j] = c;
-          stack.push_back(j);
-        }
-      }
-    }
-    if (size > best_size) best_size = size, best = c;
+// What GraphBuilder needs from the mapping side, as the Graph2Nav facade adapts it.
+class ExtractorIndex final : public ObjectIndex {
+ public:
+  ExtractorIndex(const SemanticVoxelMap& map, const ObjectExtractor& extractor)
+      : map_(map), extractor_(extractor) {}
+  const std::map<ObjectId, Object3D>& objects() const override { return extractor_.objects(); }
+  std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
+    return extractor_.objectAt(map_.keyOf(p_W));
   }
-  std::vector<Vec3> out;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    if (comp[i] == best) out.push_back(pts[i]);
-  }
-  return out;
-}
 
-// Boxes as masks -> labeled LiDAR points -> per-car centroid. The box also covers road and what
-// lies behind the car, so the car is the largest Euclidean cluster of its box's points. A LiDAR
-// sees only the near surface: the centre lies about half a car deeper along the viewing ray, so
-// the estimate pushes the visible centroid back by (l + w) / 4 of the KITTI mean car size
-// (3.88 m x 1.63 m). Both figures are printed; the amodal one must be within 1 m.
+ private:
+  const SemanticVoxelMap& map_;
+  const ObjectExtractor& extractor_;
+};
+
+// Boxes as masks -> graph2nav's own chain, as the Graph2Nav facade runs it on one keyframe:
+// LabelProjector -> SemanticVoxelMap -> ObjectExtractor -> GraphBuilder with amodal_centroids on
+// (min_views 1: a KITTI object frame is one scan). Sparse far LiDAR settings: 20 cm voxels and a
+// 2-voxel link (the HDL-64's rings are 0.4 m apart at 60 m, where one of the cars is 13 points).
+// Each unoccluded car's box segment names the object it was associated with; that node's centroid
+// must lie within 1 m of the labelled box centre. The box mask also covers road and what lies
+// behind the car; those voxels form their own clusters and the segment goes to the car's. The same
+// run with the option off gives the visible-surface estimate (box centre of the observed voxels),
+// printed beside it.
 TEST(KittiReal, CarCentroidsFromBoxMasksWithinOneMetre) {
   G2N_REQUIRE_SHARED_DATA(kKittiDir, dir);
   const auto& labels = LabelSpace::psg();
-  const ClassId car = labels.requireClass("car");
-  constexpr double kMeanCarLength = 3.88, kMeanCarWidth = 1.63;
   std::size_t cars = 0;
   for (const char* stem : {"000000", "000001", "000002"}) {
     const auto f = io::kitti::readFrame(dir, stem);
@@ -373,32 +361,51 @@ TEST(KittiReal, CarCentroidsFromBoxMasksWithinOneMetre) {
     const PanopticGraph2D psg =
         io::rasterizeBoxes(boxes, f.image.width(), f.image.height(), labels);
     const LabeledCloud cloud = LabelProjector().fromLidar(rig, f.points_velo, psg, labels);
+    // World = the Velodyne frame of this scan (z up), the sensor at its origin.
+    auto centroidsOfSegments = [&](bool amodal) {
+      SemanticVoxelMapConfig map_cfg;
+      map_cfg.voxel_size_m = 0.2;
+      SemanticVoxelMap map(map_cfg, labels);
+      ObjectExtractorConfig object_cfg;
+      object_cfg.tolerance_voxels = 2;
+      ObjectExtractor extractor(object_cfg, labels);
+      GraphBuilderConfig graph_cfg;
+      graph_cfg.min_views = 1;
+      graph_cfg.amodal_centroids = amodal;
+      GraphBuilder builder(graph_cfg, labels);
+      const ExtractorIndex index(map, extractor);
+      const KeyframeId id = 0;
+      auto record = builder.makeRecord(id, 0.0, Isometry3::Identity(), cloud, psg);
+      map.integrate(id, Isometry3::Identity(), cloud);
+      const ObjectUpdate upd = extractor.update(map);
+      builder.addKeyframe(std::move(record), index, upd.added, upd.updated, upd.removed);
+      builder.finalize(index);
+      std::map<SegmentId, Vec3> out;
+      for (const auto& s : builder.keyframes().at(id).segments) {
+        if (!s.object) continue;
+        const auto node = builder.graph().objects().find(*s.object);
+        if (node != builder.graph().objects().end()) out[s.segment] = node->second.centroid;
+      }
+      return out;
+    };
+    const auto amodal = centroidsOfSegments(true);
+    const auto visible = centroidsOfSegments(false);
     std::size_t b = 0;
     for (const auto& o : f.labels) {
       if (!io::kittiTypeClassName(o.type)) continue;
       const SegmentId seg = static_cast<SegmentId>(++b);
       if (o.type != "Car" || o.occluded != 0) continue;
-      std::vector<Vec3> pts;
-      for (const auto& lp : cloud.points) {
-        if (lp.segment == seg && lp.class_id == car) pts.push_back(lp.p_S.cast<double>());
-      }
-      ASSERT_GE(pts.size(), 5u) << stem << ": too few LiDAR points on the car";
-      const auto cluster = largestCluster(pts, 0.6);
-      Vec3 visible = Vec3::Zero();
-      for (const auto& p : cluster) visible += p;
-      visible /= static_cast<double>(cluster.size());
-      Vec3 ray = visible;
-      ray.z() = 0.0;
-      const Vec3 amodal = visible + ray.normalized() * (kMeanCarLength + kMeanCarWidth) / 4.0;
+      ASSERT_TRUE(amodal.count(seg)) << stem << ": the car's segment found no object";
+      ASSERT_TRUE(visible.count(seg)) << stem;
       const Vec3 truth = f.calib.T_rect_velo().inverse() * o.centreRect();  // velodyne frame
-      const double err_visible = (visible - truth).norm();
-      const double err = (amodal - truth).norm();
+      const double err_visible = (visible.at(seg) - truth).norm();
+      const double err = (amodal.at(seg) - truth).norm();
       std::printf(
-          "KITTI %s car at %.1f m: %zu points, visible-surface centroid off by %.2f m, "
-          "amodal centroid off by %.2f m\n",
-          stem, truth.norm(), cluster.size(), err_visible, err);
+          "KITTI %s car at %.1f m: visible-surface centroid off by %.2f m, amodal centroid "
+          "(graph2nav, amodal_centroids on) off by %.2f m\n",
+          stem, truth.norm(), err_visible, err);
       EXPECT_LT(err, 1.0) << stem << " car at " << truth.transpose();
-      EXPECT_LT(err_visible, 2.5) << stem;
+      EXPECT_LT(err, err_visible) << stem;
       ++cars;
     }
   }

@@ -12,9 +12,9 @@
 //     keeps its centroid.
 //  2. Footprint: the rectangle around the observed points, seen from above, whose edges most
 //     points lie close to (the closeness criterion of L-shape fitting for LiDAR vehicles, Zhang et
-//     al. 2017; yaw searched in yaw_step_deg steps) gives the object's axes a1, a2; the observed
-//     extents e1, e2 along them are taken between the extent_trim_fraction quantiles at each end
-//     (outliers).
+//     al. 2017; yaw searched in 5-degree steps, then yaw_step_deg steps around the best) gives the
+//     object's axes a1, a2; the observed extents e1, e2 along them are taken between the
+//     extent_trim_fraction quantiles at each end (outliers).
 //  3. Prior: the class's length goes to the axis where the assignment exceeds the prior least
 //     (relative excess); when both fit, to the axis that is longer than (length + width) / 2 (a
 //     rear view shows the width, a side view the length).
@@ -50,10 +50,10 @@ struct AmodalCentroidConfig {
   double min_view_concentration = 0.7;  // length of the mean unit view vector, in [0, 1]
   double min_axis_alignment = 0.25;     // |cos| between a footprint axis and the view, in [0, 1]
   double max_oversize_ratio = 1.5;      // observed / prior size beyond which no shift (>= 1)
-  std::size_t min_points = 10;
-  double yaw_step_deg = 1.0;           // footprint yaw search step, in (0, 45]
-  double extent_trim_fraction = 0.02;  // share of points left out at each end, in [0, 0.25]
-  void validate() const;               // throws std::invalid_argument naming the field
+  std::size_t min_points = 5;           // a car at 60 m is 8 LiDAR voxels of 20 cm
+  double yaw_step_deg = 1.0;            // footprint yaw search step, in (0, 45]
+  double extent_trim_fraction = 0.02;   // share of points left out at each end, in [0, 0.25]
+  void validate() const;                // throws std::invalid_argument naming the field
 };
 
 enum class AmodalOutcome {
