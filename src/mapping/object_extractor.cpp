@@ -434,6 +434,14 @@ void ObjectExtractor::finishObject(Object3D& obj, const ObjectSums& sums, double
 
 ObjectUpdate ObjectExtractor::rebuild(const SemanticVoxelMap& map) { return rebuildImpl(map); }
 
+namespace {
+constexpr std::size_t kRunsAhead = 4;
+void prefetchBytes(const void* p, std::size_t bytes) {
+  const char* c = static_cast<const char*>(p);
+  for (std::size_t off = 0; off < bytes; off += 64) __builtin_prefetch(c + off);
+}
+}  // namespace
+
 void ObjectExtractor::scanFull(const SemanticVoxelMap& map) {
   using Table = VoxelBlockTable<SemanticVoxelMap::VoxelData>;
   const Table& table = map.voxelTable();
@@ -471,28 +479,48 @@ void ObjectExtractor::scanFull(const SemanticVoxelMap& map) {
       }
     }
     groups.push_back(static_cast<std::uint32_t>(g1));
+    // 1. The records of the group's blocks in block order: each run read front to back, the
+    // runs and old states of the blocks ahead prefetched (they lie anywhere in the pools), into a
+    // buffer that stays in cache. (sort_tmp_ and members_ are free during a full pass.)
+    std::vector<CVoxel>& buffer = sort_tmp_;
+    std::vector<std::uint32_t>& buffer_start = members_;
+    buffer.clear();
+    buffer_start.resize(g1 - g0);
+    for (std::size_t b = g0; b < g1; ++b) {
+      if (b + kRunsAhead < nb) {
+        const ScanBlock& ahead = scan_[b + kRunsAhead];
+        prefetchBytes(ahead.run, bitCount(ahead.mask) * sizeof(SemanticVoxelMap::VoxelData));
+        const ScanOut& ahead_out = scan_out_[b + kRunsAhead];
+        prefetchBytes(ahead_out.state_run, bitCount(ahead_out.state_mask) * sizeof(VoxelState));
+      }
+      const ScanBlock& blk = scan_[b];
+      ScanOut& o = scan_out_[b];
+      buffer_start[b - g0] = static_cast<std::uint32_t>(buffer.size());
+      const SemanticVoxelMap::VoxelData* d = blk.run;
+      for (std::uint64_t m = blk.mask; m != 0; m &= m - 1, ++d) {
+        const unsigned local = static_cast<unsigned>(std::countr_zero(m));
+        CVoxel c;
+        if (!makeRecord(map, Table::voxelOf(blk.key, local), *d, c)) continue;
+        c.old_id = ((o.state_mask >> local) & 1) ? o.state_run[rankBelow(o.state_mask, local)].id
+                                                 : ObjectId{0};
+        o.object_mask |= 1ULL << local;
+        buffer.push_back(c);
+      }
+    }
+    // 2. Out in key order, column by column (a column's records are adjacent in the buffer).
     for (unsigned xl = 0; xl < 4; ++xl) {
       for (std::size_t g = 0; g + 1 < groups.size(); ++g) {
         for (unsigned yl = 0; yl < 4; ++yl) {
           const unsigned column = xl * 4 + yl;
           const unsigned shift = column * 4;
           for (std::uint32_t b = groups[g]; b < groups[g + 1]; ++b) {
-            const ScanBlock& blk = scan_[b];
             ScanOut& o = scan_out_[b];
             o.column_start[column] = static_cast<std::uint32_t>(vox.size());
-            for (std::uint64_t m = (blk.mask >> shift) & 15; m != 0; m &= m - 1) {
-              const unsigned local = shift + static_cast<unsigned>(std::countr_zero(m));
-              CVoxel c;
-              if (!makeRecord(map, Table::voxelOf(blk.key, local),
-                              blk.run[rankBelow(blk.mask, local)], c)) {
-                continue;
-              }
-              c.old_id = ((o.state_mask >> local) & 1)
-                             ? o.state_run[rankBelow(o.state_mask, local)].id
-                             : ObjectId{0};
-              o.object_mask |= 1ULL << local;
-              vox.push_back(c);
-            }
+            const std::uint64_t nibble = (o.object_mask >> shift) & 15;
+            if (nibble == 0) continue;
+            const CVoxel* src =
+                buffer.data() + buffer_start[b - g0] + rankBelow(o.object_mask, shift);
+            vox.insert(vox.end(), src, src + bitCount(nibble));
           }
         }
       }
