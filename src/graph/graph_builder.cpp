@@ -96,21 +96,30 @@ KeyframeRecord GraphBuilder::makeRecord(KeyframeId id, double stamp,
   }
   r.relations = psg.relations;
   // Two passes: count points per segment, then take every k-th point so the samples spread over
-  // the whole segment (deterministic).
+  // the whole segment (deterministic). Points come in raster / scan order, so a segment's points
+  // come in long runs: the first pass looks the segment up once per run and keeps the runs, the
+  // second visits only the sampled points of each run (no per-point table, no second full pass).
+  struct Run {
+    std::size_t begin, end, segment;
+  };
+  std::vector<Run> runs;
   std::vector<std::uint32_t> counts(psg.segments.size(), 0);
   std::vector<Vec3> sums(psg.segments.size(), Vec3::Zero());
-  std::vector<std::size_t> seg_of(cloud.points.size());
-  for (std::size_t k = 0; k < cloud.points.size(); ++k) {
-    const auto& p = cloud.points[k];
-    const auto it = index.find(p.segment);
+  const auto& points = cloud.points;
+  for (std::size_t k = 0; k < points.size();) {
+    const SegmentId seg = points[k].segment;
+    const auto it = index.find(seg);
     if (it == index.end()) {
       throw std::invalid_argument("GraphBuilder: keyframe " + std::to_string(id) +
-                                  ": labeled point on segment " + std::to_string(p.segment) +
+                                  ": labeled point on segment " + std::to_string(seg) +
                                   " that the 2D graph does not list");
     }
-    seg_of[k] = it->second;
-    ++counts[it->second];
-    sums[it->second] += p.p_S.cast<double>();
+    const std::size_t i = it->second;
+    Vec3& sum = sums[i];  // summed in point order, as one pass over all points would
+    const std::size_t begin = k;
+    for (; k < points.size() && points[k].segment == seg; ++k) sum += points[k].p_S.cast<double>();
+    counts[i] += static_cast<std::uint32_t>(k - begin);
+    runs.push_back(Run{begin, k, i});
   }
   std::vector<std::uint32_t> stride(counts.size(), 1), seen(counts.size(), 0);
   for (std::size_t i = 0; i < counts.size(); ++i) {
@@ -120,9 +129,15 @@ KeyframeRecord GraphBuilder::makeRecord(KeyframeId id, double stamp,
     stride[i] = std::max<std::uint32_t>(1, (counts[i] + cap - 1) / cap);
     r.segments[i].samples_S.reserve(std::min(counts[i], cap));
   }
-  for (std::size_t k = 0; k < cloud.points.size(); ++k) {
-    const std::size_t i = seg_of[k];
-    if (seen[i]++ % stride[i] == 0) r.segments[i].samples_S.push_back(cloud.points[k].p_S);
+  // The n-th point of a segment (over the whole cloud) is a sample when n % stride == 0.
+  for (const Run& run : runs) {
+    const std::uint32_t st = stride[run.segment];
+    const std::uint32_t n0 = seen[run.segment];
+    auto& samples = r.segments[run.segment].samples_S;
+    for (std::size_t k = run.begin + (st - n0 % st) % st; k < run.end; k += st) {
+      samples.push_back(points[k].p_S);
+    }
+    seen[run.segment] = n0 + static_cast<std::uint32_t>(run.end - run.begin);
   }
   return r;
 }

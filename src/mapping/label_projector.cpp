@@ -77,6 +77,21 @@ class SegmentLookup {
 
 LabeledCloud LabelProjector::fromDepth(const PinholeCamera& camera, const DepthImage& depth_m,
                                        const PanopticGraph2D& psg, const LabelSpace& labels) const {
+  LabeledCloud out;
+  fromDepth(camera, depth_m, psg, labels, out);
+  return out;
+}
+
+LabeledCloud LabelProjector::fromLidar(const LidarCamera& rig, const std::vector<Vec3f>& points_L,
+                                       const PanopticGraph2D& psg, const LabelSpace& labels) const {
+  LabeledCloud out;
+  fromLidar(rig, points_L, psg, labels, out);
+  return out;
+}
+
+void LabelProjector::fromDepth(const PinholeCamera& camera, const DepthImage& depth_m,
+                               const PanopticGraph2D& psg, const LabelSpace& labels,
+                               LabeledCloud& out) const {
   if (!depth_m.sameSize(camera.width(), camera.height())) {
     throw std::invalid_argument("label projector: depth image is " +
                                 sizeText(depth_m.width(), depth_m.height()) +
@@ -98,7 +113,8 @@ LabeledCloud LabelProjector::fromDepth(const PinholeCamera& camera, const DepthI
   const float cx = static_cast<float>(k.cx);
   const float cy = static_cast<float>(k.cy);
 
-  LabeledCloud out;
+  out.points.clear();
+  out.stats = ProjectionStats{};
   ProjectionStats& st = out.stats;
   out.points.reserve(static_cast<std::size_t>((depth_m.width() + stride - 1) / stride) *
                      static_cast<std::size_t>((depth_m.height() + stride - 1) / stride));
@@ -135,11 +151,11 @@ LabeledCloud LabelProjector::fromDepth(const PinholeCamera& camera, const DepthI
     }
   }
   st.kept = out.points.size();
-  return out;
 }
 
-LabeledCloud LabelProjector::fromLidar(const LidarCamera& rig, const std::vector<Vec3f>& points_L,
-                                       const PanopticGraph2D& psg, const LabelSpace& labels) const {
+void LabelProjector::fromLidar(const LidarCamera& rig, const std::vector<Vec3f>& points_L,
+                               const PanopticGraph2D& psg, const LabelSpace& labels,
+                               LabeledCloud& out) const {
   const PinholeCamera& cam = rig.camera();
   if (!psg.segment_ids.sameSize(cam.width(), cam.height())) {
     throw std::invalid_argument("label projector: panoptic image is " +
@@ -147,7 +163,8 @@ LabeledCloud LabelProjector::fromLidar(const LidarCamera& rig, const std::vector
                                 " but the camera is " + sizeText(cam.width(), cam.height()));
   }
   SegmentLookup segments(psg, labels);
-  LabeledCloud out;
+  out.points.clear();
+  out.stats = ProjectionStats{};
   ProjectionStats& st = out.stats;
   const std::size_t stride = static_cast<std::size_t>(config_.lidar_point_stride);
   out.points.reserve(points_L.size() / stride + 1);
@@ -182,7 +199,6 @@ LabeledCloud LabelProjector::fromLidar(const LidarCamera& rig, const std::vector
     out.points.push_back(LabeledPoint{pf, id, seg->class_id, seg->score});
   }
   st.kept = out.points.size();
-  return out;
 }
 
 }  // namespace g2n

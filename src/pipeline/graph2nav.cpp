@@ -1,8 +1,12 @@
 #include "g2n/pipeline/graph2nav.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace g2n {
 
@@ -10,6 +14,52 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+int bitsFor(std::uint64_t span) {
+  int b = 0;
+  while (b < 64 && (span >> b) != 0) ++b;
+  return b;
+}
+
+// Sorts by key, (x, y, z) lexicographic - the order std::sort with VoxelKey's operator< gives
+// (keys are unique, so any correct sort gives the same sequence). LSD radix sort on the key packed
+// relative to the voxels' min corner: a few linear passes instead of a comparison sort, which took
+// most of a region update at 5M voxels. Falls back to std::sort when the packed key would not fit
+// 63 bits (a map over 2^21 voxels along every axis).
+void sortByKey(std::vector<RegionVoxel>& voxels, std::vector<RegionVoxel>& tmp) {
+  if (voxels.size() < 2) return;
+  VoxelKey lo = voxels.front().key, hi = lo;
+  for (const auto& v : voxels) {
+    lo.x = std::min(lo.x, v.key.x), hi.x = std::max(hi.x, v.key.x);
+    lo.y = std::min(lo.y, v.key.y), hi.y = std::max(hi.y, v.key.y);
+    lo.z = std::min(lo.z, v.key.z), hi.z = std::max(hi.z, v.key.z);
+  }
+  auto span = [](std::int32_t a, std::int32_t b) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(b) - a);
+  };
+  const int bz = bitsFor(span(lo.z, hi.z)), by = bitsFor(span(lo.y, hi.y));
+  const int bits = bitsFor(span(lo.x, hi.x)) + by + bz;
+  if (bits > 63) {
+    std::sort(voxels.begin(), voxels.end(),
+              [](const RegionVoxel& a, const RegionVoxel& b) { return a.key < b.key; });
+    return;
+  }
+  auto packed = [&](const VoxelKey& k) {
+    return (span(lo.x, k.x) << (by + bz)) | (span(lo.y, k.y) << bz) | span(lo.z, k.z);
+  };
+  constexpr int kDigitBits = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
+  tmp.resize(voxels.size());
+  std::vector<std::size_t> offset(kBuckets);
+  for (int shift = 0; shift < bits; shift += kDigitBits) {
+    std::fill(offset.begin(), offset.end(), 0);
+    for (const auto& v : voxels) ++offset[(packed(v.key) >> shift) & (kBuckets - 1)];
+    std::size_t sum = 0;
+    for (auto& o : offset) sum += std::exchange(o, sum);
+    for (const auto& v : voxels) tmp[offset[(packed(v.key) >> shift) & (kBuckets - 1)]++] = v;
+    voxels.swap(tmp);
+  }
 }
 }  // namespace
 
@@ -60,13 +110,13 @@ KeyframeResult Graph2Nav::addKeyframe(const Keyframe& keyframe, const PanopticGr
   const auto t0 = Clock::now();
 
   auto t = Clock::now();
-  LabeledCloud cloud;
+  LabeledCloud& cloud = cloud_;
   if (rig_.kind == SensorKind::kRgbd) {
-    cloud = projector_.fromDepth(PinholeCamera(rig_.camera), keyframe.depth, psg, labels_);
+    projector_.fromDepth(PinholeCamera(rig_.camera), keyframe.depth, psg, labels_, cloud);
   } else {
     const LidarCamera lidar(PinholeCamera(rig_.camera), rig_.T_camera_lidar, rig_.lidar_min_range_m,
                             rig_.lidar_max_range_m);
-    cloud = projector_.fromLidar(lidar, keyframe.points_L, psg, labels_);
+    projector_.fromLidar(lidar, keyframe.points_L, psg, labels_, cloud);
   }
   KeyframeRecord record =
       builder_.makeRecord(keyframe.id, keyframe.stamp, keyframe.T_world_sensor, cloud, psg);
@@ -114,7 +164,14 @@ void Graph2Nav::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_world_
 }
 
 std::vector<RegionVoxel> Graph2Nav::fusedVoxels(int stride) const {
-  std::vector<RegionVoxel> out;
+  std::vector<RegionVoxel> out, scratch;
+  collectFusedVoxels(stride, out, scratch);
+  return out;
+}
+
+void Graph2Nav::collectFusedVoxels(int stride, std::vector<RegionVoxel>& out,
+                                   std::vector<RegionVoxel>& scratch) const {
+  out.clear();
   out.reserve(stride == 1 ? map_.numVoxels() : map_.numVoxels() / 8);
   auto keep = [stride](std::int32_t x) {
     return stride <= 1 || ((x % stride) + stride) % stride == 0;
@@ -125,14 +182,13 @@ std::vector<RegionVoxel> Graph2Nav::fusedVoxels(int stride) const {
     out.push_back(RegionVoxel{k, l.class_id});
   });
   // forEachVoxel's order is unspecified; sort so regions and exports are deterministic.
-  std::sort(out.begin(), out.end(),
-            [](const RegionVoxel& a, const RegionVoxel& b) { return a.key < b.key; });
-  return out;
+  sortByKey(out, scratch);
 }
 
 void Graph2Nav::updateRegions() {
   since_regions_ = 0;
-  builder_.updateRegions(fusedVoxels(), map_.voxelSize());
+  collectFusedVoxels(1, region_voxels_, sort_scratch_);
+  builder_.updateRegions(region_voxels_, map_.voxelSize());
 }
 
 void Graph2Nav::finalize() {

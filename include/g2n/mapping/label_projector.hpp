@@ -70,6 +70,14 @@ class LabelProjector {
                          const PanopticGraph2D& psg,
                          const LabelSpace& labels = LabelSpace::psg()) const;
 
+  // The same, into `out` (replaced; its capacity is kept). A caller that projects every keyframe
+  // keeps one cloud, so a frame's 300k points cost no allocation and no page faults. On a throw
+  // `out` holds an unspecified partial cloud.
+  void fromDepth(const PinholeCamera& camera, const DepthImage& depth_m, const PanopticGraph2D& psg,
+                 const LabelSpace& labels, LabeledCloud& out) const;
+  void fromLidar(const LidarCamera& rig, const std::vector<Vec3f>& points_L,
+                 const PanopticGraph2D& psg, const LabelSpace& labels, LabeledCloud& out) const;
+
  private:
   LabelProjectorConfig config_;
 };

@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "g2n/core/keyframe.hpp"
 #include "g2n/core/panoptic_graph.hpp"
@@ -84,6 +85,14 @@ class Graph2Nav {
   std::unique_ptr<Index> index_;
   LatencyStats latency_;
   std::size_t since_regions_ = 0;
+  void collectFusedVoxels(int stride, std::vector<RegionVoxel>& out,
+                          std::vector<RegionVoxel>& scratch) const;
+
+  // Per-frame and per-region-update buffers, kept so their pages are not faulted in (and zeroed
+  // by the kernel) again for every keyframe: 7 MB of projected points a frame, 2 x 16 bytes per
+  // map voxel for a region update.
+  LabeledCloud cloud_;
+  std::vector<RegionVoxel> region_voxels_, sort_scratch_;
 };
 
 }  // namespace g2n
