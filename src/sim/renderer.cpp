@@ -5,6 +5,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -109,6 +113,50 @@ Rgb8 classColor(ClassId c, std::uint64_t instance) {
   };
   return Rgb8{static_cast<std::uint8_t>(ch(0)), static_cast<std::uint8_t>(ch(8)),
               static_cast<std::uint8_t>(ch(16))};
+}
+
+// Lambert-like shade and distance fog of the 16 hits of a packet (garbage for lanes without a
+// hit; they are not used). The arithmetic is exactly that of Eigen's n.normalize() and
+// n.dot(light) on Vector3f (sums x + (y + z), n / |n| only when |n|^2 > 0), done four lanes at a
+// time; the sign of n does not matter under the absolute value.
+void shadePacket(const RTCRayHit16& rh, const Eigen::Vector3f& light, float* shade, float* fog) {
+#if defined(__SSE2__)
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), sign = _mm_set1_ps(-0.0f);
+  const __m128 lx = _mm_set1_ps(light.x()), ly = _mm_set1_ps(light.y()),
+               lz = _mm_set1_ps(light.z());
+  for (int q = 0; q < 16; q += 4) {
+    __m128 nx = _mm_loadu_ps(rh.hit.Ng_x + q), ny = _mm_loadu_ps(rh.hit.Ng_y + q),
+           nz = _mm_loadu_ps(rh.hit.Ng_z + q);
+    const __m128 sq =
+        _mm_add_ps(_mm_mul_ps(nx, nx), _mm_add_ps(_mm_mul_ps(ny, ny), _mm_mul_ps(nz, nz)));
+    const __m128 positive = _mm_cmpgt_ps(sq, zero);
+    const __m128 len =
+        _mm_or_ps(_mm_and_ps(positive, _mm_sqrt_ps(sq)), _mm_andnot_ps(positive, one));
+    nx = _mm_div_ps(nx, len);
+    ny = _mm_div_ps(ny, len);
+    nz = _mm_div_ps(nz, len);
+    const __m128 cosine =
+        _mm_add_ps(_mm_mul_ps(nx, lx), _mm_add_ps(_mm_mul_ps(ny, ly), _mm_mul_ps(nz, lz)));
+    _mm_store_ps(shade + q,
+                 _mm_add_ps(_mm_set1_ps(0.45f),
+                            _mm_mul_ps(_mm_set1_ps(0.55f), _mm_andnot_ps(sign, cosine))));
+    const __m128 t = _mm_loadu_ps(rh.ray.tfar + q);
+    _mm_store_ps(fog + q, _mm_div_ps(one, _mm_add_ps(one, _mm_mul_ps(_mm_set1_ps(0.01f), t))));
+  }
+#else
+  for (int i = 0; i < 16; ++i) {
+    float nx = rh.hit.Ng_x[i], ny = rh.hit.Ng_y[i], nz = rh.hit.Ng_z[i];
+    const float sq = nx * nx + (ny * ny + nz * nz);
+    if (sq > 0.0f) {
+      const float len = std::sqrt(sq);
+      nx /= len;
+      ny /= len;
+      nz /= len;
+    }
+    shade[i] = 0.45f + 0.55f * std::abs(nx * light.x() + (ny * light.y() + nz * light.z()));
+    fog[i] = 1.0f / (1.0f + 0.01f * rh.ray.tfar[i]);
+  }
+#endif
 }
 
 void checkDevice(RTCDevice device, const char* what) {
@@ -287,6 +335,7 @@ void Renderer::renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_world_c
     ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) RTCRayHit16 rh;
     alignas(64) int valid[16];
+    alignas(16) float shade[16], fog[16];
     for (int ty = rows.begin(); ty < rows.end(); ++ty) {
       for (int tx = 0; tx < tiles_x; ++tx) {
         for (int i = 0; i < 16; ++i) {
@@ -310,6 +359,7 @@ void Renderer::renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_world_c
           rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
         }
         rtcIntersect16(valid, impl.scene, &ctx, &rh);
+        shadePacket(rh, light, shade, fog);
         for (int i = 0; i < 16; ++i) {
           if (!valid[i]) continue;
           const int u = tx * 4 + (i & 3), v = ty * 4 + (i >> 2);
@@ -324,17 +374,12 @@ void Renderer::renderRgbd(const RgbdSensorSpec& spec, const Isometry3& T_world_c
           }
           depth_true[px] = rh.ray.tfar[i];
           ids[px] = static_cast<std::uint32_t>(impl.instance_of_geom[g]);
-          Eigen::Vector3f n(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
-          n.normalize();
-          const Eigen::Vector3f d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
-          if (n.dot(d) > 0) n = -n;
-          const float shade = 0.45f + 0.55f * std::abs(n.dot(light));
-          const float fog = 1.0f / (1.0f + 0.01f * rh.ray.tfar[i]);
           const Rgb8 base = impl.color_of_geom[g];
+          const float shade_i = shade[i], fog_i = fog[i];
           const auto mix = [&](std::uint8_t c) {
             // min/max instead of std::clamp: branch-free, same value for every finite input.
             return static_cast<std::uint8_t>(std::min(
-                std::max(static_cast<float>(c) * shade * fog + 200.0f * (1.0f - fog), 0.0f),
+                std::max(static_cast<float>(c) * shade_i * fog_i + 200.0f * (1.0f - fog_i), 0.0f),
                 255.0f));
           };
           rgb[px] = Rgb8{mix(base.r), mix(base.g), mix(base.b)};
