@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -88,6 +90,29 @@ EvalReport evaluate(const io::GroundTruth& gt, const SceneGraph& graph,
     in_view = objectsInView(gt, *rig, config.visibility);
     report.visibility_filtered = true;
   }
+  const bool frames_have_pixels =
+      keyframes_2d && !keyframes_2d->empty() &&
+      std::all_of(keyframes_2d->begin(), keyframes_2d->end(),
+                  [](const KeyframeRelations2D& kf) { return !kf.pixels.empty(); });
+  if (frames_have_pixels) {
+    // The simulator's true images list what each keyframe really shows (occlusion included): an
+    // object hidden behind others in every keyframe is out of view, whatever its centroid does.
+    // Only frame truth with pixel counts (simulator, since session 4) is taken as that complete
+    // record; older or hand-written frames.jsonl files keep the geometric filter alone.
+    std::map<std::uint64_t, int> views;
+    for (const auto& kf : *keyframes_2d) {
+      for (const std::uint64_t instance : kf.visible) ++views[instance];
+    }
+    std::set<std::uint64_t> seen;
+    for (const auto& [instance, n] : views) {
+      if (n >= config.visibility.min_views && (!in_view || in_view->count(instance))) {
+        seen.insert(instance);
+      }
+    }
+    in_view = std::move(seen);
+    report.visibility_filtered = true;
+    report.occlusion_filtered = true;
+  }
   ObjectMatchConfig match_config;
   match_config.selection = config.selection;
   match_config.gate_m = config.gate_m.value_or(
@@ -158,6 +183,7 @@ nlohmann::json toJson(const EvalReport& r) {
   j["environment"] = std::string(toString(r.environment));
   j["selection"] = std::string(toString(r.selection));
   j["visibility_filtered"] = r.visibility_filtered;
+  j["occlusion_filtered"] = r.occlusion_filtered;
 
   const auto& o = r.objects;
   json per_class = json::object();

@@ -66,9 +66,10 @@ NoiseProfile cleanProfile() {
   return p;
 }
 
-// Calibrated on the synthetic calibration room (tests/sim/test_psg_emulator_calibration.cpp):
-// single-frame relation accuracy 58.7 %, single-image centroid error 0.45 m at 2-6 m
-// (docs/noise_profiles.md).
+// Calibrated on the synthetic calibration room (tests/sim/test_psg_emulator_calibration.cpp),
+// viewed like the tours (1.0 m high, 10 deg down, 1-8 m): single-frame relation accuracy 64.8 %
+// on pairs that appear (both >= 32x32 px; 56.9 % on all visible pairs), single-image centroid
+// error 0.53 m (docs/noise_profiles.md).
 NoiseProfile psgformerProfile() {
   NoiseProfile p;
   p.name = "psgformer";

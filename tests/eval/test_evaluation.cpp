@@ -84,6 +84,31 @@ TEST(Evaluation, ReportCombinesAllParts) {
   EXPECT_NE(text.find("2D graph baseline"), std::string::npos);
 }
 
+TEST(Evaluation, FrameTruthWithPixelsDropsObjectsNoKeyframeShows) {
+  // Object 3 (the tv) is in no keyframe's true image, 1 and 2 are in two: the tv leaves recall and
+  // its relation is no longer evaluated. Without pixel counts the same frames filter nothing.
+  auto kfs = keyframes2d();
+  kfs.push_back(kfs[0]);
+  kfs[1].frame = 1;
+  for (auto& kf : kfs) {
+    kf.visible = {1, 2};
+    kf.pixels = {{1, 4000}, {2, 4000}};
+  }
+  const auto r =
+      evaluate(groundTruth(), graph(), observations(), std::nullopt, {}, LabelSpace::psg(), kfs);
+  EXPECT_TRUE(r.visibility_filtered);
+  EXPECT_TRUE(r.occlusion_filtered);
+  EXPECT_EQ(r.objects.gt_objects, 2u);
+  EXPECT_EQ(r.relations.gt_relations, 1u);
+  EXPECT_EQ(toJson(r)["occlusion_filtered"], true);
+  for (auto& kf : kfs) kf.pixels.clear();
+  const auto old =
+      evaluate(groundTruth(), graph(), observations(), std::nullopt, {}, LabelSpace::psg(), kfs);
+  EXPECT_FALSE(old.occlusion_filtered);
+  EXPECT_EQ(old.objects.gt_objects, 3u);
+  EXPECT_EQ(old.relations.gt_relations, 2u);
+}
+
 TEST(Evaluation, OutdoorGateAndNoObservations) {
   auto gt = groundTruth();
   gt.regions[0].kind = "area";

@@ -34,6 +34,9 @@ struct EvalReport {
   Environment environment = Environment::kIndoor;
   ObjectSelection selection = ObjectSelection::kLarge;
   bool visibility_filtered = false;  // false when no rig/poses were available
+  // In view also needs the object visible (>= visible_min_pixels true pixels, gt/frames.jsonl) in
+  // at least VisibilityConfig::min_views keyframes: true when every keyframe_2d lists pixels.
+  bool occlusion_filtered = false;
   ObjectMetrics objects;
   RelationMetrics relations;
   RegionMetrics regions;
@@ -48,6 +51,8 @@ struct EvalReport {
 };
 
 // `rig`: sensor calibration for the in-view filter (nullopt: every evaluated object counts).
+// With `keyframes_2d` that list pixels (the simulator's frame truth) the filter also drops
+// objects that fewer than min_views keyframes really show (occluded).
 // `observations`: nullopt leaves the single-image baseline out; `keyframes_2d` (the sequence's
 // 2D graphs on true instances, loadKeyframeRelations2D): nullopt leaves the 2D-graph baseline out.
 EvalReport evaluate(
