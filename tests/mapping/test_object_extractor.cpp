@@ -335,6 +335,114 @@ TEST(ObjectExtractor, RandomDirtySetsIncrementalEqualsFull) {
   }
 }
 
+// The full pass (blocks sorted by key, read column by column) against a plain reference: every
+// voxel's label from the map, breadth-first components of same-class voxels within the tolerance
+// (Chebyshev) over a hash set. Random voxels across many blocks and both signs of every axis,
+// some with more classes than the inline slots, tolerance 1 and 2, with and without a minimum
+// probability: the same voxel sets, classes, centroids and confidences.
+TEST(ObjectExtractor, FullPassEqualsReferenceClusteringOnRandomMaps) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const std::vector<ClassId> classes = {
+      labels.requireClass("chair"), labels.requireClass("couch"), labels.requireClass("bed"),
+      labels.requireClass("floor-other-merged"), labels.requireClass("potted plant")};
+  const double s = 0.05;
+  for (int trial = 0; trial < 6; ++trial) {
+    std::mt19937 rng(100 + trial);
+    SemanticVoxelMapConfig map_cfg;
+    map_cfg.voxel_size_m = s;
+    SemanticVoxelMap map(map_cfg, labels);
+    LabeledCloud cloud;
+    // Clumps of voxels (so components of all sizes form) around random centres.
+    for (int clump = 0; clump < 40; ++clump) {
+      const int cx = static_cast<int>(rng() % 80) - 40, cy = static_cast<int>(rng() % 80) - 40,
+                cz = static_cast<int>(rng() % 30) - 15;
+      const ClassId c = classes[rng() % 4];
+      const int n = 1 + static_cast<int>(rng() % 60);
+      for (int i = 0; i < n; ++i) {
+        const VoxelKey k{cx + static_cast<int>(rng() % 7) - 3, cy + static_cast<int>(rng() % 7) - 3,
+                         cz + static_cast<int>(rng() % 7) - 3};
+        const int classes_here = (rng() % 10 == 0) ? 5 : 1 + static_cast<int>(rng() % 2);
+        for (int j = 0; j < classes_here; ++j) {
+          const ClassId cj = j == 0 ? c : classes[rng() % classes.size()];
+          const Vec3 p = voxelCenter(k, s);
+          cloud.points.push_back(LabeledPoint{p.cast<float>(), static_cast<SegmentId>(1 + j), cj,
+                                              0.2f + 0.1f * static_cast<float>(rng() % 8)});
+        }
+      }
+    }
+    map.integrate(1, Isometry3::Identity(), cloud);
+
+    for (const int tol : {1, 2}) {
+      for (const double min_p : {0.0, 0.12}) {
+        ObjectExtractorConfig cfg;
+        cfg.split_instances = false;
+        cfg.tolerance_voxels = tol;
+        cfg.min_voxels = 3;
+        cfg.min_probability = min_p;
+        ObjectExtractor ex(cfg, labels);
+        ex.rebuild(map);
+
+        // Reference.
+        std::map<VoxelKey, VoxelLabel> taking_part;
+        map.forEachVoxel([&](const VoxelKey& k, const VoxelLabel& l) {
+          if (ex.isObjectClass(l.class_id) && l.probability >= min_p) taking_part.emplace(k, l);
+        });
+        std::set<VoxelKey> seen;
+        std::set<std::vector<VoxelKey>> expected;
+        std::map<std::vector<VoxelKey>, std::pair<Vec3, double>> expected_stats;
+        for (const auto& [start, start_label] : taking_part) {
+          if (!seen.insert(start).second) continue;
+          std::vector<VoxelKey> comp = {start};
+          for (std::size_t q = 0; q < comp.size(); ++q) {
+            const VoxelKey c = comp[q];
+            for (int dx = -tol; dx <= tol; ++dx)
+              for (int dy = -tol; dy <= tol; ++dy)
+                for (int dz = -tol; dz <= tol; ++dz) {
+                  const VoxelKey nk{c.x + dx, c.y + dy, c.z + dz};
+                  auto it = taking_part.find(nk);
+                  if (it == taking_part.end() || it->second.class_id != start_label.class_id ||
+                      seen.count(nk))
+                    continue;
+                  seen.insert(nk);
+                  comp.push_back(nk);
+                }
+          }
+          if (comp.size() < cfg.min_voxels) continue;
+          std::sort(comp.begin(), comp.end());
+          Vec3 wsum = Vec3::Zero();
+          double w = 0.0, p = 0.0;
+          for (const VoxelKey& k : comp) {
+            const VoxelLabel& l = taking_part.at(k);
+            wsum += l.weight * voxelCenter(k, s);
+            w += l.weight;
+            p += l.probability;
+          }
+          expected_stats[comp] = {wsum / w, p / static_cast<double>(comp.size())};
+          expected.insert(std::move(comp));
+        }
+        std::set<std::vector<VoxelKey>> got;
+        for (const auto& [id, o] : ex.objects()) {
+          ASSERT_TRUE(std::is_sorted(o.voxels.begin(), o.voxels.end()));
+          got.insert(o.voxels);
+          auto it = expected_stats.find(o.voxels);
+          if (it == expected_stats.end()) continue;  // reported below as a set mismatch
+          EXPECT_EQ(o.class_id, taking_part.at(o.voxels.front()).class_id);
+          EXPECT_LT((o.centroid - it->second.first).norm(), 1e-9);
+          EXPECT_NEAR(o.confidence, it->second.second, 1e-8);
+          for (const VoxelKey& k : o.voxels) ASSERT_EQ(ex.objectAt(k), std::optional(id));
+        }
+        EXPECT_EQ(got, expected) << "trial " << trial << " tol " << tol << " min_p " << min_p;
+        EXPECT_GT(expected.size(), min_p == 0.0 ? 5u : 1u);
+        // A second full pass over the same map keeps every id and reports nothing.
+        const auto before = ex.objects();
+        EXPECT_TRUE(ex.rebuild(map).empty());
+        ASSERT_EQ(ex.objects().size(), before.size());
+        for (const auto& [id, o] : before) EXPECT_EQ(ex.objects().at(id).voxels, o.voxels);
+      }
+    }
+  }
+}
+
 TEST(ObjectExtractor, ConfigErrorsNameTheField) {
   const LabelSpace& labels = LabelSpace::psg();
   ObjectExtractorConfig cfg;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -367,6 +368,73 @@ TEST(VoxelBlockTable, MatchesStdUnorderedMapUnderRandomInsertErase) {
   EXPECT_TRUE(table.empty());
   EXPECT_EQ(table.find(randomKey()), nullptr);
   EXPECT_EQ(table.memoryBytes(), 0u);
+}
+
+// The block-level interface: forEachBlock / findBlock see the same voxels as forEach / find, and
+// a table cleared (storage kept) and rebuilt with insertBlock holds the same contents and keeps
+// working under random inserts and erasures.
+TEST(VoxelBlockTable, BlockInterfaceAgreesWithPerVoxelInterface) {
+  using Table = VoxelBlockTable<std::uint32_t>;
+  Table table;
+  std::unordered_map<std::uint64_t, std::uint32_t> ref;
+  std::mt19937_64 rng(11);
+  auto randomKey = [&] {
+    return PackedVoxelKey::pack(VoxelKey{static_cast<int>(rng() % 30) - 15,
+                                         static_cast<int>(rng() % 30) - 15,
+                                         static_cast<int>(rng() % 12) - 6});
+  };
+  for (int i = 0; i < 20000; ++i) {
+    const std::uint64_t k = randomKey();
+    *table.findOrInsert(k).first = static_cast<std::uint32_t>(i);
+    ref[k] = static_cast<std::uint32_t>(i);
+  }
+  // Blocks as (key, mask, values in mask-bit order).
+  std::map<std::uint64_t, std::pair<std::uint64_t, std::vector<std::uint32_t>>> blocks;
+  std::size_t voxels = 0;
+  table.forEachBlock([&](std::uint64_t block, std::uint64_t mask, const std::uint32_t* run) {
+    ASSERT_NE(mask, 0u);
+    ASSERT_EQ(Table::blockOf(block), block);
+    std::vector<std::uint32_t> values;
+    for (std::uint64_t m = mask; m != 0; m &= m - 1) {
+      const std::uint64_t key = Table::voxelOf(block, static_cast<unsigned>(std::countr_zero(m)));
+      ASSERT_EQ(Table::blockOf(key), block);
+      EXPECT_EQ(ref.at(key), *run);
+      values.push_back(*run++);
+    }
+    voxels += values.size();
+    std::uint64_t found_mask = 0;
+    EXPECT_NE(table.findBlock(block, found_mask), nullptr);
+    EXPECT_EQ(found_mask, mask);
+    blocks[block] = {mask, std::move(values)};
+  });
+  EXPECT_EQ(voxels, ref.size());
+  std::uint64_t absent_mask = 1;
+  EXPECT_EQ(table.findBlock(PackedVoxelKey::pack(VoxelKey{400, 400, 400}), absent_mask), nullptr);
+  EXPECT_EQ(absent_mask, 0u);
+
+  table.clearKeepCapacity();
+  EXPECT_TRUE(table.empty());
+  EXPECT_EQ(table.find(ref.begin()->first), nullptr);
+  for (const auto& [block, mv] : blocks) {
+    std::uint32_t* run = table.insertBlock(block, mv.first);
+    std::copy(mv.second.begin(), mv.second.end(), run);
+  }
+  expectSameContents(table, ref);
+  const auto first = *blocks.begin();
+  EXPECT_THROW(table.insertBlock(first.first, first.second.first), std::logic_error);
+  EXPECT_THROW(table.insertBlock(PackedVoxelKey::pack(VoxelKey{800, 0, 0}), 0),
+               std::invalid_argument);
+  expectSameContents(table, ref);
+  for (int i = 0; i < 50000; ++i) {
+    const std::uint64_t k = randomKey();
+    if (rng() % 2 == 0) {
+      EXPECT_EQ(table.erase(k), ref.erase(k) == 1);
+    } else {
+      *table.findOrInsert(k).first += 3;
+      ref[k] += 3;
+    }
+  }
+  expectSameContents(table, ref);
 }
 
 TEST(PackedVoxelKey, RoundTripsAndOrdersLikeVoxelKey) {
