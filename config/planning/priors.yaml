@@ -9,6 +9,14 @@
 # PSG has no "desk": desks are "table-merged" (stuff) and kitchen/dining tables "dining table".
 # Large classes not listed for a target get `default_weight`.
 #
+# `context` is the relational part: small objects that co-occur with the target. A large object
+# that carries or stands beside one of them (a relation in the scene graph: "cup on
+# dining_table_2", or through its relation group: "chair_5 in front of dining_table_2") has its
+# weight multiplied by 1 + the boosts of the distinct context classes found there. Only the
+# relations mode of the planner can see this (without relations it does not know what a small
+# object stands on), and the search scenarios place the target with the same factor over the
+# world's ground-truth relations, so the target is "placed by relational priors".
+#
 # Sources: everyday experience in offices and homes, as SayNav's LLM would rank them (SayNav
 # paper, §4: "first check the desk and then the bed to find the laptop").
 format: g2n-priors/1
@@ -50,3 +58,8 @@ targets:
     bed: {weight: 0.15, place: on}
     couch: {weight: 0.10, place: on}
     dining table: {weight: 0.10, place: on}
+context:
+  # A water bottle stands where someone drinks or works: next to cups, glasses, bowls, a laptop.
+  bottle: {cup: 1.5, wine glass: 1.5, bowl: 1.0, laptop: 1.0}
+  # A backpack is left at the desk its owner works at: laptop, books, keyboard and mouse there.
+  backpack: {laptop: 2.0, book: 1.0, keyboard: 1.0, mouse: 0.5}

@@ -28,6 +28,7 @@ void SearchEpisodeConfig::validate() const {
   if (!(inspect_range_m > 0)) bad("inspect_range_m", "must be > 0");
   if (!(planning_time_s >= 0)) bad("planning_time_s", "must be >= 0");
   if (!(max_time_s > 0)) bad("max_time_s", "must be > 0");
+  if (!(found_range_m >= 0) || !std::isfinite(found_range_m)) bad("found_range_m", "must be >= 0");
   if (!(view_range_m > 0)) bad("view_range_m", "must be > 0");
   if (!(voxel_size_m > 0)) bad("voxel_size_m", "must be > 0");
   if (pixel_stride < 1) bad("pixel_stride", "must be >= 1");
@@ -85,7 +86,8 @@ class Episode {
         gt_(s.world->groundTruth()),
         T_base_camera_(sim::baseToCamera(c.camera_height_m, c.camera_pitch_deg)),
         target_class_id_(LabelSpace::psg().requireClass(s.target_class)),
-        planner_(planner) {
+        planner_(planner),
+        context_(contextPlanner(c)) {
     const auto& occ = *s.occupancy;
     nav_ = planning::NavGrid(occ.origin(), occ.resolution(), occ.width(), occ.height());
     obstacle_.assign(static_cast<std::size_t>(occ.width()) * occ.height(), 0);
@@ -111,6 +113,7 @@ class Episode {
     }
     xy_ = s.start_xy;
     yaw_ = s.start_yaw;
+    if (const auto* t = s.world->find(s.target_instance)) target_xy_ = t->gt.centroid.head<2>();
   }
 
   SearchEpisodeResult run() {
@@ -166,6 +169,11 @@ class Episode {
   }
 
  private:
+  static planning::HeuristicPlanner contextPlanner(const SearchEpisodeConfig& c) {
+    planning::HeuristicPlannerConfig hc = c.heuristic;
+    hc.use_relations = c.use_relations;
+    return planning::HeuristicPlanner(hc, planning::PriorTable::defaults());
+  }
   static SensorRig makeRig(const PinholeIntrinsics& k) {
     SensorRig rig;
     rig.kind = SensorKind::kRgbd;
@@ -212,9 +220,16 @@ class Episode {
     for (int y = 0; y < frame.instance_ids.height(); ++y)
       for (int x = 0; x < frame.instance_ids.width(); ++x)
         target_px += frame.instance_ids(x, y) == s_.target_instance ? 1 : 0;
+    // Found: the 2D graph names the target from close enough (found_range_m) to confirm it.
+    const double target_dist = (target_xy_ - xy_).norm();
+    bool far_detection = false;
     for (std::size_t i = 0; i < em.graph.segments.size(); ++i) {
       if (em.graph.segments[i].class_id == target_class_id_ && i < em.sources.size() &&
           em.sources[i].instance == s_.target_instance) {
+        if (c_.found_range_m > 0 && target_dist > c_.found_range_m) {
+          far_detection = true;
+          continue;
+        }
         found_ = true;
         r_.found_by = event;
       }
@@ -234,7 +249,15 @@ class Episode {
     markSeen(T_world_camera);
     point(found_ ? "found" : event);
     if (found_) {
-      log("target detected in keyframe " + std::to_string(id) + " (" + event + ")");
+      std::snprintf(buf, sizeof buf, "target detected in keyframe %zu (%s), %.1f m away",
+                    static_cast<std::size_t>(id), event.c_str(), target_dist);
+      log(buf);
+    } else if (far_detection) {
+      std::snprintf(buf, sizeof buf,
+                    "(truth) target detected in keyframe %zu (%s) from %.1f m: beyond the %.1f m "
+                    "found range, not counted",
+                    static_cast<std::size_t>(id), event.c_str(), target_dist, c_.found_range_m);
+      log(buf);
     } else if (target_px > 0) {
       log("(truth) target shows " + std::to_string(target_px) + " px in keyframe " +
           std::to_string(id) + " (" + event + ") from " + fmtXY(xy_) + ", not detected");
@@ -381,9 +404,29 @@ class Episode {
     if (objects.empty()) return nav_.nearestFree(fallback, 2.0);
     std::vector<planning::ViewTarget> targets;
     for (const ObjectNode* o : objects) targets.push_back(planning::ViewTarget::of(*o));
-    const auto ranked = planning::rankViewpoints(nav_, sightGrid(), targets, xy_, view_);
+    auto ranked = planning::rankViewpoints(nav_, sightGrid(), targets, xy_, view_);
+    // A second look at an anchor stands elsewhere: what the first missed was probably hidden
+    // behind the anchor itself (a bottle beside a refrigerator, seen from the other side).
+    const ObjectNode& anchor = *objects.front();
+    std::vector<Vec2> before;
+    for (const auto& [cls, p] : viewpoints_used_)
+      if (cls.first == anchor.class_name && (cls.second - anchor.centroid.head<2>()).norm() < 1.0)
+        before.push_back(p);
+    if (!before.empty()) {
+      // Farthest from the earlier standing points first (in 0.5 m steps, then the usual order).
+      auto apart = [&](const planning::Viewpoint& v) {
+        double d = 1e9;
+        for (const Vec2& p : before) d = std::min(d, (v.xy - p).norm());
+        return v.sees_anchor ? std::floor(d / 0.5) : -1.0;
+      };
+      std::stable_sort(ranked.begin(), ranked.end(),
+                       [&](const planning::Viewpoint& a, const planning::Viewpoint& b) {
+                         return apart(a) > apart(b);
+                       });
+    }
     for (std::size_t i = 0; i < ranked.size() && i < 8; ++i) {
       if (planning::planGridPath(nav_, xy_, ranked[i].xy, 0.2)) {
+        viewpoints_used_.push_back({{anchor.class_name, anchor.centroid.head<2>()}, ranked[i].xy});
         std::snprintf(buf, sizeof buf, "viewpoint %s sees %zu of %zu", fmtXY(ranked[i].xy).c_str(),
                       ranked[i].sees.size(), targets.size());
         log(buf);
@@ -438,12 +481,31 @@ class Episode {
     r_.llm_latency_s += out.llm_latency_s;
     if (out.source == "fallback-heuristic") ++r_.llm_fallbacks;
     planned_large_ = largeIds();
+    planned_context_ = context_.contextFactors(g2n_.graph(), s_.target_class);
     std::snprintf(buf, sizeof buf, "plan %zu (%s): %zu steps over %zu large objects, %zu inspected",
                   r_.plans, out.source.c_str(), out.plan.steps.size(), planned_large_.size(),
                   st.inspected.size());
     log(buf);
     for (const auto& n : out.notes) log("  planner: " + n);
+    logGraph();
     return std::move(out.plan);
+  }
+
+  // The graph the plan saw: small objects and relations (what the relations mode can use).
+  void logGraph() {
+    const SceneGraph& g = g2n_.graph();
+    std::string small;
+    for (const auto& [id, o] : g.objects())
+      if (!o.is_large) small += (small.empty() ? "" : ", ") + o.name;
+    log("  graph: small objects: " + (small.empty() ? std::string("none") : small));
+    std::string rels;
+    for (const RelationEdge& r : g.relations()) {
+      const ObjectNode* a = g.findObject(r.subject);
+      const ObjectNode* b = g.findObject(r.object);
+      if (!a || !b) continue;
+      rels += (rels.empty() ? "" : "; ") + a->name + " " + r.predicate_name + " " + b->name;
+    }
+    log("  graph: relations: " + (rels.empty() ? std::string("none") : rels));
   }
 
   const ObjectNode* byName(const std::string& name) const {
@@ -520,8 +582,23 @@ class Episode {
           log("graph grew by " + std::to_string(fresh) + " large objects: replanning");
           return;
         }
+        if (contextChanged()) {
+          log("relational context changed: replanning");
+          return;
+        }
       }
     }
+  }
+
+  // New or stronger co-occurrence evidence (a laptop now seen on a table) since the plan: only
+  // in the relations mode, where the planner can read it.
+  bool contextChanged() const {
+    for (const auto& [id, f] : context_.contextFactors(g2n_.graph(), s_.target_class)) {
+      const auto it = planned_context_.find(id);
+      if ((it == planned_context_.end() || f > it->second + 1e-9) && !inspectedNow().count(id))
+        return true;
+    }
+    return false;
   }
 
   void lookAtPending(const std::vector<ObjectId>& ids, const planning::PlanStep* look = nullptr) {
@@ -641,15 +718,20 @@ class Episode {
   planning::NavGrid nav_, sight_;
   planning::ViewpointConfig view_;
   std::map<ObjectId, int> missed_;  // looks that did not see a covered object
+  // Where the robot stood to look at an anchor (class, position): a second look stands elsewhere.
+  std::vector<std::pair<std::pair<std::string, Vec2>, Vec2>> viewpoints_used_;
   std::vector<std::uint8_t> obstacle_, seen_;
   Vec2 xy_ = Vec2::Zero();
   double yaw_ = 0.0;
+  Vec2 target_xy_ = Vec2::Zero();  // ground truth: only for the found check and the log
   double since_dist_ = 0.0, since_angle_ = 0.0;
   KeyframeId next_id_ = 1;
   bool found_ = false;
   std::set<ObjectId> inspected_;
   std::vector<std::pair<std::string, Vec2>> inspected_xy_;
   std::set<ObjectId> planned_large_;
+  planning::HeuristicPlanner context_;  // reads the relational context for the replan check
+  std::map<ObjectId, double> planned_context_;
   SearchEpisodeResult r_;
 };
 

@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "g2n/planning/heuristic_planner.hpp"
 #include "g2n/sim/simulate.hpp"
 #include "g2n/sim/world_builder.hpp"
 
@@ -111,6 +112,43 @@ sim::WorldSpec searchApartment() {
   return w;
 }
 
+// The relational context of a large object in the world's ground truth, by the planner's rule
+// (HeuristicPlanner::contextClassesOf): small things related to it or to a large object of its
+// relation group (chair – table – chair).
+std::vector<std::string> contextClasses(const sim::World& world, const sim::WorldObject& anchor) {
+  const auto& labels = LabelSpace::psg();
+  static const std::vector<std::string> kGroupPredicates =
+      planning::HeuristicPlannerConfig{}.coverage_predicates;
+  auto large = [&](std::uint64_t i) {
+    const auto* o = world.find(i);
+    return o && o->gt.is_large && labels.isThing(o->gt.class_id) && !o->is_ground &&
+           !o->is_overhead;
+  };
+  std::vector<std::uint64_t> group{anchor.gt.instance};
+  for (std::size_t k = 0; k < group.size(); ++k) {
+    for (const auto& r : world.relations) {
+      if (r.subject != group[k] && r.object != group[k]) continue;
+      if (std::find(kGroupPredicates.begin(), kGroupPredicates.end(), r.predicate_name) ==
+          kGroupPredicates.end())
+        continue;
+      const std::uint64_t other = r.subject == group[k] ? r.object : r.subject;
+      if (large(other) && std::find(group.begin(), group.end(), other) == group.end())
+        group.push_back(other);
+    }
+  }
+  std::vector<std::string> out;
+  for (const auto& r : world.relations) {
+    for (const std::uint64_t member : group) {
+      if (r.subject != member && r.object != member) continue;
+      const auto* o = world.find(r.subject == member ? r.object : r.subject);
+      if (o && !o->gt.is_large && labels.isThing(o->gt.class_id)) out.push_back(o->gt.class_name);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 }  // namespace
 
 const std::vector<std::string>& searchWorldNames() {
@@ -162,7 +200,7 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
       listed = listed || e.anchor_class == obj.gt.class_name;
     if (!listed || w <= 0) continue;  // only anchors the table names
     anchors.push_back(obj.gt.instance);
-    weights.push_back(w);
+    weights.push_back(w * priors.contextFactor(s.target_class, contextClasses(*world, obj)));
   }
   if (anchors.empty()) {
     throw std::runtime_error("world '" + o.world +

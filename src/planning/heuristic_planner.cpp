@@ -100,6 +100,34 @@ std::vector<ObjectId> HeuristicPlanner::coverageOf(const SceneGraph& graph, Obje
   return out;
 }
 
+std::vector<std::string> HeuristicPlanner::contextClassesOf(const SceneGraph& graph,
+                                                            ObjectId id) const {
+  std::vector<std::string> out;
+  if (!config_.use_relations) return out;
+  for (const ObjectId member : coverageOf(graph, id, {})) {
+    for (const RelationEdge* r : graph.relationsOf(member)) {
+      if (r->confidence < config_.min_relation_confidence) continue;
+      const ObjectNode* other = graph.findObject(r->subject == member ? r->object : r->subject);
+      if (other && !other->is_large && other->is_thing) out.push_back(other->class_name);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::map<ObjectId, double> HeuristicPlanner::contextFactors(const SceneGraph& graph,
+                                                            const std::string& target_class) const {
+  std::map<ObjectId, double> out;
+  if (!config_.use_relations || priors_.context(target_class).empty()) return out;
+  for (const auto& [id, o] : graph.objects()) {
+    if (!o.is_large) continue;
+    const double f = priors_.contextFactor(target_class, contextClassesOf(graph, id));
+    if (f > 1.0) out[id] = f;
+  }
+  return out;
+}
+
 std::vector<SearchStop> HeuristicPlanner::rankStops(const SceneGraph& graph,
                                                     const SearchState& state) const {
   // Candidates: uninspected large objects with their prior weight.
@@ -115,6 +143,9 @@ std::vector<SearchStop> HeuristicPlanner::rankStops(const SceneGraph& graph,
       listed = listed || e.anchor_class == o.class_name;
     if (cls && labels.isStuff(*cls) && !listed) continue;
     weight[id] = priors_.weight(state.target_class, o.class_name);
+  }
+  for (const auto& [id, f] : contextFactors(graph, state.target_class)) {
+    if (weight.count(id)) weight[id] *= f;
   }
   // A fragment of an inspected object is inspected too.
   std::set<ObjectId> covered = state.inspected;
@@ -174,6 +205,11 @@ Plan HeuristicPlanner::plan(const SceneGraph& graph, const SearchState& state) c
       names += (names.empty() ? "" : ", ") + o->name;
     }
     look.comment = "Look for the " + state.target_class + " near " + names;
+    const auto context = contextClassesOf(graph, s.anchor);
+    std::string with;
+    for (const auto& c : context)
+      if (priors_.contextBoost(state.target_class, c) > 0) with += (with.empty() ? "" : ", ") + c;
+    if (!with.empty()) look.comment += " (" + with + " there)";
     p.steps.push_back(std::move(look));
   }
   return p;

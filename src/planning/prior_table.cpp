@@ -105,6 +105,37 @@ PriorTable PriorTable::fromYaml(std::string_view yaml_text, const std::string& s
                      [](const PriorEntry& x, const PriorEntry& y) { return x.weight > y.weight; });
     t.targets_[labels.className(*labels.classId(target))] = std::move(entries);
   }
+  if (const auto context = root["context"]) {
+    if (!context.IsMap()) {
+      fail(source, "context" + lineOf(context), "must be a mapping of target class → boosts");
+    }
+    for (const auto& kv : context) {
+      const auto target = kv.first.as<std::string>();
+      const std::string tfield = "context." + target;
+      if (!labels.classId(target))
+        fail(source, tfield + lineOf(kv.first), "unknown PSG class '" + target + "'");
+      const std::string target_name = labels.className(*labels.classId(target));
+      if (!t.hasTarget(target_name))
+        fail(source, tfield + lineOf(kv.first), "not a target listed under 'targets'");
+      if (!kv.second.IsMap())
+        fail(source, tfield + lineOf(kv.second), "must be a mapping of small class → boost");
+      auto& boosts = t.context_[target_name];
+      for (const auto& c : kv.second) {
+        const auto cls = c.first.as<std::string>();
+        const std::string cfield = tfield + "." + cls;
+        if (!labels.classId(cls))
+          fail(source, cfield + lineOf(c.first), "unknown PSG class '" + cls + "'");
+        double v = -1;
+        try {
+          v = c.second.as<double>();
+        } catch (const YAML::Exception&) {
+          fail(source, cfield + lineOf(c.second), "must be a number");
+        }
+        if (!std::isfinite(v) || v <= 0) fail(source, cfield + lineOf(c.second), "must be > 0");
+        boosts[labels.className(*labels.classId(cls))] = v;
+      }
+    }
+  }
   return t;
 }
 
@@ -133,6 +164,32 @@ const std::vector<PriorEntry>& PriorTable::entries(std::string_view target_class
   static const std::vector<PriorEntry> kNone;
   const auto it = targets_.find(target_class);
   return it == targets_.end() ? kNone : it->second;
+}
+
+double PriorTable::contextBoost(std::string_view target_class, std::string_view small_class) const {
+  const auto& boosts = context(target_class);
+  const auto it = boosts.find(small_class);
+  return it == boosts.end() ? 0.0 : it->second;
+}
+
+double PriorTable::contextFactor(std::string_view target_class,
+                                 const std::vector<std::string>& small_classes) const {
+  double f = 1.0;
+  for (std::size_t i = 0; i < small_classes.size(); ++i) {
+    // Each class counts once: three books on a table say no more than one.
+    if (std::find(small_classes.begin(), small_classes.begin() + static_cast<std::ptrdiff_t>(i),
+                  small_classes[i]) != small_classes.begin() + static_cast<std::ptrdiff_t>(i))
+      continue;
+    f += contextBoost(target_class, small_classes[i]);
+  }
+  return f;
+}
+
+const std::map<std::string, double, std::less<>>& PriorTable::context(
+    std::string_view target_class) const {
+  static const std::map<std::string, double, std::less<>> kNone;
+  const auto it = context_.find(target_class);
+  return it == context_.end() ? kNone : it->second;
 }
 
 std::vector<std::string> PriorTable::targets() const {

@@ -176,4 +176,61 @@ TEST(HeuristicPlanner, DuplicateMergeDistanceIsValidated) {
   EXPECT_THROW(HeuristicPlanner(c, PriorTable::defaults()), std::invalid_argument);
 }
 
+// Two desks (a table with a chair in front): the near one bare, the far one with a laptop on it.
+// The relation "laptop on table" (and "chair in front of table") is what points at the far desk.
+SceneGraph twoDesksGraph() {
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "dining table", 2, 0));
+  g.upsertObject(makeObject(6, "chair", 2, 1));
+  g.upsertObject(makeObject(2, "dining table", -4, 0));
+  g.upsertObject(makeObject(3, "chair", -4, 1));
+  g.upsertObject(makeObject(4, "laptop", -4, 0, /*large=*/false));
+  g.upsertObject(makeObject(5, "cup", 2.2, 0, /*large=*/false));
+  g.setRelations({makeRelation(4, "on", 2), makeRelation(3, "in front of", 2),
+                  makeRelation(6, "in front of", 1)});
+  return g;
+}
+
+TEST(HeuristicPlanner, RelationalContextPointsAtTheDeskWithALaptop) {
+  const SceneGraph g = twoDesksGraph();
+  const SearchState s{"backpack", Vec2::Zero(), 0.0, {}};
+  const HeuristicPlanner with = makePlanner(true), without = makePlanner(false);
+  EXPECT_EQ(with.contextClassesOf(g, 2), (std::vector<std::string>{"laptop"}));
+  // The chair inherits its table's context through the relation group.
+  EXPECT_EQ(with.contextClassesOf(g, 3), (std::vector<std::string>{"laptop"}));
+  EXPECT_TRUE(with.contextClassesOf(g, 1).empty());  // the cup beside it has no relation
+  const auto factors = with.contextFactors(g, "backpack");
+  EXPECT_EQ(factors.size(), 2u);
+  EXPECT_DOUBLE_EQ(factors.at(2), PriorTable::defaults().contextFactor("backpack", {"laptop"}));
+  // With relations the far desk (table and chair in one stop) goes first; without, the near
+  // chair does (the likeliest class, nearest).
+  const auto first = with.rankStops(g, s).front();
+  EXPECT_TRUE(first.anchor == 2u || first.anchor == 3u) << first.anchor;
+  EXPECT_EQ(first.covers.size(), 2u);
+  EXPECT_EQ(without.rankStops(g, s).front().anchor, 6u);
+  // Without relations nothing is known about what the laptop stands on.
+  EXPECT_TRUE(without.contextClassesOf(g, 2).empty());
+  EXPECT_TRUE(without.contextFactors(g, "backpack").empty());
+  // The plan says why.
+  const auto plan = with.plan(g, s);
+  ASSERT_GE(plan.steps.size(), 2u);
+  EXPECT_NE(plan.steps[1].comment.find("(laptop there)"), std::string::npos);
+}
+
+TEST(HeuristicPlanner, ContextOnlyRaisesClassesTheTableListsForTheTarget) {
+  // A pillow on the far table is no context for a bottle: the near table stays first.
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "dining table", 2, 0));
+  g.upsertObject(makeObject(2, "dining table", -4, 0));
+  g.upsertObject(makeObject(3, "pillow", -4, 0, /*large=*/false));
+  g.setRelations({makeRelation(3, "on", 2)});
+  const SearchState s{"bottle", Vec2::Zero(), 0.0, {}};
+  EXPECT_TRUE(makePlanner(true).contextFactors(g, "bottle").empty());
+  EXPECT_EQ(makePlanner(true).rankStops(g, s).front().anchor, 1u);
+  // A cup there is.
+  g.upsertObject(makeObject(4, "cup", -4.1, 0, /*large=*/false));
+  g.setRelations({makeRelation(3, "on", 2), makeRelation(4, "on", 2)});
+  EXPECT_EQ(makePlanner(true).rankStops(g, s).front().anchor, 2u);
+}
+
 }  // namespace

@@ -47,4 +47,40 @@ TEST(PriorTable, BadTablesNameTheField) {
   EXPECT_THROW(PriorTable::load("/nonexistent/priors.yaml"), std::runtime_error);
 }
 
+TEST(PriorTable, ContextSectionBoostsDistinctCoOccurringClasses) {
+  const auto& t = PriorTable::defaults();
+  EXPECT_GT(t.contextBoost("bottle", "cup"), 0.0);
+  EXPECT_GT(t.contextBoost("backpack", "laptop"), 0.0);
+  EXPECT_DOUBLE_EQ(t.contextBoost("backpack", "pillow"), 0.0);  // not listed
+  EXPECT_DOUBLE_EQ(t.contextBoost("zebra", "cup"), 0.0);
+  EXPECT_TRUE(t.context("dog").empty());
+  const auto p = PriorTable::fromYaml(
+      "targets: {bottle: {chair: 1}}\ncontext: {bottle: {cup: 1.5, bowl: 0.5}}", "p.yaml");
+  EXPECT_DOUBLE_EQ(p.contextFactor("bottle", {}), 1.0);
+  EXPECT_DOUBLE_EQ(p.contextFactor("bottle", {"cup"}), 2.5);
+  // A class counts once however many of it there are; unlisted classes add nothing.
+  EXPECT_DOUBLE_EQ(p.contextFactor("bottle", {"cup", "bowl", "cup", "pillow"}), 3.0);
+  EXPECT_DOUBLE_EQ(p.contextFactor("backpack", {"cup"}), 1.0);
+}
+
+TEST(PriorTable, BadContextSectionsNameTheField) {
+  auto msg = [](const std::string& context) {
+    try {
+      PriorTable::fromYaml("targets: {bottle: {chair: 1}}\ncontext: " + context, "p.yaml");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(msg("[cup]").find("p.yaml: context"), std::string::npos);
+  EXPECT_NE(msg("{bottel: {cup: 1}}").find("context.bottel"), std::string::npos);
+  EXPECT_NE(msg("{backpack: {cup: 1}}").find("not a target listed"), std::string::npos);
+  EXPECT_NE(msg("{bottle: [cup]}").find("context.bottle"), std::string::npos);
+  EXPECT_NE(msg("{bottle: {cupp: 1}}").find("unknown PSG class 'cupp'"), std::string::npos);
+  EXPECT_NE(msg("{bottle: {cup: 0}}").find("context.bottle.cup (line 2): must be > 0"),
+            std::string::npos);
+  EXPECT_NE(msg("{bottle: {cup: many}}").find("must be a number"), std::string::npos);
+  EXPECT_EQ(msg("{bottle: {cup: 1}}"), "no error");
+}
+
 }  // namespace

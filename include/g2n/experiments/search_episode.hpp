@@ -6,8 +6,8 @@
 //   grid (A*, 0.5 m/s, turn rate) and looks at the planned objects → it replans when the graph
 //   gains large objects, and explores unseen space (nearest frontier) when nothing is left.
 // Success: a keyframe's emulated 2D graph holds a segment of the target class that comes from
-// the target instance. Search time = motion + looking + modelled planning time; LLM latency is
-// reported separately.
+// the target instance, in a keyframe taken within found_range_m of the target. Search time = motion
+// + looking + modelled planning time; LLM latency is reported separately.
 
 #include <cstdint>
 #include <functional>
@@ -41,7 +41,11 @@ struct SearchEpisodeConfig {
   double inspect_range_m = 2.5;
   double planning_time_s = 1.0;  // modelled time per (re)plan, counted in the search time
   double max_time_s = 900.0;     // give up after this much search time
-  double view_range_m = 5.0;     // for marking explored space
+  // Found means detected from at most this far (0: from anywhere), like ObjectNav's success
+  // radius: the paper's small targets "cannot be detected from far-away distances", and a
+  // 10-pixel detection across the room is not what a robot would stop its search for.
+  double found_range_m = 3.0;
+  double view_range_m = 5.0;  // for marking explored space
   // Pipeline settings for episodes (cheaper than the mapping defaults; documented in
   // docs/BENCHMARKS.md): map resolution, depth pixel stride, and how often an object must be
   // seen before it becomes a graph node (suppresses one-frame false positives).

@@ -8,12 +8,19 @@
 // every uninspected large object B linked to A by coverage predicates ("beside", "in front of",
 // "on", …; transitively, chair – table – chair) within coverage_radius_m of A, so such a group is
 // visited once (the paper's Fig. 5: visiting the table covers the two chairs beside it).
+// With relations the planner also reads the relational context (PriorTable::context): a large
+// object whose relation group carries small objects that co-occur with the target ("laptop_3 on
+// dining_table_1", "chair_5 in front of dining_table_1") has its weight multiplied by
+// PriorTable::contextFactor of those small classes — the desk with a laptop is where the backpack
+// is likely left. Without relations the planner sees the same small objects but not what they
+// stand on, so it ranks large objects by class, distance and (no) coverage only (SayNav).
 // In both modes, fragments of one physical object (same class, overlapping footprints: the map
 // may split a table in two) are one candidate, inspected together and counted once. Stops are
 // chained greedily from the robot's position; ties break on object id, so plans are
 // deterministic.
 
 #include <functional>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -68,6 +75,14 @@ class HeuristicPlanner {
   // relations: the anchor and its fragments.
   std::vector<ObjectId> coverageOf(const SceneGraph& graph, ObjectId anchor,
                                    const std::set<ObjectId>& inspected) const;
+
+  // Small classes the relation group of `id` carries (related to the object or to a large object
+  // of its group by any predicate), sorted and distinct; empty without relations.
+  std::vector<std::string> contextClassesOf(const SceneGraph& graph, ObjectId id) const;
+  // Context factor > 1 of every large object with relational context for this target (empty
+  // without relations or without context). The episode replans when this changes.
+  std::map<ObjectId, double> contextFactors(const SceneGraph& graph,
+                                            const std::string& target_class) const;
 
   // Whether two graph objects look like fragments of one physical object (see above).
   bool sameObject(const ObjectNode& a, const ObjectNode& b) const;

@@ -35,9 +35,20 @@ class PriorTable {
   std::vector<std::string> targets() const;
   double defaultWeight() const { return default_weight_; }
 
+  // Relational context (the `context:` section): small objects that co-occur with the target
+  // raise the chance that it is at the large object they are on / beside. contextBoost is the
+  // boost of one small class (0 when not listed); contextFactor = 1 + the boosts of the distinct
+  // listed classes among `small_classes` (the factor an anchor's weight is multiplied by).
+  double contextBoost(std::string_view target_class, std::string_view small_class) const;
+  double contextFactor(std::string_view target_class,
+                       const std::vector<std::string>& small_classes) const;
+  // Context classes of one target with their boosts (empty for a target without context).
+  const std::map<std::string, double, std::less<>>& context(std::string_view target_class) const;
+
  private:
   double default_weight_ = 0.02;
   std::map<std::string, std::vector<PriorEntry>, std::less<>> targets_;
+  std::map<std::string, std::map<std::string, double, std::less<>>, std::less<>> context_;
 };
 
 }  // namespace g2n::planning
