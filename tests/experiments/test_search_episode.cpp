@@ -105,4 +105,75 @@ TEST(SearchEpisode, FindsTheTargetBothWaysDeterministically) {
   EXPECT_EQ(again.keyframes, without.keyframes);
 }
 
+// Small classes related (ground truth) to `instance` or to a large thing related to it.
+std::set<std::string> groundTruthContext(const sim::World& w, std::uint64_t instance) {
+  const auto& labels = LabelSpace::psg();
+  std::set<std::uint64_t> group{instance};
+  for (const auto& r : w.relations) {
+    if (r.subject != instance && r.object != instance) continue;
+    const auto* o = w.find(r.subject == instance ? r.object : r.subject);
+    if (o->gt.is_large && labels.isThing(o->gt.class_id) && !o->is_ground)
+      group.insert(o->gt.instance);
+  }
+  std::set<std::string> out;
+  for (const auto& r : w.relations) {
+    for (const std::uint64_t m : group) {
+      if (r.subject != m && r.object != m) continue;
+      const auto* o = w.find(r.subject == m ? r.object : r.subject);
+      if (!o->gt.is_large) out.insert(o->gt.class_name);
+    }
+  }
+  return out;
+}
+
+TEST(SearchScenario, TargetIsPlacedByTheRelationalContext) {
+  // With an overwhelming laptop boost the backpack goes to a desk that carries a laptop (or a
+  // chair in front of one) whenever the lab has such a desk.
+  const auto priors = planning::PriorTable::fromYaml(
+      "targets: {backpack: {chair: {weight: 0.35, place: beside}, dining table: "
+      "{weight: 0.1, place: beside}}}\ncontext: {backpack: {laptop: 1000000}}",
+      "test-priors.yaml");
+  int with_laptop_desk = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    ScenarioOptions o;
+    o.world = "lab";
+    o.seed = seed;
+    o.target_class = "backpack";
+    o.max_start_probes = 1;
+    const auto s = makeSearchScenario(o, priors);
+    bool any = false;
+    for (const auto& obj : s.world->objects) {
+      if (obj.gt.class_name == "chair" &&
+          groundTruthContext(*s.world, obj.gt.instance).count("laptop"))
+        any = true;
+    }
+    if (!any) continue;
+    ++with_laptop_desk;
+    EXPECT_EQ(groundTruthContext(*s.world, s.anchor_instance).count("laptop"), 1u)
+        << "seed " << seed << ": backpack " << s.placement << " " << s.anchor_class;
+  }
+  EXPECT_GE(with_laptop_desk, 3);
+}
+
+TEST(SearchEpisode, FoundMeansDetectedWithinTheFoundRange) {
+  ScenarioOptions o;
+  o.world = "lab";
+  o.seed = 7;
+  const auto s = makeSearchScenario(o);
+  const Vec2 target = s.world->find(s.target_instance)->gt.centroid.head<2>();
+  SearchEpisodeConfig c;
+  const auto r = runSearchEpisode(s, c);
+  ASSERT_TRUE(r.success);
+  ASSERT_FALSE(r.trajectory.empty());
+  EXPECT_EQ(r.trajectory.back().event, "found");
+  EXPECT_LE((r.trajectory.back().xy - target).norm(), c.found_range_m + 1e-9);
+  c.found_range_m = -1.0;
+  EXPECT_THROW(runSearchEpisode(s, c), std::invalid_argument);
+  try {
+    runSearchEpisode(s, c);
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("found_range_m"), std::string::npos);
+  }
+}
+
 }  // namespace
