@@ -8,6 +8,10 @@
 # KITTI figures: mean 3D box size of each KITTI object class over the KITTI 3D object training
 # labels, as published with Frustum PointNets (Qi et al., CVPR 2018; `g_type_mean_size` in its
 # models/model_util.py) and used by later KITTI detectors as anchor sizes.
+#
+# Not listed on purpose: truck (PSG's truck spans 5 m pick-ups to lorries; the KITTI Truck mean is a
+# 10.1 m lorry, and a wrong length moves the centre by half the difference) and bus; indoor classes
+# (furniture is seen from several sides, and sizes vary more than the missing depth).
 format: g2n-class-sizes/1
 classes:
   car:
@@ -15,13 +19,6 @@ classes:
     width_m: 1.63
     height_m: 1.53
     source: KITTI 3D object training labels, class Car, mean box (Frustum PointNets)
-  truck:
-    length_m: 10.14
-    width_m: 2.59
-    height_m: 3.25
-    source: >-
-      KITTI 3D object training labels, class Truck, mean box (Frustum PointNets); KITTI trucks are
-      lorries, PSG truck also covers pick-ups, which are shorter
   person:
     length_m: 0.84
     width_m: 0.66

@@ -154,8 +154,14 @@ AmodalCentroid estimateAmodalCentroid(const Vec3& base_centroid_W, std::span<con
 
   // Which axis carries the class's length.
   const double L = prior->length_m, W = prior->width_m;
+  // One face seen (the other extent under half the width): a face up to 15 % wider than the mean
+  // width still reads as the width (a 1.8 m wide car's rear against the KITTI mean of 1.63 m), as
+  // a side seen alone is rarely that short. Two faces seen (an L): sizes are compared strictly,
+  // since a partial side next to the rear is the common case there.
+  const bool one_face = e.minCoeff() < 0.5 * W;
+  const double tolerance = one_face ? 0.15 : 0.0;
   auto excess = [&](double p1, double p2) {
-    return std::max(0.0, e[0] / p1 - 1.0) + std::max(0.0, e[1] / p2 - 1.0);
+    return std::max(0.0, e[0] / p1 - 1.0 - tolerance) + std::max(0.0, e[1] / p2 - 1.0 - tolerance);
   };
   const double excess_a = excess(L, W), excess_b = excess(W, L);
   bool length_on_a1;

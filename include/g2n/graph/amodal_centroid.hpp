@@ -16,8 +16,9 @@
 //     object's axes a1, a2; the observed extents e1, e2 along them are taken between the
 //     extent_trim_fraction quantiles at each end (outliers).
 //  3. Prior: the class's length goes to the axis where the assignment exceeds the prior least
-//     (relative excess); when both fit, to the axis that is longer than (length + width) / 2 (a
-//     rear view shows the width, a side view the length).
+//     (relative excess; when only one face is seen, beyond a 15 % tolerance for members larger
+//     than the class mean); when both fit, to the axis that is longer than (length + width) / 2
+//     (a rear view shows the width, a side view the length).
 //  4. Completion: along each axis that points away from the sensors (|a_i . d| >=
 //     min_axis_alignment), the hidden far part is added: the rectangle grows to max(e_i, prior_i)
 //     on the side away from the sensor, i.e. its centre moves by max(0, prior_i - e_i) / 2 in the
