@@ -1,8 +1,10 @@
 #pragma once
 // Object-search scenarios like the paper's §V-C: an unknown indoor world with 13 large objects
 // (tables, chairs, shelves, a couch …) and many small ones, one small target (backpack or bottle)
-// placed next to a large object drawn with the commonsense priors (config/planning/priors.yaml),
-// and a random start pose. Everything is seeded: the same (world, seed) gives the same scenario.
+// placed next to a large object drawn with the commonsense priors (config/planning/priors.yaml):
+// the class weight times the relational context factor of the small objects the world's
+// ground-truth relations put on / beside it or its group (a desk with a laptop), and a random
+// start pose. Everything is seeded: the same (world, seed) gives the same scenario.
 //
 // Worlds: "lab" (one 12 m × 9 m lab room: three tables with two chairs each, two shelves, a
 // refrigerator, a couch — the paper's layout) and "apartment" (kitchen – living room – bedroom –
