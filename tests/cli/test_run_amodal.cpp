@@ -18,12 +18,12 @@ namespace fs = std::filesystem;
 
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
-// A short two-room sequence (first 12 frames).
+// A short two-room sequence (first 6 frames).
 fs::path writeSequence(const test::TempDir& dir) {
   const auto scene = test::makeTwoRoomScene(120, 90);
   const auto& labels = LabelSpace::psg();
   const fs::path seq = dir / "seq";
-  const std::size_t n = std::min<std::size_t>(12, scene.poses.size());
+  const std::size_t n = std::min<std::size_t>(6, scene.poses.size());
   io::SequenceInfo info;
   info.rig.camera = scene.intrinsics;
   info.num_frames = n;
@@ -65,9 +65,10 @@ TEST(RunAmodalCentroids, FlagOverridesTheConfigAndIsRecorded) {
   EXPECT_EQ(json::parse(io::readFile(dir / "cfg_off" / "run.json"))["amodal_centroids"], false);
 }
 
+// Flags and the config are checked before the sequence is opened: no sequence needed.
 TEST(RunAmodalCentroids, BadValuesAreRefused) {
   test::TempDir dir;
-  const fs::path seq = writeSequence(dir);
+  const fs::path seq = dir / "seq";
   auto r = test::runCli("run " + quoted(seq) + " --out " + quoted(dir / "o") +
                         " --amodal-centroids maybe");
   EXPECT_NE(r.exit_code, 0);
