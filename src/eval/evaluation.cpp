@@ -346,10 +346,10 @@ std::string formatReport(const EvalReport& r) {
                    rel.reported_unjudged);
   if (r.single_frame_2d) {
     s += fmt::format(
-        "  2D graph baseline     {:>6.1f} %   ({} relations in view together, {} "
+        "  2D graph baseline     {:>6.1f} %   ({} relations seen together with >= {} px each, {} "
         "keyframe judgements)\n",
         100.0 * r.single_frame_2d->accuracy, r.single_frame_2d->coobserved,
-        r.single_frame_2d->keyframe_judgements);
+        r.single_frame_2d->appear_min_pixels, r.single_frame_2d->keyframe_judgements);
     s += fmt::format("  graph on those        {:>6.1f} %\n",
                      100.0 * r.relation_accuracy_on_coobserved.value_or(0.0));
   }

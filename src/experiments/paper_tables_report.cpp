@@ -328,9 +328,11 @@ std::string paperTablesMarkdown(const PaperTablesResult& r) {
   };
   const auto in_f = pooled(eval::Environment::kIndoor, RelationSource::kFused);
   const auto out_f = pooled(eval::Environment::kOutdoor, RelationSource::kFused);
-  s += format("| **2D graph baseline (ours)** | %s (%zu relations in view together) | %s (%zu) |\n",
-              pct(in_f.baseline_2d_accuracy).c_str(), in_f.coobserved,
-              pct(out_f.baseline_2d_accuracy).c_str(), out_f.coobserved);
+  s += format(
+      "| **2D graph baseline (ours)** | %s (%zu relations seen together, both objects >= %d px) "
+      "| %s (%zu) |\n",
+      pct(in_f.baseline_2d_accuracy).c_str(), in_f.coobserved, r.options.eval.appear_min_pixels,
+      pct(out_f.baseline_2d_accuracy).c_str(), out_f.coobserved);
   s += format("| **Graph2Nav fused (ours)** | %s (%zu/%zu) | %s (%zu/%zu) |\n",
               pct(in_f.accuracy).c_str(), in_f.correct, in_f.relations, pct(out_f.accuracy).c_str(),
               out_f.correct, out_f.relations);
