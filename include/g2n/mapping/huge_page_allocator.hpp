@@ -12,7 +12,27 @@
 #include <sys/mman.h>
 #endif
 
+#include <cstdint>
+
 namespace g2n {
+
+// Asks the kernel to map the whole pages inside [p, p + bytes) for writing in one call. A buffer
+// that is new memory and written in full right away would otherwise take one page fault per
+// 4 KiB page, and in a virtual machine each fault costs several microseconds. Advice only:
+// nothing changes where MADV_POPULATE_WRITE (Linux 5.14) is missing or the call fails.
+inline void prefaultForWrite(void* p, std::size_t bytes) noexcept {
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+  constexpr std::uintptr_t kPage = 4096;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(p) + kPage - 1) & ~(kPage - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kPage - 1);
+  if (end > begin) {
+    (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
+  }
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
 
 template <typename T>
 struct HugePageAllocator {

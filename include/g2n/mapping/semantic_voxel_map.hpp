@@ -40,6 +40,7 @@
 #include "g2n/core/label_space.hpp"
 #include "g2n/core/transform.hpp"
 #include "g2n/mapping/flat_key_map.hpp"
+#include "g2n/mapping/huge_page_allocator.hpp"
 #include "g2n/mapping/label_fusion.hpp"
 #include "g2n/mapping/label_projector.hpp"
 #include "g2n/mapping/voxel_block_table.hpp"
@@ -215,6 +216,13 @@ class SemanticVoxelMap {
     DefaultInitAllocator() noexcept = default;
     template <typename U>
     DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}  // NOLINT: rebind
+    // A keyframe's log is kept, so its buffer is always fresh memory: map it in one call.
+    T* allocate(std::size_t n) {
+      T* p = std::allocator<T>::allocate(n);
+      if (n * sizeof(T) >= kPrefaultBytes) prefaultForWrite(p, n * sizeof(T));
+      return p;
+    }
+    static constexpr std::size_t kPrefaultBytes = std::size_t{256} << 10;
     template <typename U>
     void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
       ::new (static_cast<void*>(p)) U;
