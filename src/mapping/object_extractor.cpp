@@ -321,6 +321,22 @@ double ObjectExtractor::memoProbability(const LabelFusion& fusion, const ClassWe
   return p;
 }
 
+// The record of one object voxel, from its argmax class and posterior.
+[[gnu::always_inline]] inline void ObjectExtractor::fillRecord(std::uint64_t key,
+                                                               std::uint64_t weight,
+                                                               std::uint32_t keyframes,
+                                                               double probability, ClassId class_id,
+                                                               CVoxel& out) {
+  out.key = key;
+  out.weight = weight;
+  out.keyframes = keyframes;
+  out.probability_q = static_cast<std::uint32_t>(
+      std::lround(std::clamp(probability, 0.0, 1.0) * kProbabilityScale));
+  out.class_id = static_cast<std::uint16_t>(class_id);
+  out.cut = 0;
+  out.grew = 0;
+}
+
 [[gnu::always_inline]] inline bool ObjectExtractor::makeRecord(const SemanticVoxelMap& map,
                                                                std::uint64_t key,
                                                                const SemanticVoxelMap::VoxelData& d,
@@ -346,14 +362,7 @@ double ObjectExtractor::memoProbability(const LabelFusion& fusion, const ClassWe
   if (best_slot < 0 || !isObjectClass(weights[best_slot].class_id)) return false;
   const double p = memoProbability(map.fusion(), weights, count, best_slot);
   if (p < config_.min_probability) return false;
-  out.key = key;
-  out.weight = total;
-  out.keyframes = d.keyframes;
-  out.probability_q =
-      static_cast<std::uint32_t>(std::lround(std::clamp(p, 0.0, 1.0) * kProbabilityScale));
-  out.class_id = static_cast<std::uint16_t>(weights[best_slot].class_id);
-  out.cut = 0;
-  out.grew = 0;
+  fillRecord(key, total, d.keyframes, p, weights[best_slot].class_id, out);
   return true;
 }
 
@@ -375,14 +384,7 @@ bool ObjectExtractor::makeRecordOverflow(const SemanticVoxelMap& map, std::uint6
   if (!isObjectClass(best)) return false;
   const double p = map.fusion().probabilityOf(best, weights);
   if (p < config_.min_probability) return false;
-  out.key = key;
-  out.weight = total;
-  out.keyframes = d.keyframes;
-  out.probability_q =
-      static_cast<std::uint32_t>(std::lround(std::clamp(p, 0.0, 1.0) * kProbabilityScale));
-  out.class_id = static_cast<std::uint16_t>(best);
-  out.cut = 0;
-  out.grew = 0;
+  fillRecord(key, total, d.keyframes, p, best, out);
   return true;
 }
 

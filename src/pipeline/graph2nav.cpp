@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "g2n/graph/map_object_index.hpp"
+
 namespace g2n {
 
 namespace {
@@ -70,20 +72,6 @@ void PipelineConfig::validate() const {
   graph.validate();
 }
 
-class Graph2Nav::Index final : public ObjectIndex {
- public:
-  Index(const SemanticVoxelMap& map, const ObjectExtractor& extractor)
-      : map_(map), extractor_(extractor) {}
-  const std::map<ObjectId, Object3D>& objects() const override { return extractor_.objects(); }
-  std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
-    return extractor_.objectAt(map_.keyOf(p_W));
-  }
-
- private:
-  const SemanticVoxelMap& map_;
-  const ObjectExtractor& extractor_;
-};
-
 Graph2Nav::Graph2Nav(const PipelineConfig& config, const SensorRig& rig, const LabelSpace& labels)
     : config_(config),
       rig_(rig),
@@ -92,7 +80,7 @@ Graph2Nav::Graph2Nav(const PipelineConfig& config, const SensorRig& rig, const L
       map_(config.map, labels),
       extractor_(config.objects, labels),
       builder_(config.graph, labels),
-      index_(std::make_unique<Index>(map_, extractor_)) {
+      index_(std::make_unique<MapObjectIndex>(map_, extractor_)) {
   rig_.camera.validate();
 }
 

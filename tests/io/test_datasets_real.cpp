@@ -10,6 +10,7 @@
 #include <unordered_set>
 
 #include "g2n/graph/graph_builder.hpp"
+#include "g2n/graph/map_object_index.hpp"
 #include "g2n/io/box_masks.hpp"
 #include "g2n/io/datasets.hpp"
 #include "g2n/io/kitti.hpp"
@@ -325,21 +326,6 @@ TEST(KittiReal, LidarProjectsWithTheRealCalibration) {
   }
 }
 
-// What GraphBuilder needs from the mapping side, as the Graph2Nav facade adapts it.
-class ExtractorIndex final : public ObjectIndex {
- public:
-  ExtractorIndex(const SemanticVoxelMap& map, const ObjectExtractor& extractor)
-      : map_(map), extractor_(extractor) {}
-  const std::map<ObjectId, Object3D>& objects() const override { return extractor_.objects(); }
-  std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
-    return extractor_.objectAt(map_.keyOf(p_W));
-  }
-
- private:
-  const SemanticVoxelMap& map_;
-  const ObjectExtractor& extractor_;
-};
-
 // Boxes as masks -> graph2nav's own chain, as the Graph2Nav facade runs it on one keyframe:
 // LabelProjector -> SemanticVoxelMap -> ObjectExtractor -> GraphBuilder with amodal_centroids on
 // (min_views 1: a KITTI object frame is one scan). Sparse far LiDAR settings: 20 cm voxels and a
@@ -373,7 +359,7 @@ TEST(KittiReal, CarCentroidsFromBoxMasksWithinOneMetre) {
       graph_cfg.min_views = 1;
       graph_cfg.amodal_centroids = amodal;
       GraphBuilder builder(graph_cfg, labels);
-      const ExtractorIndex index(map, extractor);
+      const MapObjectIndex index(map, extractor);
       const KeyframeId id = 0;
       auto record = builder.makeRecord(id, 0.0, Isometry3::Identity(), cloud, psg);
       map.integrate(id, Isometry3::Identity(), cloud);

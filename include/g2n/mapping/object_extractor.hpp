@@ -170,6 +170,8 @@ class ObjectExtractor {
                   const SemanticVoxelMap::VoxelData& d, CVoxel& out);
   bool makeRecordOverflow(const SemanticVoxelMap& map, std::uint64_t key,
                           const SemanticVoxelMap::VoxelData& d, CVoxel& out);
+  static void fillRecord(std::uint64_t key, std::uint64_t weight, std::uint32_t keyframes,
+                         double probability, ClassId class_id, CVoxel& out);
   double memoProbability(const LabelFusion& fusion, const ClassWeight* weights, int count,
                          int best);
   // Full pass: the records of every taking-part voxel into vox_, in key order, straight from the

@@ -24,6 +24,8 @@
 
 namespace g2n {
 
+class MapObjectIndex;
+
 struct PipelineConfig {
   LabelProjectorConfig projector;
   SemanticVoxelMapConfig map;
@@ -74,7 +76,6 @@ class Graph2Nav {
   std::vector<RegionVoxel> fusedVoxels(int stride = 1) const;
 
  private:
-  class Index;
   PipelineConfig config_;
   SensorRig rig_;
   const LabelSpace& labels_;
@@ -82,7 +83,7 @@ class Graph2Nav {
   SemanticVoxelMap map_;
   ObjectExtractor extractor_;
   GraphBuilder builder_;
-  std::unique_ptr<Index> index_;
+  std::unique_ptr<MapObjectIndex> index_;
   LatencyStats latency_;
   std::size_t since_regions_ = 0;
   void collectFusedVoxels(int stride, std::vector<RegionVoxel>& out,
