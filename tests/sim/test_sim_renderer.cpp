@@ -7,26 +7,12 @@
 #include "g2n/sim/renderer.hpp"
 #include "g2n/sim/simulate.hpp"
 #include "g2n/sim/world.hpp"
+#include "test_world_shapes.hpp"
 
 namespace g2n::sim {
 namespace {
 
-const LabelSpace& L() { return LabelSpace::psg(); }
-
-Primitive box(const Vec3& center, const Vec3& size) {
-  Primitive p;
-  p.kind = PrimitiveKind::kBox;
-  p.T_world_primitive.translation() = center;
-  p.half_extents = 0.5 * size;
-  return p;
-}
-
-std::uint64_t addBox(World& w, const std::string& cls, const Vec3& center, const Vec3& size) {
-  WorldObject o;
-  o.gt.class_name = cls;
-  o.primitives = {box(center, size)};
-  return w.addObject(o, L());
-}
+using test::addBox;
 
 // A 10 x 10 x 3 m closed room centred at the origin (floor z in [-0.1, 0]).
 World closedRoom() {

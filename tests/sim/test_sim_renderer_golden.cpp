@@ -8,24 +8,12 @@
 #include "g2n/sim/renderer.hpp"
 #include "g2n/sim/simulate.hpp"
 #include "g2n/sim/world.hpp"
+#include "test_world_shapes.hpp"
 
 namespace g2n::sim {
 namespace {
 
-const LabelSpace& L() { return LabelSpace::psg(); }
-
-void addShape(World& w, const std::string& cls, PrimitiveKind kind, const Vec3& center,
-              const Vec3& size, double yaw_rad = 0.0) {
-  Primitive p;
-  p.kind = kind;
-  p.T_world_primitive.translation() = center;
-  p.T_world_primitive.linear() = Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()).toRotationMatrix();
-  p.half_extents = 0.5 * size;
-  WorldObject o;
-  o.gt.class_name = cls;
-  o.primitives = {p};
-  w.addObject(o, L());
-}
+using test::addShape;
 
 // A room with a door-sized gap to the outside, boxes, a cylinder and an ellipsoid: depth edges,
 // slanted surfaces, misses (through the gap) and pixels beyond the 8 m range.

@@ -6,22 +6,12 @@
 #include "g2n/sim/renderer.hpp"
 #include "g2n/sim/simulate.hpp"
 #include "g2n/sim/world.hpp"
+#include "test_world_shapes.hpp"
 
 namespace g2n::sim {
 namespace {
 
-const LabelSpace& L() { return LabelSpace::psg(); }
-
-void addBox(World& w, const std::string& cls, const Vec3& center, const Vec3& size) {
-  Primitive p;
-  p.kind = PrimitiveKind::kBox;
-  p.T_world_primitive.translation() = center;
-  p.half_extents = 0.5 * size;
-  WorldObject o;
-  o.gt.class_name = cls;
-  o.primitives = {p};
-  w.addObject(o, L());
-}
+using test::addBox;
 
 // Floor, one wall and a box: the upper part of the image sees nothing (misses), the far floor is
 // beyond the 8 m range, the box has depth edges.
