@@ -74,6 +74,7 @@ SingleFrameRelationBaseline singleFrameRelationBaseline(
     const io::GtRelation& t = relations.outcomes[i].gt;
     const bool symmetric = isSymmetricPredicate(t.predicate_name);
     std::size_t appear = 0, right = 0;
+    RelationJudgements2D counts;
     for (const auto& kf : keyframes) {
       if (!appears(kf, t.subject) || !appears(kf, t.object)) continue;
       ++appear;
@@ -84,11 +85,25 @@ SingleFrameRelationBaseline singleFrameRelationBaseline(
         if (!forward && !backward) continue;
         if (!top || r.score > top->score) top = &r;
       }
-      if (!top) ++b.keyframes_without_label;  // missed object or no relation between them
-      if (!top || top->predicate != t.predicate) continue;
-      if (top->subject == t.subject || symmetric) ++right;
+      if (!top) {
+        ++b.keyframes_without_label;  // missed object or no relation between them
+        ++counts.without_label;
+        continue;
+      }
+      if (top->predicate != t.predicate) {
+        ++counts.wrong_predicate;
+        continue;
+      }
+      if (top->subject == t.subject || symmetric) {
+        ++right;
+      } else {
+        ++counts.wrong_direction;
+      }
     }
     if (appear == 0) continue;
+    counts.keyframes = appear;
+    counts.right = right;
+    b.per_relation[i] = counts;
     const double acc = static_cast<double>(right) / static_cast<double>(appear);
     ++b.coobserved;
     b.keyframe_judgements += appear;

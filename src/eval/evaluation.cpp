@@ -225,8 +225,22 @@ nlohmann::json toJson(const EvalReport& r) {
         {"reported_correct", p.reported_correct}};
   }
   json outcomes = json::array();
-  for (const auto& out : rel.outcomes) {
+  for (std::size_t i = 0; i < rel.outcomes.size(); ++i) {
+    const auto& out = rel.outcomes[i];
     auto ref = [](const std::optional<ObjectId>& id) { return id ? json(*id) : json(nullptr); };
+    // The 2D-graph baseline's judgements of this relation (null: never appeared together).
+    json judged = nullptr;
+    if (r.single_frame_2d) {
+      const auto it = r.single_frame_2d->per_relation.find(i);
+      if (it != r.single_frame_2d->per_relation.end()) {
+        const auto& c = it->second;
+        judged = {{"keyframes", c.keyframes},
+                  {"right", c.right},
+                  {"without_label", c.without_label},
+                  {"wrong_predicate", c.wrong_predicate},
+                  {"wrong_direction", c.wrong_direction}};
+      }
+    }
     outcomes.push_back({{"subject", out.gt.subject},
                         {"predicate", out.gt.predicate_name},
                         {"object", out.gt.object},
@@ -234,7 +248,8 @@ nlohmann::json toJson(const EvalReport& r) {
                         {"object_estimate", ref(out.object)},
                         {"label", out.label ? json(*out.label) : json(nullptr)},
                         {"correct", out.correct},
-                        {"found", out.found}});
+                        {"found", out.found},
+                        {"single_frame_2d", judged}});
   }
   j["relations"] = {{"gt", rel.gt_relations},
                     {"gt_pairs_matched", rel.gt_pairs_matched},

@@ -32,6 +32,15 @@ GroupSpec group(std::string cls, int count, std::string placement,
   return g;
 }
 
+// A vehicle in the next parking bay: bays are 2.4-2.6 m wide, so two parked cars (1.75-1.9 m)
+// stand 0.5-0.9 m apart, side by side, facing the same way, both parked on the lot's pavement.
+ChildSpec nextBay(std::string cls, int count, double p) {
+  ChildSpec c = child(std::move(cls), "beside", count, p);
+  c.gap_m = Vec2(0.5, 0.9);
+  c.ground_relation = "parked on";
+  return c;
+}
+
 GroupSpec onGround(GroupSpec g, std::string relation) {
   g.ground_relation = std::move(relation);
   return g;
@@ -243,13 +252,21 @@ WorldSpec parking() {
                     group("tree-merged", 3, "wall", {}, std::nullopt, 0.5)};
         }
       } else if (ix == 2 && iy == 2) {
+        // Benches stand in the trees' shade; bicycles are left beside benches.
         groups = {group("building-other-merged", 2, "center", {}, Vec3(16, 22, 12), 2.0),
                   group("house", 1, "center", {}, std::nullopt, 2.0),
-                  group("tree-merged", 4, "scatter", {}, std::nullopt, 1.0),
-                  onGround(group("bench", 2, "scatter", {}, std::nullopt, 1.0), "on")};
+                  group("tree-merged", 4, "scatter", {child("bench", "beside", 1, 0.6)},
+                        std::nullopt, 1.0),
+                  onGround(group("bench", 2, "scatter", {child("bicycle", "beside", 1, 0.5)},
+                                 std::nullopt, 1.0),
+                           "on")};
       } else {
-        groups = {onGround(group("car", 20, "grid", {}, std::nullopt, 1.1), "parked on"),
-                  onGround(group("truck", 3, "grid", {}, std::nullopt, 1.1), "parked on"),
+        // Parked vehicles come in runs of neighbouring bays (a car with a car in the bay on
+        // either side, a truck with a car beside it), runs an aisle apart (the grid's clearance).
+        groups = {onGround(group("car", 10, "grid", {nextBay("car", 2, 0.8)}, std::nullopt, 1.1),
+                           "parked on"),
+                  onGround(group("truck", 2, "grid", {nextBay("car", 1, 0.7)}, std::nullopt, 1.1),
+                           "parked on"),
                   group("fence-merged", 2, "perimeter"),
                   group("parking meter", 2, "wall", {}, std::nullopt, 0.3),
                   group("tree-merged", 2, "scatter", {}, std::nullopt, 1.0)};

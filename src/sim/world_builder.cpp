@@ -174,9 +174,11 @@ class Layout {
   }
 
   // Places a child next to / on `parent`. Returns 0 when no spot was found.
+  // `gap`: "beside" only, the [min, max] free gap to the parent (default 0.1-0.35 m).
   std::uint64_t placeChild(std::uint64_t parent_inst, const std::string& cls,
                            const std::string& relation, const Vec3& size, int slot, int slots,
-                           std::uint64_t region_index, const std::vector<Rect>& siblings);
+                           std::uint64_t region_index, const std::vector<Rect>& siblings,
+                           const std::optional<Vec2>& gap = std::nullopt);
 
  private:
   World& world_;
@@ -188,7 +190,8 @@ Rect coreRect(const WorldObject& o) { return rectOf(o.gt.aabb); }
 
 std::uint64_t Layout::placeChild(std::uint64_t parent_inst, const std::string& cls,
                                  const std::string& relation, const Vec3& size, int slot, int slots,
-                                 std::uint64_t region_index, const std::vector<Rect>& siblings) {
+                                 std::uint64_t region_index, const std::vector<Rect>& siblings,
+                                 const std::optional<Vec2>& gap_range) {
   const WorldObject parent = *world_.find(parent_inst);  // copy: world_.objects may grow
   const double pyaw = parent.yaw;
   const Vec2 ppos = parent.primitives.empty() ? parent.gt.centroid.head<2>()
@@ -281,7 +284,9 @@ std::uint64_t Layout::placeChild(std::uint64_t parent_inst, const std::string& c
       if (t > kTries / 2) ly = rng_.uniform(-0.5 * pwidth, 0.5 * pwidth);
     } else {
       const double side = (rng_.uniform() < 0.5) ? -1.0 : 1.0;
-      const double gap = relation == "leaning on" ? 0.02 : rng_.uniform(0.1, 0.35);
+      const double gap = relation == "leaning on" ? 0.02
+                         : gap_range              ? rng_.uniform(gap_range->x(), gap_range->y())
+                                                  : rng_.uniform(0.1, 0.35);
       ly = side * (0.5 * pwidth + gap + 0.5 * size.y());
       lx = rng_.uniform(-0.5 * std::max(0.0, pdepth - size.x()),
                         0.5 * std::max(0.0, pdepth - size.x()));
@@ -550,7 +555,8 @@ World buildWorldImpl(const WorldSpec& spec, std::uint64_t seed, const LabelSpace
             const int fit = std::max(1, static_cast<int>(size.y() / (cs.y() + 0.15)));
             if (ch.count > fit) back = std::max(back, cs.x() + 0.25);
           } else {
-            sides = std::max(sides, cs.y() + (ch.relation == "leaning on" ? 0.05 : 0.35));
+            const double gap_max = ch.gap_m ? ch.gap_m->y() : 0.35;
+            sides = std::max(sides, cs.y() + (ch.relation == "leaning on" ? 0.05 : gap_max));
           }
         }
         // Trees reserve their trunk, not their crown (crowns may overlap, as in real parks).
@@ -697,11 +703,12 @@ World buildWorldImpl(const WorldSpec& spec, std::uint64_t seed, const LabelSpace
           for (int n = 0; n < ch.count; ++n) {
             if (ch.probability < 1.0 && !L.rng().bernoulli(ch.probability)) continue;
             const Vec3 csize = L.sizeFor(ch.class_name, ch.size, cfield);
-            const auto child =
-                L.placeChild(inst, ch.class_name, ch.relation, csize, n, ch.count, ri, siblings);
+            const auto child = L.placeChild(inst, ch.class_name, ch.relation, csize, n, ch.count,
+                                            ri, siblings, ch.gap_m);
             // Children go where they fit (a crowded table gets fewer cups); the parent itself is
             // always placed or the spec is rejected above.
             if (child == 0) continue;
+            if (ch.ground_relation) L.relate(child, *ch.ground_relation, L.ground_of_region[ri]);
             const auto& cobj = *world.find(child);
             if (isFloorRelation(ch.relation)) {
               siblings.push_back(rectOf(cobj.gt.aabb));

@@ -131,6 +131,22 @@ void WorldSpec::validate() const {
           throw std::invalid_argument(cf + ".probability: must be within [0, 1]");
         }
         requireSize(cf + ".size", child.size);
+        if (child.gap_m) {
+          if (child.relation != "beside") {
+            throw std::invalid_argument(cf + ".gap: only for relation 'beside', not '" +
+                                        child.relation + "'");
+          }
+          const Vec2& gap = *child.gap_m;
+          if (!(std::isfinite(gap.x()) && std::isfinite(gap.y()) && gap.x() >= 0.0 &&
+                gap.y() >= gap.x() && gap.y() <= 5.0)) {
+            throw std::invalid_argument(cf +
+                                        ".gap: must be [min, max] with 0 <= min <= max <= 5 m");
+          }
+        }
+        if (child.ground_relation && !LabelSpace::psg().predicateId(*child.ground_relation)) {
+          throw std::invalid_argument(cf + ".ground_relation: unknown predicate '" +
+                                      *child.ground_relation + "'");
+        }
       }
     }
   }
@@ -287,7 +303,9 @@ WorldSpec parseWorldSpec(const std::string& yaml_text, const std::string& source
           for (std::size_t c = 0; c < children.size(); ++c) {
             const YAML::Node cn = children[c];
             const std::string cf = gf + ".children[" + std::to_string(c) + "]";
-            checkKeys(cn, {"class", "relation", "count", "probability", "size"}, source, cf);
+            checkKeys(
+                cn, {"class", "relation", "count", "probability", "size", "gap", "ground_relation"},
+                source, cf);
             ChildSpec child;
             if (!cn["class"])
               throw std::invalid_argument(where(source, cn, cf + ".class") + ": required");
@@ -298,6 +316,11 @@ WorldSpec parseWorldSpec(const std::string& yaml_text, const std::string& source
             if (cn["probability"])
               child.probability = scalar<double>(cn["probability"], source, cf + ".probability");
             if (cn["size"]) child.size = vec3(cn["size"], source, cf + ".size");
+            if (cn["gap"]) child.gap_m = vec2(cn["gap"], source, cf + ".gap");
+            if (cn["ground_relation"]) {
+              child.ground_relation =
+                  scalar<std::string>(cn["ground_relation"], source, cf + ".ground_relation");
+            }
             group.children.push_back(child);
           }
         }

@@ -208,6 +208,30 @@ TEST(Baselines, SingleFrame2dAveragesOverKeyframesWhereBothAppear) {
   EXPECT_DOUBLE_EQ(s.relations.accuracy, 1.0);
 }
 
+TEST(Baselines, SingleFrame2dCountsWhyEachJudgementWasWrong) {
+  const auto s = scene();
+  const auto b = singleFrameRelationBaseline(keyframes2d(), s.relations);
+  ASSERT_EQ(b.per_relation.size(), 2u);
+  // chair beside table: right in 0 and 4, "in front of" on top in 1, table missed in 3.
+  const auto& chair = b.per_relation.at(0);
+  EXPECT_EQ(chair.keyframes, 4u);
+  EXPECT_EQ(chair.right, 2u);
+  EXPECT_EQ(chair.wrong_predicate, 1u);
+  EXPECT_EQ(chair.without_label, 1u);
+  EXPECT_EQ(chair.wrong_direction, 0u);
+  // tv on table: "on" with subject and object swapped.
+  const auto& tv = b.per_relation.at(1);
+  EXPECT_EQ(tv.keyframes, 1u);
+  EXPECT_EQ(tv.right, 0u);
+  EXPECT_EQ(tv.wrong_direction, 1u);
+  EXPECT_EQ(tv.wrong_predicate + tv.without_label, 0u);
+  for (const auto& [index, c] : b.per_relation) {
+    EXPECT_EQ(c.right + c.without_label + c.wrong_predicate + c.wrong_direction, c.keyframes);
+    EXPECT_DOUBLE_EQ(b.per_relation_accuracy.at(index),
+                     static_cast<double>(c.right) / static_cast<double>(c.keyframes));
+  }
+}
+
 TEST(Baselines, SingleFrame2dSkipsRelationsNeverInViewTogether) {
   const auto s = scene();
   const std::vector<KeyframeRelations2D> kfs = {{0, {1, 3}, {}, {}}, {1, {2}, {}, {}}};

@@ -1,6 +1,7 @@
 // Worlds: presets, ground-truth consistency, determinism, bad specs, placeObject.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -162,6 +163,44 @@ TEST(World, OutdoorSitesAreLarge) {
   EXPECT_GE((b.max - b.min).head<2>().maxCoeff(), 150.0);
 }
 
+// Horizontal free gap between two objects' boxes (0 when they overlap on both axes).
+double footprintGap(const Aabb& a, const Aabb& b) {
+  const double gx = std::max({0.0, a.min.x() - b.max.x(), b.min.x() - a.max.x()});
+  const double gy = std::max({0.0, a.min.y() - b.max.y(), b.min.y() - a.max.y()});
+  return std::hypot(gx, gy);
+}
+
+TEST(World, ParkingLotsHaveVehiclesInNeighbouringBays) {
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    const World w = buildWorld("parking", seed);
+    std::set<std::uint64_t> parked;
+    std::size_t neighbours = 0;
+    for (const auto& r : w.relations) {
+      const auto* s = w.find(r.subject);
+      const auto* o = w.find(r.object);
+      ASSERT_TRUE(s && o);
+      if (r.predicate_name == "parked on") parked.insert(r.subject);
+      const bool vehicles = (s->gt.class_name == "car" || s->gt.class_name == "truck") &&
+                            (o->gt.class_name == "car" || o->gt.class_name == "truck");
+      if (r.predicate_name != "beside" || !vehicles) continue;
+      ++neighbours;
+      // Side by side in the next bay: same heading, 0.5-0.9 m apart (boxes of axis-aligned
+      // vehicles; the grid's headings are multiples of 90 degrees).
+      EXPECT_NEAR(std::cos(s->yaw - o->yaw), 1.0, 1e-6) << "seed " << seed;
+      const double gap = footprintGap(s->gt.aabb, o->gt.aabb);
+      EXPECT_GE(gap, 0.5 - 1e-6) << "seed " << seed << " " << r.subject;
+      EXPECT_LE(gap, 0.9 + 1e-6) << "seed " << seed << " " << r.subject;
+    }
+    // 3 lots x (10 cars with up to 2 neighbours, 2 trucks with up to 1).
+    EXPECT_GE(neighbours, 40u) << "seed " << seed;
+    for (const auto& o : w.objects) {
+      if (o.gt.class_name == "car" || o.gt.class_name == "truck") {
+        EXPECT_TRUE(parked.count(o.gt.instance)) << "seed " << seed << " " << o.gt.instance;
+      }
+    }
+  }
+}
+
 TEST(World, PlaceObjectPutsATargetOnAnAnchor) {
   World w = buildWorld("apartment", 2);
   std::uint64_t table = 0;
@@ -224,6 +263,49 @@ TEST(WorldSpec, ParsesAndBuildsAYamlSpec) {
   EXPECT_EQ(w.doors.size(), 1u);
 }
 
+TEST(WorldSpec, ChildGapAndGroundRelation) {
+  const WorldSpec spec = parseWorldSpec(R"(
+name: square
+indoor: false
+regions:
+  - name: square
+    kind: area
+    min: [0, 0]
+    max: [12, 12]
+    ground: pavement-merged
+    groups:
+      - class: dining table
+        count: 1
+        placement: center
+        children:
+          - {class: bench, relation: beside, gap: [1.0, 1.2], ground_relation: on}
+)",
+                                        "gap.yaml");
+  const auto& c = spec.regions[0].groups[0].children[0];
+  ASSERT_TRUE(c.gap_m && c.ground_relation);
+  EXPECT_EQ(*c.ground_relation, "on");
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    const World w = buildWorld(spec, seed);
+    std::size_t benches = 0;
+    for (const auto& r : w.relations) {
+      const auto* s = w.find(r.subject);
+      if (s->gt.class_name != "bench") continue;
+      const auto* o = w.find(r.object);
+      if (r.predicate_name == "beside") {
+        ++benches;
+        EXPECT_EQ(o->gt.class_name, "dining table");
+        const double gap = footprintGap(s->gt.aabb, o->gt.aabb);
+        EXPECT_GE(gap, 1.0 - 1e-6) << seed;
+        EXPECT_LE(gap, 1.2 + 1e-6) << seed;
+      } else {
+        EXPECT_EQ(r.predicate_name, "on");
+        EXPECT_EQ(o->gt.class_name, "pavement-merged");
+      }
+    }
+    EXPECT_EQ(benches, 1u) << seed;
+  }
+}
+
 TEST(WorldSpec, ExampleFilesInConfigParse) {
   for (const char* f : {"small_office.yaml", "garden.yaml"}) {
     const auto path = std::filesystem::path(G2N_SOURCE_DIR) / "config" / "worlds" / f;
@@ -268,7 +350,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"indoor: true", "indoor: maybe", "indoor"},
         BadSpec{"name: tiny", "name: tiny\ncolour: red", "unknown key 'colour'"},
         BadSpec{"count: 1", "count: 40", "cannot place 'dining table' #"},
-        BadSpec{"min: [0, 0]", "min: [0, 0", "YAML syntax error"}));
+        BadSpec{"min: [0, 0]", "min: [0, 0", "YAML syntax error"},
+        BadSpec{"{class: cup, relation: on}", "{class: cup, relation: on, gap: [0.5, 0.9]}",
+                "regions[0].groups[0].children[0].gap: only for relation 'beside'"},
+        BadSpec{"{class: cup, relation: on}", "{class: cup, relation: beside, gap: [0.9, 0.5]}",
+                "regions[0].groups[0].children[0].gap: must be [min, max]"},
+        BadSpec{"{class: cup, relation: on}", "{class: cup, relation: beside, gap: [0.5]}",
+                "regions[0].groups[0].children[0].gap"},
+        BadSpec{"{class: cup, relation: on}", "{class: cup, relation: on, ground_relation: floats}",
+                "regions[0].groups[0].children[0].ground_relation: unknown predicate 'floats'"}));
 
 TEST(WorldSpec, MissingFileAndUnknownPresetAreClearErrors) {
   EXPECT_NE(

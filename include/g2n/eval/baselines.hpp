@@ -41,6 +41,15 @@ struct SingleImageBaseline {
   std::map<std::string, ErrorStats> per_class;       // by true class name
 };
 
+// How one true relation fared over the keyframes in which both its objects appear.
+struct RelationJudgements2D {
+  std::size_t keyframes = 0;        // keyframes in which both objects appear
+  std::size_t right = 0;            // top 2D relation on the pair is the true one
+  std::size_t without_label = 0;    // an object missed, or the pair left unrelated
+  std::size_t wrong_predicate = 0;  // labelled, but with another predicate
+  std::size_t wrong_direction = 0;  // the true predicate, subject and object swapped
+};
+
 struct SingleFrameRelationBaseline {
   std::size_t gt_relations = 0;  // evaluated true relations
   std::size_t coobserved = 0;    // of those, with >= 1 keyframe showing both objects
@@ -50,8 +59,9 @@ struct SingleFrameRelationBaseline {
   // Keyframes judged on "visible" alone because frames.jsonl had no "pixels" for them.
   std::size_t keyframes_without_pixels = 0;
   double accuracy = 0.0;  // mean over co-observed relations of per-relation accuracy
-  std::map<std::size_t, double> per_relation_accuracy;   // index into RelationMetrics::outcomes
-  std::map<std::string, double> per_predicate_accuracy;  // mean over co-observed relations
+  std::map<std::size_t, double> per_relation_accuracy;       // index into RelationMetrics::outcomes
+  std::map<std::size_t, RelationJudgements2D> per_relation;  // same keys: the counts behind it
+  std::map<std::string, double> per_predicate_accuracy;      // mean over co-observed relations
 };
 
 SingleImageBaseline singleImageBaseline(const std::vector<KeyframeObservations>& observations,

@@ -21,6 +21,7 @@
 //           children:
 //             - {class: laptop, relation: on, count: 1}
 //             - {class: chair, relation: in front of}
+//             - {class: car, relation: beside, gap: [0.5, 0.9], ground_relation: parked on}
 //   doors:
 //     - {between: [office, corridor], width: 1.0}
 //
@@ -45,6 +46,10 @@ struct ChildSpec {
   int count = 1;
   double probability = 1.0;  // each child is placed with this probability
   std::optional<Vec3> size;
+  // "beside" only: the free gap to the parent, drawn uniformly from [min, max] metres (default
+  // 0.1-0.35 m, furniture; cars in adjacent parking bays stand 0.5-0.9 m apart).
+  std::optional<Vec2> gap_m;
+  std::optional<std::string> ground_relation;  // e.g. "parked on" to the region ground
 };
 
 struct GroupSpec {
