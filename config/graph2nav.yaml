@@ -21,6 +21,12 @@ objects:
   split_instances: true
   min_split_keyframes: 2
   split_fraction: 0.5
+  split_segments: true       # cut components where separated same-class segments of one keyframe show two objects
+  segment_samples: 64        # stored points sampled per segment for that
+  segment_min_samples: 6     # samples of each segment inside a part to count
+  segment_gap_voxels: 2      # two segments are apart when their samples are more than this apart
+  segment_min_support: 2     # keyframes that must agree with a cut
+  segment_majority: 0.75     # share of a segment's samples on its side to agree
 graph:
   relations: fused           # 2d | 3d | fused
   no_fusion: false           # single-keyframe baseline (see graph_builder.hpp)

@@ -214,6 +214,47 @@ void mergeInto(std::vector<KeyframeId>& into, const std::vector<KeyframeId>& mor
   into.swap(out);
 }
 
+// The cells (cubes of `cell` voxels) holding the voxels, packed, ascending.
+std::vector<std::uint64_t> coarseCells(const std::vector<std::uint64_t>& voxels, int cell) {
+  auto div = [cell](std::int32_t v) {
+    return static_cast<std::int32_t>(v >= 0 ? v / cell : -((-v + cell - 1) / cell));
+  };
+  std::vector<std::uint64_t> out;
+  out.reserve(voxels.size() / 4 + 1);
+  for (const std::uint64_t k : voxels) {
+    const VoxelKey v = PackedVoxelKey::unpack(k);
+    out.push_back(PackedVoxelKey::pack(div(v.x), div(v.y), div(v.z)));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+// No cell of a is a 26-neighbour of (or equal to) a cell of b: then every voxel of a is more
+// than cell - 1 voxels from every voxel of b.
+bool cellsApart(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b) {
+  for (const std::uint64_t ka : a) {
+    const VoxelKey c = PackedVoxelKey::unpack(ka);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (std::binary_search(b.begin(), b.end(),
+                                 PackedVoxelKey::pack(c.x + dx, c.y + dy, c.z + dz)))
+            return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+// At most n of the keys, evenly spaced (all when there are fewer).
+std::vector<std::uint64_t> evenSample(const std::vector<std::uint64_t>& keys, std::size_t n) {
+  if (keys.size() <= n) return keys;
+  std::vector<std::uint64_t> out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) out.push_back(keys[i * keys.size() / n]);
+  return out;
+}
+
 bool sameObject(const Object3D& a, const Object3D& b) {
   return a.class_id == b.class_id && a.confidence == b.confidence && a.voxels == b.voxels &&
          a.centroid == b.centroid && a.aabb.min == b.aabb.min && a.aabb.max == b.aabb.max &&
@@ -253,6 +294,23 @@ void ObjectExtractorConfig::validate() const {
   }
   if (!std::isfinite(split_fraction) || split_fraction < 0.0 || split_fraction > 1.0) {
     throw std::invalid_argument("object extractor: field 'split_fraction' must be in [0, 1]");
+  }
+  if (segment_samples < 1) {
+    throw std::invalid_argument("object extractor: field 'segment_samples' must be >= 1");
+  }
+  if (segment_min_samples < 1) {
+    throw std::invalid_argument("object extractor: field 'segment_min_samples' must be >= 1");
+  }
+  if (segment_gap_voxels < 0 || segment_gap_voxels > 64) {
+    throw std::invalid_argument(
+        "object extractor: field 'segment_gap_voxels' must be in [0, 64], got " +
+        std::to_string(segment_gap_voxels));
+  }
+  if (segment_min_support < 1) {
+    throw std::invalid_argument("object extractor: field 'segment_min_support' must be >= 1");
+  }
+  if (!std::isfinite(segment_majority) || segment_majority <= 0.5 || segment_majority > 1.0) {
+    throw std::invalid_argument("object extractor: field 'segment_majority' must be in (0.5, 1]");
   }
 }
 
@@ -547,6 +605,7 @@ std::uint32_t ObjectExtractor::scannedIndex(std::uint64_t key) const {
 
 ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
   const KeyframeDelta delta = syncKeyframes(map);
+  syncWitnesses(map, nullptr);
   scanFull(map);
   std::vector<CVoxel>& vox = vox_;
   // Cut edges from instance evidence.
@@ -577,8 +636,10 @@ ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
 ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   ObjectUpdate result;
   const KeyframeDelta delta = syncKeyframes(map);
+  std::vector<ObjectId> forced;  // clusters whose segment-split evidence changed
+  syncWitnesses(map, &forced);
   const DirtyVoxelSet& dirty = map.dirtyVoxels();
-  if (dirty.empty()) return result;
+  if (dirty.empty() && forced.empty()) return result;
   const auto& table = map.voxelTable();
   const int tol = config_.tolerance_voxels;
   const bool exact_keyframes = delta.removed_or_moved;
@@ -681,8 +742,8 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // 4. Re-cluster the old clusters the seeds touch: their own, and for seeds that take part,
   // every cluster within the tolerance (a link between two unchanged voxels existed before, so
   // they already shared a cluster: the region is closed under links).
-  std::vector<ObjectId> old_ids;
-  if (!seeds.empty()) {
+  std::vector<ObjectId> old_ids = forced;
+  if (!seeds.empty() || !forced.empty()) {
     for (std::size_t i = 0; i < seeds.size(); ++i) {
       if (seeds[i].old_id) old_ids.push_back(seeds[i].old_id);
       if (!seed_takes_part[i]) continue;
@@ -696,6 +757,16 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
               old_ids.push_back(st->id);
           }
         }
+      }
+    }
+    // The parts of a cut component are linked to each other: all of them or none.
+    if (!group_of_.empty()) {
+      const std::size_t direct = old_ids.size();
+      for (std::size_t i = 0; i < direct; ++i) {
+        const auto g = group_of_.find(old_ids[i]);
+        if (g == group_of_.end()) continue;
+        const std::vector<ObjectId>& members = group_members_.at(g->second);
+        old_ids.insert(old_ids.end(), members.begin(), members.end());
       }
     }
     std::sort(old_ids.begin(), old_ids.end());
@@ -789,8 +860,10 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
                                 ObjectUpdate& result) {
   if (!full) sortByKey(vox, sort_tmp_);
   const std::size_t n = vox.size();
-  const std::size_t num_comp = clusterSorted(vox, config_.tolerance_voxels, config_.split_instances,
-                                             parent_, comp_, comp_of_root_);
+  std::size_t num_comp = clusterSorted(vox, config_.tolerance_voxels, config_.split_instances,
+                                       parent_, comp_, comp_of_root_);
+  split_groups_.clear();
+  if (config_.split_segments && !sample_nodes_.empty()) num_comp = splitBySegments(vox, num_comp);
   // Component sizes, then one pass in key order (a component's voxels come in key order, so no
   // per-component gather through an index): each component's voxels, and for objects their exact
   // sums, box and overlaps with the old objects (fragments do not pass on ids).
@@ -885,8 +958,14 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
     previous.swap(objects_);
     sums_.clear();
     fragments_.clear();
+    group_of_.clear();
+    group_members_.clear();
   } else {
     for (const ObjectId id : old_ids) {
+      if (const auto g = group_of_.find(id); g != group_of_.end()) {
+        group_members_.erase(g->second);
+        group_of_.erase(g);
+      }
       if (id & kFragmentBit) {
         for (const VoxelKey& k : fragments_.at(id).voxels) {
           voxel_state_.erase(PackedVoxelKey::pack(k));
@@ -909,6 +988,14 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
       cluster_id[c] = kFragmentBit | next_fragment_id_++;
     } else {
       cluster_id[c] = comp_id[c] != 0 ? comp_id[c] : next_id_++;
+    }
+  }
+  for (const std::vector<std::uint32_t>& parts : split_groups_) {
+    const std::uint64_t g = next_group_++;
+    std::vector<ObjectId>& members = group_members_[g];
+    for (const std::uint32_t c : parts) {
+      members.push_back(cluster_id[c]);
+      group_of_[cluster_id[c]] = g;
     }
   }
   auto stateOf = [&](std::size_t i) {
@@ -1006,6 +1093,191 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   for (const auto& [id, obj] : previous) {
     if (!std::binary_search(kept.begin(), kept.end(), id)) result.removed.push_back(id);
   }
+}
+
+SegmentSplitRule ObjectExtractor::splitRule() const {
+  SegmentSplitRule rule;
+  rule.tolerance_voxels = config_.tolerance_voxels;
+  rule.min_samples = config_.segment_min_samples;
+  rule.min_support = config_.segment_min_support;
+  rule.majority = config_.segment_majority;
+  return rule;
+}
+
+void ObjectExtractor::lookupClusters(const KeyframeWitnesses& w, std::vector<ObjectId>& out) const {
+  for (const auto& samples : w.segments) {
+    for (const std::uint64_t k : samples) {
+      if (const VoxelState* st = voxel_state_.find(k)) out.push_back(st->id);
+    }
+  }
+}
+
+void ObjectExtractor::indexWitnesses(KeyframeId id, const KeyframeWitnesses& w) {
+  for (std::size_t s = 0; s < w.segments.size(); ++s) {
+    for (const std::uint64_t k : w.segments[s]) {
+      auto [head, inserted] = sample_head_.findOrInsert(k);
+      const std::uint32_t next = inserted ? kNone : *head;
+      *head = static_cast<std::uint32_t>(sample_nodes_.size());
+      sample_nodes_.push_back(SampleNode{id, static_cast<std::uint32_t>(s), next});
+    }
+  }
+}
+
+void ObjectExtractor::syncWitnesses(const SemanticVoxelMap& map, std::vector<ObjectId>* forced) {
+  if (!config_.split_segments) return;
+  bool reindex = false;
+  std::vector<KeyframeId> added;
+  // Gone or moved keyframes first (their clusters as they are now).
+  for (auto it = witnesses_.begin(); it != witnesses_.end();) {
+    const auto T = map.pose(it->first);
+    if (T && T->matrix() == it->second.T_world_sensor.matrix()) {
+      ++it;
+      continue;
+    }
+    if (forced) lookupClusters(it->second, *forced);
+    reindex = true;
+    if (T) added.push_back(it->first);
+    it = witnesses_.erase(it);
+  }
+  // Keyframes new to the extractor (known_keyframes_ is already the map's list).
+  for (const KnownKeyframe& k : known_keyframes_) {
+    if (!witnesses_.count(k.id)) added.push_back(k.id);
+  }
+  std::sort(added.begin(), added.end());
+  added.erase(std::unique(added.begin(), added.end()), added.end());
+  for (const KeyframeId id : added) {
+    // Every voxel of the segments for the gap test (a sparse sample would see gaps inside one
+    // object), then segment_samples of them, evenly spaced in key order, kept as evidence.
+    const auto samples = map.sameClassSegmentSamples(id, std::size_t{1} << 24);
+    KeyframeWitnesses w;
+    w.T_world_sensor = *map.pose(id);
+    std::vector<std::vector<std::uint64_t>> cells(samples.size());
+    const int cell = config_.segment_gap_voxels + 1;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (!isObjectClass(samples[i].class_id)) continue;
+      cells[i] = coarseCells(samples[i].voxels, cell);
+    }
+    std::vector<int> slot(samples.size(), -1);
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (!isObjectClass(samples[i].class_id) ||
+          samples[i].voxels.size() < config_.segment_min_samples)
+        continue;
+      for (std::size_t j = i + 1; j < samples.size(); ++j) {
+        if (samples[j].class_id != samples[i].class_id ||
+            samples[j].voxels.size() < config_.segment_min_samples)
+          continue;
+        if (!cellsApart(cells[i], cells[j])) continue;
+        for (const std::size_t k : {i, j}) {
+          if (slot[k] < 0) {
+            slot[k] = static_cast<int>(w.segments.size());
+            w.segments.push_back(evenSample(samples[k].voxels, config_.segment_samples));
+          }
+        }
+        w.pairs.emplace_back(static_cast<std::uint32_t>(slot[i]),
+                             static_cast<std::uint32_t>(slot[j]));
+      }
+    }
+    if (forced) lookupClusters(w, *forced);
+    auto [pos, inserted] = witnesses_.emplace(id, std::move(w));
+    if (!reindex) indexWitnesses(id, pos->second);
+  }
+  if (reindex) {
+    sample_head_.clear();
+    sample_nodes_.clear();
+    for (const auto& [id, w] : witnesses_) indexWitnesses(id, w);
+  }
+}
+
+std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std::size_t num_comp) {
+  const std::size_t n = vox.size();
+  // Samples inside the clustered voxels: (component, keyframe, segment, voxel).
+  struct Hit {
+    std::uint32_t comp;
+    KeyframeId keyframe;
+    std::uint32_t segment;
+    std::uint32_t voxel;
+  };
+  std::vector<Hit> hits;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t* head = sample_head_.find(vox[i].key);
+    if (head == nullptr) continue;
+    for (std::uint32_t e = *head; e != kNone; e = sample_nodes_[e].next) {
+      hits.push_back(Hit{comp_[i], sample_nodes_[e].keyframe, sample_nodes_[e].segment,
+                         static_cast<std::uint32_t>(i)});
+    }
+  }
+  if (hits.empty()) return num_comp;
+  std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
+    if (a.comp != b.comp) return a.comp < b.comp;
+    if (a.keyframe != b.keyframe) return a.keyframe < b.keyframe;
+    if (a.segment != b.segment) return a.segment < b.segment;
+    return a.voxel < b.voxel;
+  });
+  // Voxels of each component in key order (vox is sorted), for local indices.
+  std::vector<std::uint32_t> comp_size(num_comp, 0), local(n);
+  for (std::size_t i = 0; i < n; ++i) local[i] = comp_size[comp_[i]]++;
+  const SegmentSplitRule rule = splitRule();
+  std::vector<std::vector<std::uint32_t>> part_of_comp(num_comp);  // empty: not cut
+  std::vector<std::uint32_t> part;
+  std::vector<std::uint64_t> keys;
+  std::vector<SplitWitness> witnesses;
+  std::vector<std::uint32_t> members;
+  std::map<std::uint32_t, std::vector<std::uint32_t>> seg_samples;
+  for (std::size_t h0 = 0; h0 < hits.size();) {
+    const std::uint32_t c = hits[h0].comp;
+    std::size_t h1 = h0;
+    while (h1 < hits.size() && hits[h1].comp == c) ++h1;
+    witnesses.clear();
+    for (std::size_t k0 = h0; k0 < h1;) {
+      const KeyframeId kf = hits[k0].keyframe;
+      std::size_t k1 = k0;
+      seg_samples.clear();
+      while (k1 < h1 && hits[k1].keyframe == kf) {
+        seg_samples[hits[k1].segment].push_back(local[hits[k1].voxel]);
+        ++k1;
+      }
+      const KeyframeWitnesses& w = witnesses_.at(kf);
+      for (const auto& [a, b] : w.pairs) {
+        const auto ia = seg_samples.find(a);
+        const auto ib = seg_samples.find(b);
+        if (ia == seg_samples.end() || ib == seg_samples.end()) continue;
+        if (ia->second.size() < rule.min_samples || ib->second.size() < rule.min_samples) continue;
+        witnesses.push_back(SplitWitness{kf, ia->second, ib->second});
+      }
+      k0 = k1;
+    }
+    h0 = h1;
+    if (witnesses.size() < rule.min_support) continue;
+    keys.clear();
+    members.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (comp_[i] == c) {
+        keys.push_back(vox[i].key);
+      }
+    }
+    if (splitComponent(keys, witnesses, rule, part) > 1) part_of_comp[c] = part;
+  }
+  // Renumber: components (and parts) in order of their first voxel.
+  std::vector<std::uint32_t> renumber(num_comp, kNone);
+  std::vector<std::vector<std::uint32_t>> part_renumber(num_comp);
+  std::uint32_t next = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t c = comp_[i];
+    if (part_of_comp[c].empty()) {
+      if (renumber[c] == kNone) renumber[c] = next++;
+      comp_[i] = renumber[c];
+      continue;
+    }
+    const std::uint32_t p = part_of_comp[c][local[i]];
+    auto& pr = part_renumber[c];
+    if (pr.size() <= p) pr.resize(p + 1, kNone);
+    if (pr[p] == kNone) pr[p] = next++;
+    comp_[i] = pr[p];
+  }
+  for (std::size_t c = 0; c < num_comp; ++c) {
+    if (!part_of_comp[c].empty()) split_groups_.push_back(part_renumber[c]);
+  }
+  return next;
 }
 
 }  // namespace g2n

@@ -43,6 +43,12 @@ void visitConfig(V& v, PipelineConfig& c) {
     v.field("split_instances", c.objects.split_instances);
     v.field("min_split_keyframes", c.objects.min_split_keyframes);
     v.field("split_fraction", c.objects.split_fraction);
+    v.field("split_segments", c.objects.split_segments);
+    v.field("segment_samples", c.objects.segment_samples);
+    v.field("segment_min_samples", c.objects.segment_min_samples);
+    v.field("segment_gap_voxels", c.objects.segment_gap_voxels);
+    v.field("segment_min_support", c.objects.segment_min_support);
+    v.field("segment_majority", c.objects.segment_majority);
   });
   v.section("graph", [&] {
     auto& g = c.graph;

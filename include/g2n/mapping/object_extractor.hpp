@@ -42,6 +42,7 @@
 #include "g2n/core/label_space.hpp"
 #include "g2n/mapping/flat_key_map.hpp"
 #include "g2n/mapping/object3d.hpp"
+#include "g2n/mapping/object_split.hpp"
 #include "g2n/mapping/semantic_voxel_map.hpp"
 #include "g2n/mapping/voxel_block_table.hpp"
 
@@ -62,6 +63,14 @@ struct ObjectExtractorConfig {
   bool split_instances = true;
   std::uint32_t min_split_keyframes = 2;
   double split_fraction = 0.5;
+  // Segment split (object_split.hpp): a component is cut where separated same-class segments of
+  // one keyframe show two instances, when segment_min_support keyframes agree with the cut.
+  bool split_segments = true;
+  std::size_t segment_samples = 64;       // stored points sampled per segment
+  std::size_t segment_min_samples = 6;    // samples of each segment inside a part to count
+  int segment_gap_voxels = 2;             // two segments are apart beyond this (Chebyshev)
+  std::uint32_t segment_min_support = 2;  // keyframes agreeing with a cut
+  double segment_majority = 0.75;         // share of a segment's samples on its side to agree
 
   static const std::vector<std::string>& defaultStuffObjectClasses();
   // Throws std::invalid_argument naming the field.
@@ -190,6 +199,30 @@ class ObjectExtractor {
   void finishObject(Object3D& obj, const ObjectSums& sums, double voxel_size) const;
   ObjectUpdate rebuildImpl(const SemanticVoxelMap& map);
 
+  // Segment split evidence (object_split.hpp) of one keyframe (every keyframe has an entry,
+  // most with no pairs): its separated same-class segment pairs, with each paired segment's
+  // sample voxels at the pose they were taken at.
+  struct KeyframeWitnesses {
+    Isometry3 T_world_sensor;
+    std::vector<std::vector<std::uint64_t>> segments;  // packed keys, ascending
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  };
+  struct SampleNode {
+    KeyframeId keyframe;
+    std::uint32_t segment;
+    std::uint32_t next;  // next node of the same voxel, or kNone
+  };
+  // Brings witnesses_ to the map's keyframes and poses; appends to `forced` the clusters (at the
+  // state before this update) that held samples of witnesses that came, went or moved.
+  void syncWitnesses(const SemanticVoxelMap& map, std::vector<ObjectId>* forced);
+  void indexWitnesses(KeyframeId id, const KeyframeWitnesses& w);
+  void lookupClusters(const KeyframeWitnesses& w, std::vector<ObjectId>& out) const;
+  // Cuts the components of `vox` (clusterSorted's comp_) with witnesses; renumbers comp_ in
+  // order of first voxel. Returns the new number of components; split_groups_ gets, per cut
+  // component, the new component indices of its parts.
+  std::size_t splitBySegments(const std::vector<CVoxel>& vox, std::size_t num_comp);
+  SegmentSplitRule splitRule() const;
+
   ObjectExtractorConfig config_;
   const LabelSpace* labels_;
   std::vector<std::uint8_t> object_class_;
@@ -216,6 +249,15 @@ class ObjectExtractor {
   std::vector<ProbabilityMemo> memo_;
   double memo_log_ratio_ = 0.0;  // the fusion the memo holds values of
   std::size_t memo_classes_ = 0;
+  std::map<KeyframeId, KeyframeWitnesses> witnesses_;
+  FlatKeyMap<std::uint32_t> sample_head_;  // packed key -> first SampleNode
+  std::vector<SampleNode> sample_nodes_;
+  // The parts of each cut component share a group: re-clustering one part re-clusters them all
+  // (they are linked to each other).
+  std::map<ObjectId, std::uint64_t> group_of_;
+  std::map<std::uint64_t, std::vector<ObjectId>> group_members_;
+  std::uint64_t next_group_ = 1;
+  std::vector<std::vector<std::uint32_t>> split_groups_;  // scratch of splitBySegments
 };
 
 }  // namespace g2n

@@ -172,6 +172,18 @@ class SemanticVoxelMap {
   }
   std::size_t numSplitEdges() const { return split_edges_.size(); }
 
+  // For the extractor's segment split (object_split.hpp): the thing segments of keyframe `id`
+  // whose class has at least two segments in it, each with the voxels (current pose) of up to
+  // `max_per_segment` of its stored points, evenly spaced in stored order, sorted and unique.
+  // Empty for an unknown id. Defined in segment_samples.cpp.
+  struct SegmentSample {
+    SegmentId segment = kVoidSegment;
+    ClassId class_id = kNoClass;
+    std::vector<std::uint64_t> voxels;  // packed keys
+  };
+  std::vector<SegmentSample> sameClassSegmentSamples(KeyframeId id,
+                                                     std::size_t max_per_segment) const;
+
   // Keyframes that contributed to at least one of `voxels` (sorted ascending by VoxelKey order),
   // ascending by id. Uses each keyframe's voxel footprint (AABB filter, then exact lookups).
   std::vector<KeyframeId> keyframesObserving(std::span<const VoxelKey> voxels) const;
