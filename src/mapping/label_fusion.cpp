@@ -26,16 +26,22 @@ std::uint32_t LabelFusion::observationWeight(float score) const {
   return w < 1 ? 1u : static_cast<std::uint32_t>(w);
 }
 
-LabelFusion::Posterior LabelFusion::posterior(std::span<const ClassWeight> weights) const {
-  Posterior best;
+ClassId LabelFusion::argmax(std::span<const ClassWeight> weights) {
+  ClassId best = kNoClass;
   std::uint32_t best_w = 0;
   for (const ClassWeight& cw : weights) {
     if (cw.weight == 0) continue;
-    if (cw.weight > best_w || (cw.weight == best_w && cw.class_id < best.class_id)) {
+    if (cw.weight > best_w || (cw.weight == best_w && cw.class_id < best)) {
       best_w = cw.weight;
-      best.class_id = cw.class_id;
+      best = cw.class_id;
     }
   }
+  return best;
+}
+
+LabelFusion::Posterior LabelFusion::posterior(std::span<const ClassWeight> weights) const {
+  Posterior best;
+  best.class_id = argmax(weights);
   if (best.class_id == kNoClass) return best;
   best.probability = probabilityOf(best.class_id, weights);
   return best;

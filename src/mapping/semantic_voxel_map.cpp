@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -48,6 +50,46 @@ std::string kfName(KeyframeId id) { return "keyframe " + std::to_string(id); }
   }
   throw std::invalid_argument("voxel map: labeled point " + std::to_string(i) +
                               ": score must be in [0, 1]");
+}
+
+// Sorts distinct packed keys inside the box [lo, hi] ascending, as std::sort would: LSD radix
+// sort (11-bit digits) of the keys repacked relative to lo, usually 2-3 passes instead of a
+// comparison sort (a keyframe footprint is tens of thousands of keys).
+void sortPackedKeys(std::vector<std::uint64_t>& keys, const VoxelKey& lo, const VoxelKey& hi,
+                    std::vector<std::uint64_t>& tmp) {
+  if (keys.size() < 64) {
+    std::sort(keys.begin(), keys.end());
+    return;
+  }
+  auto bitsFor = [](std::int32_t span) {
+    return static_cast<int>(std::bit_width(static_cast<std::uint32_t>(span)));
+  };
+  const int by = bitsFor(hi.y - lo.y), bz = bitsFor(hi.z - lo.z);
+  const int bits = bitsFor(hi.x - lo.x) + by + bz;
+  const std::uint64_t base = PackedVoxelKey::pack(lo);
+  constexpr std::uint64_t kField = (1ULL << 21) - 1;
+  // Every key is >= lo per axis, so the fields subtract without borrows.
+  auto compact = [&](std::uint64_t k) {
+    const std::uint64_t d = k - base;
+    return ((d >> 42) << (by + bz)) | (((d >> 21) & kField) << bz) | (d & kField);
+  };
+  for (auto& k : keys) k = compact(k);
+  constexpr int kDigitBits = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
+  std::array<std::uint32_t, kBuckets> offset{};
+  tmp.resize(keys.size());
+  for (int shift = 0; shift < bits; shift += kDigitBits) {
+    offset.fill(0);
+    for (const auto k : keys) ++offset[(k >> shift) & (kBuckets - 1)];
+    std::uint32_t sum = 0;
+    for (auto& o : offset) sum += std::exchange(o, sum);
+    for (const auto k : keys) tmp[offset[(k >> shift) & (kBuckets - 1)]++] = k;
+    keys.swap(tmp);
+  }
+  const std::uint64_t mz = (1ULL << bz) - 1, my = (1ULL << by) - 1;
+  for (auto& k : keys) {
+    k = base + (((k >> (by + bz)) << 42) | (((k >> bz) & my) << 21) | (k & mz));
+  }
 }
 
 // The 13 "forward" 26-neighbour offsets (lexicographically > 0): each unordered pair once.
@@ -107,6 +149,32 @@ SemanticVoxelMap::SemanticVoxelMap(const SemanticVoxelMapConfig& config, const L
                                 " classes; at most 65534 are supported");
   }
   dirty_.map_ = this;
+}
+
+namespace {
+// Reserves `n` elements and maps their pages now (new capacity is untouched memory).
+template <typename Vec>
+void reserveMapped(Vec& v, std::size_t n) {
+  if (n <= v.capacity()) return;
+  v.reserve(n);
+  prefaultForWrite(v.data(), v.capacity() * sizeof(typename Vec::value_type));
+}
+}  // namespace
+
+void SemanticVoxelMap::reserveFrame(std::size_t points) {
+  // A frame's distinct voxels: at most one per point, in practice under a quarter (5 cm voxels
+  // at indoor range hold tens of pixels); beyond that integrate() grows them as before.
+  const std::size_t voxels = points / 4 + 1;
+  reserveMapped(point_keys_, points);
+  reserveMapped(point_segments_, points);
+  local_index_.reserve(voxels);
+  reserveMapped(local_voxels_, voxels);
+  reserveMapped(local_contribs_, voxels + voxels / 2);
+  reserveMapped(local_dominant_, voxels);
+  reserveMapped(dirty_.keys_, voxels);
+  if (local_cache_.empty()) {
+    local_cache_.assign(kLocalCacheSize, LocalCacheEntry{PackedVoxelKey::kEmpty, kNone});
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -874,6 +942,19 @@ VoxelLabel SemanticVoxelMap::labelOf(std::uint64_t packed, const VoxelData& d) c
   return out;
 }
 
+ClassId SemanticVoxelMap::classOf(std::uint64_t packed, const VoxelData& d) const {
+  if (d.flags & VoxelData::kOverflow) {
+    gatherWeights(packed, d, scratch_weights_);
+    return LabelFusion::argmax(scratch_weights_);
+  }
+  std::array<ClassWeight, kInlineLabels> inline_w{};
+  std::size_t n = 0;
+  for (; n < kInlineLabels && d.cls[n] != kNoSlotClass; ++n) {
+    inline_w[n] = ClassWeight{static_cast<ClassId>(d.cls[n]), d.w[n]};
+  }
+  return LabelFusion::argmax(std::span<const ClassWeight>(inline_w.data(), n));
+}
+
 std::optional<VoxelLabel> SemanticVoxelMap::label(const VoxelKey& key) const {
   if (!PackedVoxelKey::representable(key)) return std::nullopt;
   const std::uint64_t packed = PackedVoxelKey::pack(key);
@@ -914,7 +995,7 @@ std::vector<KeyframeId> SemanticVoxelMap::keyframesObserving(
       continue;
     }
     if (!log.voxels_sorted) {
-      std::sort(log.voxels.begin(), log.voxels.end());
+      sortPackedKeys(log.voxels, log.voxel_min, log.voxel_max, sort_scratch_);
       log.voxels_sorted = true;
     }
     // Both sorted: advance through the keyframe's footprint with a moving lower bound.
@@ -934,8 +1015,17 @@ std::vector<KeyframeId> SemanticVoxelMap::keyframesObserving(
 }
 
 void SemanticVoxelMap::clearDirty() {
-  for (const VoxelKey& k : dirty_.keys_) {
-    if (VoxelData* d = voxels_.find(PackedVoxelKey::pack(k))) {
+  // Prefetched like applyAggregate: the keys are in integration order, tens of thousands a frame.
+  constexpr std::size_t kPrefetchHeader = 16;
+  constexpr std::size_t kPrefetchRun = 8;
+  const std::vector<VoxelKey>& keys = dirty_.keys_;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (i + kPrefetchHeader < keys.size()) {
+      voxels_.prefetch(PackedVoxelKey::pack(keys[i + kPrefetchHeader]));
+    }
+    if (i + kPrefetchRun < keys.size())
+      voxels_.prefetchRun(PackedVoxelKey::pack(keys[i + kPrefetchRun]));
+    if (VoxelData* d = voxels_.find(PackedVoxelKey::pack(keys[i]))) {
       d->flags &= static_cast<std::uint16_t>(~VoxelData::kDirty);
     }
   }

@@ -1,5 +1,7 @@
 #include "g2n/pipeline/graph2nav.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -14,8 +16,27 @@ namespace g2n {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+
+// A point in time on both clocks: wall (steady) and this thread's CPU time.
+struct Stamp {
+  Clock::time_point wall;
+  double cpu_ms;
+};
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+Stamp now() { return Stamp{Clock::now(), threadCpuMs()}; }
+// Elapsed since t0 on each clock, in ms.
+struct Elapsed {
+  double wall_ms;
+  double cpu_ms;
+};
+Elapsed since(const Stamp& t0) {
+  const Stamp t = now();
+  return Elapsed{std::chrono::duration<double, std::milli>(t.wall - t0.wall).count(),
+                 t.cpu_ms - t0.cpu_ms};
 }
 
 int bitsFor(std::uint64_t span) {
@@ -82,6 +103,16 @@ Graph2Nav::Graph2Nav(const PipelineConfig& config, const SensorRig& rig, const L
       builder_(config.graph, labels),
       index_(std::make_unique<MapObjectIndex>(map_, extractor_)) {
   rig_.camera.validate();
+  // Size the per-frame buffers for the rig's frames now rather than in the first keyframes.
+  if (rig_.kind == SensorKind::kRgbd) {
+    const auto stride = static_cast<std::size_t>(config_.projector.pixel_stride);
+    const auto w = static_cast<std::size_t>(rig_.camera.width);
+    const auto h = static_cast<std::size_t>(rig_.camera.height);
+    const std::size_t points = ((w + stride - 1) / stride) * ((h + stride - 1) / stride);
+    cloud_.points.reserve(points);
+    prefaultForWrite(cloud_.points.data(), cloud_.points.capacity() * sizeof(LabeledPoint));
+    map_.reserveFrame(points);
+  }
 }
 
 Graph2Nav::~Graph2Nav() = default;
@@ -95,9 +126,9 @@ KeyframeResult Graph2Nav::addKeyframe(const Keyframe& keyframe, const PanopticGr
   psg.validate(labels_, /*check_pixels=*/false);  // pixels are checked while projecting
   KeyframeResult result;
   result.id = keyframe.id;
-  const auto t0 = Clock::now();
+  const Stamp t0 = now();
 
-  auto t = Clock::now();
+  Stamp t = t0;
   LabeledCloud& cloud = cloud_;
   if (rig_.kind == SensorKind::kRgbd) {
     projector_.fromDepth(PinholeCamera(rig_.camera), keyframe.depth, psg, labels_, cloud);
@@ -108,18 +139,18 @@ KeyframeResult Graph2Nav::addKeyframe(const Keyframe& keyframe, const PanopticGr
   }
   KeyframeRecord record =
       builder_.makeRecord(keyframe.id, keyframe.stamp, keyframe.T_world_sensor, cloud, psg);
-  const double projection_ms = msSince(t);
+  const Elapsed projection = since(t);
   result.projection = cloud.stats;
 
-  t = Clock::now();
+  t = now();
   map_.integrate(keyframe.id, keyframe.T_world_sensor, cloud);
-  const double fusion_ms = msSince(t);
+  const Elapsed fusion = since(t);
 
-  t = Clock::now();
+  t = now();
   result.objects = extractor_.update(map_);
-  const double extraction_ms = msSince(t);
+  const Elapsed extraction = since(t);
 
-  t = Clock::now();
+  t = now();
   result.segments = record.segments.size();
   builder_.addKeyframe(std::move(record), *index_, result.objects.added, result.objects.updated,
                        result.objects.removed);
@@ -127,28 +158,37 @@ KeyframeResult Graph2Nav::addKeyframe(const Keyframe& keyframe, const PanopticGr
     if (s.object) ++result.segments_associated;
   }
   if (config_.region_interval > 0 && ++since_regions_ >= config_.region_interval) {
-    const auto tr = Clock::now();
+    const Stamp tr = now();
     updateRegions();
-    latency_.add("regions", msSince(tr));
+    const Elapsed e = since(tr);
+    addLatency("regions", e.wall_ms, e.cpu_ms);
   }
-  const double graph_ms = msSince(t);
+  const Elapsed graph = since(t);
 
-  result.total_ms = msSince(t0);
-  latency_.add("projection", projection_ms);
-  latency_.add("fusion", fusion_ms);
-  latency_.add("extraction", extraction_ms);
-  latency_.add("graph", graph_ms);
-  latency_.add("total", result.total_ms);
+  const Elapsed total = since(t0);
+  result.total_ms = total.wall_ms;
+  result.total_cpu_ms = total.cpu_ms;
+  addLatency("projection", projection.wall_ms, projection.cpu_ms);
+  addLatency("fusion", fusion.wall_ms, fusion.cpu_ms);
+  addLatency("extraction", extraction.wall_ms, extraction.cpu_ms);
+  addLatency("graph", graph.wall_ms, graph.cpu_ms);
+  addLatency("total", total.wall_ms, total.cpu_ms);
   return result;
+}
+
+void Graph2Nav::addLatency(const std::string& stage, double wall_ms, double cpu_ms) {
+  latency_.add(stage, wall_ms);
+  cpu_latency_.add(stage, cpu_ms);
 }
 
 void Graph2Nav::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_world_sensor_new) {
   if (T_world_sensor_new.empty()) return;
-  const auto t0 = Clock::now();
+  const Stamp t0 = now();
   map_.applyPoseUpdates(T_world_sensor_new);  // validates everything first
   const ObjectUpdate upd = extractor_.update(map_);
   builder_.applyPoseUpdates(T_world_sensor_new, *index_, upd.added, upd.updated, upd.removed);
-  latency_.add("pose_update", msSince(t0));
+  const Elapsed e = since(t0);
+  addLatency("pose_update", e.wall_ms, e.cpu_ms);
 }
 
 std::vector<RegionVoxel> Graph2Nav::fusedVoxels(int stride) const {
@@ -164,10 +204,10 @@ void Graph2Nav::collectFusedVoxels(int stride, std::vector<RegionVoxel>& out,
   auto keep = [stride](std::int32_t x) {
     return stride <= 1 || ((x % stride) + stride) % stride == 0;
   };
-  map_.forEachVoxel([&](const VoxelKey& k, const VoxelLabel& l) {
-    if (l.class_id == kNoClass) return;
+  map_.forEachVoxelClass([&](const VoxelKey& k, ClassId class_id) {
+    if (class_id == kNoClass) return;
     if (!keep(k.x) || !keep(k.y) || !keep(k.z)) return;
-    out.push_back(RegionVoxel{k, l.class_id});
+    out.push_back(RegionVoxel{k, class_id});
   });
   // forEachVoxel's order is unspecified; sort so regions and exports are deterministic.
   sortByKey(out, scratch);
@@ -180,10 +220,11 @@ void Graph2Nav::updateRegions() {
 }
 
 void Graph2Nav::finalize() {
-  const auto t0 = Clock::now();
+  const Stamp t0 = now();
   builder_.finalize(*index_);
   updateRegions();
-  latency_.add("finalize", msSince(t0));
+  const Elapsed e = since(t0);
+  addLatency("finalize", e.wall_ms, e.cpu_ms);
 }
 
 }  // namespace g2n

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 
 #include "g2n/mapping/semantic_voxel_map.hpp"
@@ -89,6 +90,71 @@ TEST(SemanticVoxelMap, ManyClassesOverflowExactlyAndUndo) {
   EXPECT_EQ(map.label(map.keyOf(p.cast<double>()))->class_id, 3);  // tie 3/12 -> lower id
   for (std::size_t i = 0; i < classes.size(); ++i) map.deintegrate(i);
   EXPECT_EQ(map.numVoxels(), 0u);
+}
+
+// forEachVoxelClass gives labelOf's argmax for every voxel (inline and overflow voxels, ties).
+TEST(SemanticVoxelMap, VoxelClassIsTheLabelArgmax) {
+  const LabelSpace& labels = LabelSpace::psg();
+  SemanticVoxelMap map(unscaled(), labels);
+  std::mt19937 rng(23);
+  for (KeyframeId id = 0; id < 300; ++id) {
+    LabeledCloud cloud;
+    for (int i = 0; i < 40; ++i) {
+      const Vec3f p(0.05f * static_cast<float>(rng() % 6), 0.05f * static_cast<float>(rng() % 6),
+                    0.02f);
+      cloud.points.push_back(
+          LabeledPoint{p, static_cast<SegmentId>(1 + i % 3), static_cast<ClassId>(rng() % 9)});
+    }
+    map.integrate(id, Isometry3::Identity(), cloud);
+  }
+  std::size_t n = 0, overflowing = 0;
+  map.forEachVoxelClass([&](const VoxelKey& k, ClassId c) {
+    EXPECT_EQ(c, map.label(k)->class_id);
+    overflowing += map.classWeights(k).size() > SemanticVoxelMap::kInlineLabels ? 1 : 0;
+    ++n;
+  });
+  EXPECT_EQ(n, map.numVoxels());
+  EXPECT_GT(overflowing, 0u);
+  const std::vector<ClassWeight> tie = {{4, 64}, {2, 64}, {7, 0}};
+  EXPECT_EQ(LabelFusion::argmax(tie), 2);
+  EXPECT_EQ(LabelFusion::argmax({}), kNoClass);
+}
+
+// reserveFrame only sizes scratch: the same keyframes give the same map, and keyframesObserving
+// (which sorts each footprint by radix) agrees with a brute-force scan of the footprints.
+TEST(SemanticVoxelMap, ReserveFrameChangesNothingAndObservingMatchesBruteForce) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto frames = test::renderFrames(test::roomBoxes(labels), test::roomPoses(6), labels);
+  SemanticVoxelMap a(SemanticVoxelMapConfig{}, labels), b(SemanticVoxelMapConfig{}, labels);
+  b.reserveFrame(frames.front().cloud.points.size());
+  for (const auto& f : frames) {
+    a.integrate(f.id, f.T_world_camera, f.cloud);
+    b.integrate(f.id, f.T_world_camera, f.cloud);
+  }
+  EXPECT_TRUE(snapshot(a) == snapshot(b));
+  // A probe set: every 50th voxel of the map, sorted; and one voxel no keyframe saw.
+  std::vector<VoxelKey> all;
+  a.forEachVoxel([&](const VoxelKey& k, const VoxelLabel&) { all.push_back(k); });
+  std::sort(all.begin(), all.end());
+  std::vector<VoxelKey> probe;
+  for (std::size_t i = 0; i < all.size(); i += 50) probe.push_back(all[i]);
+  ASSERT_GT(probe.size(), 10u);
+  std::vector<std::unique_ptr<SemanticVoxelMap>> single;  // one map per keyframe
+  for (const auto& f : frames) {
+    single.push_back(std::make_unique<SemanticVoxelMap>(SemanticVoxelMapConfig{}, labels));
+    single.back()->integrate(f.id, f.T_world_camera, f.cloud);
+  }
+  for (std::size_t start = 0; start < probe.size(); start += 7) {
+    const std::span<const VoxelKey> some(probe.data() + start, 1);
+    std::vector<KeyframeId> expected;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      if (single[i]->label(some[0])) expected.push_back(frames[i].id);
+    }
+    EXPECT_EQ(a.keyframesObserving(some), expected) << "probe " << start;
+  }
+  EXPECT_EQ(a.keyframesObserving(probe).size(), frames.size());
+  const VoxelKey far{5000, 5000, 5000};
+  EXPECT_TRUE(a.keyframesObserving(std::span<const VoxelKey>(&far, 1)).empty());
 }
 
 TEST(SemanticVoxelMap, IntegrateThenDeintegrateEveryKeyframeLeavesAnEmptyMap) {
@@ -368,6 +434,40 @@ TEST(VoxelBlockTable, MatchesStdUnorderedMapUnderRandomInsertErase) {
   EXPECT_TRUE(table.empty());
   EXPECT_EQ(table.find(randomKey()), nullptr);
   EXPECT_EQ(table.memoryBytes(), 0u);
+}
+
+// A pool of many small chunks (64 values each): runs are cut at chunk ends (the tail goes to the
+// free lists), grown runs move across chunks, and a table cleared with clearKeepCapacity() reuses
+// its chunks; contents always equal std::unordered_map's, and memory stays bounded.
+TEST(VoxelBlockTable, SmallChunksMatchStdUnorderedMap) {
+  VoxelBlockTable<std::uint32_t, 64 * sizeof(std::uint32_t)> table;
+  std::unordered_map<std::uint64_t, std::uint32_t> ref;
+  std::mt19937_64 rng(17);
+  auto randomKey = [&] {
+    return PackedVoxelKey::pack(VoxelKey{static_cast<int>(rng() % 40) - 20,
+                                         static_cast<int>(rng() % 40) - 20,
+                                         static_cast<int>(rng() % 10) - 5});
+  };
+  std::size_t first_round_bytes = 0;
+  for (int round = 0; round < 3; ++round) {
+    for (int i = 0; i < 60000; ++i) {
+      const std::uint64_t k = randomKey();
+      if (rng() % 4 == 0) {
+        EXPECT_EQ(table.erase(k), ref.erase(k) == 1);
+      } else {
+        auto [v, inserted] = table.findOrInsert(k);
+        ASSERT_EQ(inserted, ref.count(k) == 0);
+        *v += 1;
+        ref[k] += 1;
+      }
+    }
+    expectSameContents(table, ref);
+    if (round == 0) first_round_bytes = table.memoryBytes();
+    // Rebuilt from scratch in the same storage: the chunks are reused, not added to.
+    table.clearKeepCapacity();
+    ref.clear();
+    EXPECT_LE(table.memoryBytes(), 2 * first_round_bytes) << "round " << round;
+  }
 }
 
 // The block-level interface: forEachBlock / findBlock see the same voxels as forEach / find, and

@@ -151,6 +151,17 @@ TEST_F(SyntheticPipeline, LatencyStagesRecorded) {
   const auto t = pipeline_->latency().summary("total");
   EXPECT_LE(t.p50_ms, t.p95_ms);
   EXPECT_LE(t.p95_ms, t.max_ms);
+  // The same stages on the thread-CPU clock, one sample per keyframe each.
+  EXPECT_EQ(pipeline_->cpuLatency().stages(), pipeline_->latency().stages());
+  for (const auto& stage : pipeline_->latency().stages()) {
+    EXPECT_EQ(pipeline_->cpuLatency().summary(stage).count,
+              pipeline_->latency().summary(stage).count)
+        << stage;
+  }
+  const auto c = pipeline_->cpuLatency().summary("total");
+  EXPECT_GT(c.max_ms, 0.0);
+  EXPECT_LE(c.p50_ms, c.p95_ms);
+  EXPECT_LE(c.p95_ms, c.max_ms);
 }
 
 // A drifted run corrected by one pose-update batch gives the graph of a run on the true poses.

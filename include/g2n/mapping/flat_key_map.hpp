@@ -60,6 +60,13 @@ class FlatKeyMap {
   };
 
   FlatKeyMap() = default;
+  // max_load in (0, 0.9]: a sparser table (a per-frame scratch index) probes fewer slots per
+  // lookup, at more memory per entry. Throws std::invalid_argument outside that range.
+  explicit FlatKeyMap(double max_load) : max_load_(max_load) {
+    if (!(max_load > 0.0 && max_load <= 0.9)) {
+      throw std::invalid_argument("flat key map: max_load must be in (0, 0.9]");
+    }
+  }
 
   std::size_t size() const { return size_; }
   bool empty() const { return size_ == 0; }
@@ -80,7 +87,7 @@ class FlatKeyMap {
   }
 
   void reserve(std::size_t n) {
-    const std::size_t want = static_cast<std::size_t>(static_cast<double>(n) / kMaxLoad) + 16;
+    const std::size_t want = static_cast<std::size_t>(static_cast<double>(n) / max_load_) + 16;
     // Geometric growth: a map reserved a little more before every insert batch must not rehash
     // every time (that made growing the voxel map quadratic in its size).
     if (want > slots_.size()) rehash(std::max(want, slots_.size() + slots_.size() / 2));
@@ -110,7 +117,7 @@ class FlatKeyMap {
 
   // Value for key, default-constructed and inserted when missing; second = inserted.
   std::pair<V*, bool> findOrInsert(std::uint64_t key) {
-    if (static_cast<double>(size_ + 1) > kMaxLoad * static_cast<double>(slots_.size())) {
+    if (static_cast<double>(size_ + 1) > max_load_ * static_cast<double>(slots_.size())) {
       rehash(slots_.empty() ? 64 : slots_.size() + slots_.size() / 2);
     }
     std::size_t i = bucketOf(key);
@@ -171,7 +178,7 @@ class FlatKeyMap {
   }
 
  private:
-  static constexpr double kMaxLoad = 0.8;
+  double max_load_ = 0.8;
 
   void rehash(std::size_t new_capacity) {
     std::vector<Slot, HugePageAllocator<Slot>> old;

@@ -46,6 +46,9 @@ class LabelFusion {
   // Posterior argmax over the observed classes (weights > 0; order-independent). Classes never
   // observed keep n_c = 0 and still take their share of the normaliser.
   Posterior posterior(std::span<const ClassWeight> weights) const;
+  // posterior(weights).class_id without the probability (no exp): kNoClass when nothing is
+  // observed.
+  static ClassId argmax(std::span<const ClassWeight> weights);
   // Posterior probability of one class given the observed weights.
   double probabilityOf(ClassId c, std::span<const ClassWeight> weights) const;
 

@@ -137,6 +137,11 @@ class SemanticVoxelMap {
   // on error nothing changes.
   void applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_world_sensor_new);
 
+  // Sizes (and maps in) the per-keyframe scratch buffers for frames of up to `points` labeled
+  // points, so that the first keyframes do not pay for growing them (rehashes, copies, page
+  // faults). Optional: integrate() grows whatever is short. Changes no map state.
+  void reserveFrame(std::size_t points);
+
   bool contains(KeyframeId id) const { return keyframes_.count(id) != 0; }
   std::optional<Isometry3> pose(KeyframeId id) const;
   std::vector<KeyframeId> keyframes() const;  // ascending
@@ -158,6 +163,16 @@ class SemanticVoxelMap {
   void forEachVoxel(F&& f) const {
     voxels_.forEach([&](std::uint64_t packed, const VoxelData& d) {
       f(PackedVoxelKey::unpack(packed), labelOf(packed, d));
+    });
+  }
+
+  // f(const VoxelKey&, ClassId) for every occupied voxel with its posterior argmax (the class_id
+  // forEachVoxel gives), in unspecified order: no probability computed, so a pass over the whole
+  // map (regions) costs a table walk, not an exp() per label.
+  template <typename F>
+  void forEachVoxelClass(F&& f) const {
+    voxels_.forEach([&](std::uint64_t packed, const VoxelData& d) {
+      f(PackedVoxelKey::unpack(packed), classOf(packed, d));
     });
   }
 
@@ -206,6 +221,8 @@ class SemanticVoxelMap {
   // Raw access for the extractor.
   const VoxelBlockTable<VoxelData>& voxelTable() const { return voxels_; }
   VoxelLabel labelOf(std::uint64_t packed, const VoxelData& d) const;
+  // labelOf(packed, d).class_id, without the probability.
+  ClassId classOf(std::uint64_t packed, const VoxelData& d) const;
 
  private:
   struct StoredPoint {
@@ -346,7 +363,9 @@ class SemanticVoxelMap {
   IntegrationStats last_stats_;
 
   // Scratch reused across calls (keeps integration allocation-free in steady state).
-  mutable FlatKeyMap<std::uint32_t> local_index_;  // packed key -> index into local_voxels_
+  // packed key -> index into local_voxels_. Kept under 40 % full: at 80 % a lookup of a voxel new
+  // to the frame (linear probing) walks ~13 slots, each likely a cache miss.
+  mutable FlatKeyMap<std::uint32_t> local_index_{0.4};
   mutable std::vector<LocalVoxel> local_voxels_;
   mutable std::vector<LocalContribution> local_contribs_;
   mutable std::vector<ClassWeight> scratch_weights_;
@@ -367,6 +386,7 @@ class SemanticVoxelMap {
   mutable std::vector<std::uint64_t> point_keys_;       // per point, integrate's fast path
   mutable std::vector<std::uint16_t> point_segments_;   // per point, integrate's fast path
   mutable std::vector<std::uint32_t> segment_weights_;  // per stored segment
+  mutable std::vector<std::uint64_t> sort_scratch_;     // keyframesObserving's footprint sort
 };
 
 }  // namespace g2n

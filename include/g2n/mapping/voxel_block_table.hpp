@@ -29,7 +29,9 @@
 
 namespace g2n {
 
-template <typename V>
+// kChunkBytes: the pool's chunk size (below); the default suits maps of millions of voxels, tests
+// use small chunks to exercise chunk boundaries.
+template <typename V, std::size_t kChunkBytes = (std::size_t{8} << 20)>
 class VoxelBlockTable {
   static_assert(std::is_trivially_copyable_v<V>, "values are moved with memmove");
 
@@ -55,15 +57,17 @@ class VoxelBlockTable {
 
   // Block table + pool capacity + free-run lists.
   std::size_t memoryBytes() const {
-    std::size_t bytes = blocks_.memoryBytes() + pool_.capacity() * sizeof(V);
+    std::size_t bytes = blocks_.memoryBytes();
+    for (const auto& c : chunks_) bytes += c.capacity() * sizeof(V);
     for (const auto& f : free_) bytes += f.capacity() * sizeof(std::uint32_t);
     return bytes;
   }
 
   void clear() {
     blocks_.clear();
-    pool_.clear();
-    pool_.shrink_to_fit();
+    chunks_.clear();
+    chunks_.shrink_to_fit();
+    current_ = 0;
     for (auto& f : free_) {
       f.clear();
       f.shrink_to_fit();
@@ -77,7 +81,8 @@ class VoxelBlockTable {
   // Empties the table but keeps its storage (a table rebuilt in full on every call).
   void clearKeepCapacity() {
     blocks_.clearKeepCapacity();
-    pool_.clear();
+    for (auto& c : chunks_) c.clear();
+    current_ = 0;
     for (auto& f : free_) f.clear();
     size_ = 0;
   }
@@ -87,7 +92,7 @@ class VoxelBlockTable {
   template <typename F>
   void forEachBlock(F&& f) const {
     blocks_.forEach([&](std::uint64_t block_key, const Block& b) {
-      f(block_key, b.mask, static_cast<const V*>(pool_.data() + b.offset));
+      f(block_key, b.mask, static_cast<const V*>(runAt(b.offset)));
     });
   }
   // A block's run and occupancy mask; nullptr (mask 0) when no voxel of the block is present.
@@ -98,7 +103,7 @@ class VoxelBlockTable {
       return nullptr;
     }
     mask = b->mask;
-    return pool_.data() + b->offset;
+    return runAt(b->offset);
   }
   // Inserts a block none of whose voxels is present yet with all the voxels of `mask` (!= 0),
   // value-initialised, and returns its run in mask-bit order (valid until the next change): one
@@ -108,7 +113,7 @@ class VoxelBlockTable {
     if (blocks_.find(block_key) != nullptr) {
       throw std::logic_error("voxel table: insertBlock of a block already present");
     }
-    const unsigned count = static_cast<unsigned>(std::popcount(mask));
+    const unsigned count = popcount64(mask);
     const std::uint8_t capacity_class = static_cast<std::uint8_t>(std::bit_width(count - 1));
     const std::uint32_t offset = allocateRun(capacity_class);  // may throw: nothing changed yet
     Block* b = blocks_.findOrInsert(block_key).first;
@@ -116,7 +121,7 @@ class VoxelBlockTable {
     b->offset = offset;
     b->capacity_class = capacity_class;
     size_ += count;
-    V* run = pool_.data() + offset;
+    V* run = runAt(offset);
     std::fill_n(run, count, V{});
     return run;
   }
@@ -126,7 +131,7 @@ class VoxelBlockTable {
     if (b == nullptr) return nullptr;
     const unsigned local = localOf(packed);
     if (((b->mask >> local) & 1) == 0) return nullptr;
-    return pool_.data() + b->offset + rankBelow(b->mask, local);
+    return runAt(b->offset) + rankBelow(b->mask, local);
   }
   const V* find(std::uint64_t packed) const {
     return const_cast<VoxelBlockTable*>(this)->find(packed);
@@ -134,11 +139,15 @@ class VoxelBlockTable {
 
   // Prefetches the block header of a voxel (the first miss of a lookup).
   void prefetch(std::uint64_t packed) const { blocks_.prefetch(blockOf(packed)); }
-  // Prefetches the voxel's run in the pool; worthwhile once the header is cached (prefetch()
-  // some iterations earlier).
+  // Prefetches the voxel's value (its run's start when the voxel is absent); worthwhile once the
+  // header is cached (prefetch() some iterations earlier). A run spans up to 24 cache lines, so
+  // the run's start alone would rarely be the voxel's line.
   void prefetchRun(std::uint64_t packed) const {
-    if (const Block* b = blocks_.find(blockOf(packed)))
-      __builtin_prefetch(pool_.data() + b->offset);
+    if (const Block* b = blocks_.find(blockOf(packed))) {
+      const unsigned local = localOf(packed);
+      const unsigned rank = ((b->mask >> local) & 1) ? rankBelow(b->mask, local) : 0;
+      __builtin_prefetch(runAt(b->offset) + rank);
+    }
   }
 
   // Value for the key, value-initialised and inserted when missing; second = inserted.
@@ -150,27 +159,27 @@ class VoxelBlockTable {
       b->offset = allocateRun(0);
       b->capacity_class = 0;
     } else if ((b->mask >> local) & 1) {
-      return {pool_.data() + b->offset + rankBelow(b->mask, local), false};
+      return {runAt(b->offset) + rankBelow(b->mask, local), false};
     }
-    const unsigned count = static_cast<unsigned>(std::popcount(b->mask));
+    const unsigned count = popcount64(b->mask);
     const unsigned rank = rankBelow(b->mask, local);
     if (count == (1u << b->capacity_class)) {
       // Full run: move to one twice the size, leaving a gap at rank.
-      const std::uint32_t grown = allocateRun(b->capacity_class + 1);  // may move pool_
-      V* src = pool_.data() + b->offset;
-      V* dst = pool_.data() + grown;
+      const std::uint32_t grown = allocateRun(b->capacity_class + 1);  // may move chunk 0
+      V* src = runAt(b->offset);
+      V* dst = runAt(grown);
       std::memcpy(static_cast<void*>(dst), src, rank * sizeof(V));
       std::memcpy(static_cast<void*>(dst + rank + 1), src + rank, (count - rank) * sizeof(V));
       freeRun(b->offset, b->capacity_class);
       b->offset = grown;
       ++b->capacity_class;
     } else {
-      V* run = pool_.data() + b->offset;
+      V* run = runAt(b->offset);
       std::memmove(static_cast<void*>(run + rank + 1), run + rank, (count - rank) * sizeof(V));
     }
     b->mask |= 1ULL << local;
     ++size_;
-    V* v = pool_.data() + b->offset + rank;
+    V* v = runAt(b->offset) + rank;
     *v = V{};
     return {v, true};
   }
@@ -181,7 +190,7 @@ class VoxelBlockTable {
     if (b == nullptr) return false;
     const unsigned local = localOf(packed);
     if (((b->mask >> local) & 1) == 0) return false;
-    const unsigned count = static_cast<unsigned>(std::popcount(b->mask));
+    const unsigned count = popcount64(b->mask);
     const unsigned rank = rankBelow(b->mask, local);
     --size_;
     b->mask &= ~(1ULL << local);
@@ -191,15 +200,14 @@ class VoxelBlockTable {
       if (size_ == 0) clear();  // an emptied map gives its memory back
       return true;
     }
-    V* run = pool_.data() + b->offset;
+    V* run = runAt(b->offset);
     std::memmove(static_cast<void*>(run + rank), run + rank + 1, (count - rank - 1) * sizeof(V));
     // Shrink a run that is at most a quarter full (hysteresis: no thrashing at a boundary).
     const unsigned left = count - 1;
     if (b->capacity_class >= 2 && left <= (1u << (b->capacity_class - 2))) {
       const std::uint8_t smaller = static_cast<std::uint8_t>(b->capacity_class - 1);
       const std::uint32_t moved = allocateRun(smaller);
-      std::memcpy(static_cast<void*>(pool_.data() + moved), pool_.data() + b->offset,
-                  left * sizeof(V));
+      std::memcpy(static_cast<void*>(runAt(moved)), runAt(b->offset), left * sizeof(V));
       freeRun(b->offset, b->capacity_class);
       b->offset = moved;
       b->capacity_class = smaller;
@@ -211,7 +219,7 @@ class VoxelBlockTable {
   template <typename F>
   void forEach(F&& f) {
     blocks_.forEach([&](std::uint64_t block_key, const Block& b) {
-      V* run = pool_.data() + b.offset;
+      V* run = runAt(b.offset);
       for (std::uint64_t m = b.mask; m != 0; m &= m - 1) {
         f(voxelOf(block_key, static_cast<unsigned>(std::countr_zero(m))), *run++);
       }
@@ -220,7 +228,7 @@ class VoxelBlockTable {
   template <typename F>
   void forEach(F&& f) const {
     blocks_.forEach([&](std::uint64_t block_key, const Block& b) {
-      const V* run = pool_.data() + b.offset;
+      const V* run = runAt(b.offset);
       for (std::uint64_t m = b.mask; m != 0; m &= m - 1) {
         f(voxelOf(block_key, static_cast<unsigned>(std::countr_zero(m))), *run++);
       }
@@ -230,13 +238,39 @@ class VoxelBlockTable {
  private:
   struct Block {
     std::uint64_t mask = 0;           // occupied voxels, bit = localOf(key)
-    std::uint32_t offset = 0;         // run start in pool_
+    std::uint32_t offset = 0;         // run start in the pool
     std::uint8_t capacity_class = 0;  // run capacity = 1 << capacity_class
   };
   static constexpr int kClasses = 7;  // capacities 1, 2, ..., 64
 
+  // Bit count without the POPCNT instruction (not in baseline x86-64, where std::popcount is a
+  // libgcc call): inline SWAR, a dozen ALU operations on every lookup's rank.
+  static unsigned popcount64(std::uint64_t x) {
+#if defined(__POPCNT__)
+    return static_cast<unsigned>(std::popcount(x));
+#else
+    x = x - ((x >> 1) & 0x5555555555555555ULL);
+    x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+    x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0FULL;
+    return static_cast<unsigned>((x * 0x0101010101010101ULL) >> 56);
+#endif
+  }
   static unsigned rankBelow(std::uint64_t mask, unsigned local) {
-    return static_cast<unsigned>(std::popcount(mask & ((1ULL << local) - 1)));
+    return popcount64(mask & ((1ULL << local) - 1));
+  }
+
+  // The pool: runs addressed by a 32-bit offset, stored in chunks of kChunk voxels (8 MiB:
+  // huge-page backed, see HugePageAllocator) that never move once full. Growing the map adds a
+  // chunk, mapped in one call, instead of copying the whole pool into a 1.25x larger array (a pause
+  // proportional to the map, plus page faults on all of the new copy). Only chunk 0 grows by
+  // copying, up to kChunk, so small maps stay small.
+  static constexpr std::uint32_t kChunk = static_cast<std::uint32_t>(kChunkBytes / sizeof(V));
+  static_assert(kChunk >= 64, "a run must fit a chunk");
+  using Chunk = std::vector<V, HugePageAllocator<V>>;
+
+  V* runAt(std::uint32_t offset) { return chunks_[offset / kChunk].data() + offset % kChunk; }
+  const V* runAt(std::uint32_t offset) const {
+    return chunks_[offset / kChunk].data() + offset % kChunk;
   }
 
   std::uint32_t allocateRun(int capacity_class) {
@@ -247,13 +281,37 @@ class VoxelBlockTable {
       return off;
     }
     const std::size_t cap = std::size_t{1} << capacity_class;
-    const std::size_t off = pool_.size();
-    if (off + cap > 0xFFFFFFFFull) throw std::length_error("voxel table: pool beyond 2^32 voxels");
-    if (off + cap > pool_.capacity()) {
-      // 1.25x growth: the unused capacity is part of the per-voxel footprint.
-      pool_.reserve(std::max(off + cap, pool_.capacity() + pool_.capacity() / 4 + 256));
+    if (chunks_.empty()) chunks_.emplace_back();
+    Chunk* chunk = &chunks_[current_];
+    if (chunk->size() + cap > kChunk) {
+      // A run never straddles chunks: this chunk's tail goes to the free lists.
+      for (std::size_t left = kChunk - chunk->size(); left > 0;) {
+        const std::size_t piece = std::bit_floor(left);
+        const std::size_t off = current_ * kChunk + chunk->size();
+        chunk->resize(chunk->size() + piece);
+        free_[static_cast<std::size_t>(std::countr_zero(piece))].push_back(
+            static_cast<std::uint32_t>(off));
+        left -= piece;
+      }
+      if ((current_ + 2) * static_cast<std::size_t>(kChunk) > 0xFFFFFFFFull) {
+        throw std::length_error("voxel table: pool beyond 2^32 voxels");
+      }
+      // The next chunk: kept from before a clearKeepCapacity(), or a new one mapped in one call.
+      if (++current_ == chunks_.size()) {
+        chunks_.emplace_back();
+        chunks_.back().reserve(kChunk);
+        prefaultForWrite(chunks_.back().data(), kChunk * sizeof(V));
+      }
+      chunk = &chunks_[current_];
+    } else if (chunk->size() + cap > chunk->capacity()) {
+      // Chunk 0 while the map is small: 1.25x growth (the unused capacity is part of the
+      // per-voxel footprint), capped at a full chunk.
+      const std::size_t grown =
+          std::max(chunk->size() + cap, chunk->capacity() + chunk->capacity() / 4 + 256);
+      chunk->reserve(std::min<std::size_t>(grown, kChunk));
     }
-    pool_.resize(off + cap);
+    const std::size_t off = current_ * kChunk + chunk->size();
+    chunk->resize(chunk->size() + cap);
     return static_cast<std::uint32_t>(off);
   }
   void freeRun(std::uint32_t offset, int capacity_class) {
@@ -261,7 +319,8 @@ class VoxelBlockTable {
   }
 
   FlatKeyMap<Block> blocks_;
-  std::vector<V, HugePageAllocator<V>> pool_;
+  std::vector<Chunk> chunks_;
+  std::size_t current_ = 0;  // the chunk new runs are cut from
   std::array<std::vector<std::uint32_t>, kClasses> free_;
   std::size_t size_ = 0;
 };

@@ -2,7 +2,10 @@
 // The Graph2Nav facade (DESIGN §1): keyframes + their 2D panoptic scene graphs in, the layered 3D
 // scene graph out. Owns the label projector, the semantic voxel map, the object extractor and the
 // graph builder; keeps per-stage latency (projection, fusion, extraction, graph, and their total
-// per keyframe under "total"). No I/O.
+// per keyframe under "total"; "regions" inside "graph" every region_interval keyframes;
+// "pose_update", "finalize") twice: wall clock (latency()) and this thread's CPU time
+// (cpuLatency(), which on a shared machine leaves out the time other processes had the core).
+// No I/O.
 //
 //   Graph2Nav g2n(PipelineConfig{}, rig);
 //   for (...) g2n.addKeyframe(keyframe, psg);   // and g2n.applyPoseUpdates(batch) on loop closure
@@ -12,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "g2n/core/keyframe.hpp"
@@ -42,7 +46,8 @@ struct KeyframeResult {
   ObjectUpdate objects;
   std::size_t segments = 0;
   std::size_t segments_associated = 0;
-  double total_ms = 0.0;
+  double total_ms = 0.0;      // wall clock
+  double total_cpu_ms = 0.0;  // this thread's CPU time
 };
 
 class Graph2Nav {
@@ -68,7 +73,8 @@ class Graph2Nav {
   const GraphBuilder& builder() const { return builder_; }
   const SemanticVoxelMap& map() const { return map_; }
   const ObjectExtractor& extractor() const { return extractor_; }
-  const LatencyStats& latency() const { return latency_; }
+  const LatencyStats& latency() const { return latency_; }         // wall clock, ms
+  const LatencyStats& cpuLatency() const { return cpu_latency_; }  // thread CPU time, ms
   const PipelineConfig& config() const { return config_; }
   const LabelSpace& labels() const { return labels_; }
   // The fused voxels (argmax class), for regions and exports; `stride` keeps every n-th voxel
@@ -85,7 +91,9 @@ class Graph2Nav {
   GraphBuilder builder_;
   std::unique_ptr<MapObjectIndex> index_;
   LatencyStats latency_;
+  LatencyStats cpu_latency_;
   std::size_t since_regions_ = 0;
+  void addLatency(const std::string& stage, double wall_ms, double cpu_ms);
   void collectFusedVoxels(int stride, std::vector<RegionVoxel>& out,
                           std::vector<RegionVoxel>& scratch) const;
 
