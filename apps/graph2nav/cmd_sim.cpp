@@ -72,7 +72,8 @@ const bool registered = g2n::cli::registerCommand(
       sub.add_option("--sensor", opts->sensor, "rgbd | lidar_camera")
           ->check(CLI::IsMember({"rgbd", "lidar_camera"}))
           ->capture_default_str();
-      sub.add_option("--noise", opts->noise, "2D PSG noise profile: clean | psgformer | harsh")
+      sub.add_option("--noise", opts->noise,
+                     "2D PSG noise profile: clean | psgformer | psgformer-outdoor | harsh")
           ->capture_default_str();
       sub.add_option("--length-m", opts->length_m,
                      "Trajectory length in metres (default: one tour of the world and back)")

@@ -110,6 +110,20 @@ NoiseProfile psgformerProfile() {
   return p;
 }
 
+// psgformer outdoors (LiDAR-camera tours): the same network, so every rate is psgformer's, except
+// that detection depends on the object's apparent size alone. A detector sees pixels; PSG's
+// images are COCO's, whose street scenes hold cars, trucks and trees 20-50 m away, and COCO
+// measures recall by area (small / medium / large), not by metres. psgformer's range factor
+// (half at 15 m) costs at most 13 % on the calibration room's 1-8 m views, but outdoors it would
+// drop a car of 3000 px at 20 m in 70 % of frames. Checked on the outdoor calibration lot
+// (psg_calibration_scene.hpp) viewed like the outdoor tours.
+NoiseProfile psgformerOutdoorProfile() {
+  NoiseProfile p = psgformerProfile();
+  p.name = "psgformer-outdoor";
+  p.detect_range_half_m = 0.0;
+  return p;
+}
+
 NoiseProfile harshProfile() {
   NoiseProfile p = psgformerProfile();
   p.name = "harsh";
@@ -159,14 +173,17 @@ void requireNonNegative(double v, const char* field) {
 
 }  // namespace
 
-std::vector<std::string> NoiseProfile::names() { return {"clean", "psgformer", "harsh"}; }
+std::vector<std::string> NoiseProfile::names() {
+  return {"clean", "psgformer", "psgformer-outdoor", "harsh"};
+}
 
 NoiseProfile NoiseProfile::named(const std::string& name) {
   if (name == "clean") return cleanProfile();
   if (name == "psgformer") return psgformerProfile();
+  if (name == "psgformer-outdoor") return psgformerOutdoorProfile();
   if (name == "harsh") return harshProfile();
   throw std::invalid_argument("unknown noise profile '" + name +
-                              "' (expected clean, psgformer or harsh)");
+                              "' (expected clean, psgformer, psgformer-outdoor or harsh)");
 }
 
 void NoiseProfile::validate() const {

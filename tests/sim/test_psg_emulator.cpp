@@ -45,6 +45,23 @@ TEST(NoiseProfile, NamedProfilesValidate) {
   }
 }
 
+TEST(NoiseProfile, OutdoorPsgformerDiffersOnlyByTheRangeFactor) {
+  const NoiseProfile indoor = NoiseProfile::named("psgformer");
+  NoiseProfile outdoor = NoiseProfile::named("psgformer-outdoor");
+  EXPECT_DOUBLE_EQ(outdoor.detect_range_half_m, 0.0);  // detection by apparent size alone
+  EXPECT_GT(indoor.detect_range_half_m, 0.0);
+  // Given psgformer's range factor back, it is psgformer: every other rate is the same.
+  outdoor.detect_range_half_m = indoor.detect_range_half_m;
+  outdoor.name = indoor.name;
+  const PsgEmulator a(indoor, LabelSpace::psg(), 3), b(outdoor, LabelSpace::psg(), 3);
+  const PaintedScene scene = officeScene(160, 120);
+  for (KeyframeId f = 0; f < 20; ++f) {
+    EXPECT_TRUE(
+        sameGraph(a.emulate(scene.frame(f), scene.gt()), b.emulate(scene.frame(f), scene.gt())))
+        << "frame " << f;
+  }
+}
+
 TEST(NoiseProfile, UnknownNameIsOneClearError) {
   try {
     (void)NoiseProfile::named("psgformr");
