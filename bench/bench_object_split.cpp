@@ -1,0 +1,70 @@
+// The extractor's segment split (object_split.hpp) on the box-field map of bench_mapping.cpp:
+// the same full and dirty passes with objects.split_segments off (/0, the extractor before the
+// split) and on (/1, the default), in one binary and one run.
+#include <benchmark/benchmark.h>
+
+#include "g2n/mapping/object_extractor.hpp"
+#include "g2n/mapping/semantic_voxel_map.hpp"
+#include "peer/mapping_world.hpp"
+
+namespace {
+
+using namespace g2n;
+
+struct SplitFieldMap {
+  benchworld::BoxField field = benchworld::makeBoxField(29, 0.05);
+  SemanticVoxelMap map{[] {
+                         SemanticVoxelMapConfig c;
+                         c.voxel_size_m = 0.05;
+                         return c;
+                       }(),
+                       LabelSpace::psg()};
+  SplitFieldMap() {
+    benchworld::integrateField(map, field);
+    map.clearDirty();
+  }
+};
+SplitFieldMap& splitFieldMap() {
+  static SplitFieldMap f;
+  return f;
+}
+
+ObjectExtractorConfig splitConfig(const benchmark::State& state) {
+  ObjectExtractorConfig cfg;
+  cfg.split_segments = state.range(0) != 0;
+  return cfg;
+}
+
+void BM_ExtractObjectsSegmentSplitFull(benchmark::State& state) {
+  SplitFieldMap& f = splitFieldMap();
+  ObjectExtractor ex(splitConfig(state), LabelSpace::psg());
+  for (auto _ : state) {
+    ex.rebuild(f.map);
+    benchmark::DoNotOptimize(ex.objects().size());
+  }
+  state.counters["objects"] = static_cast<double>(ex.objects().size());
+}
+BENCHMARK(BM_ExtractObjectsSegmentSplitFull)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// 5 % of the map dirty, as BM_ExtractObjectsDirty.
+void BM_ExtractObjectsSegmentSplitDirty(benchmark::State& state) {
+  SplitFieldMap& f = splitFieldMap();
+  ObjectExtractor ex(splitConfig(state), LabelSpace::psg());
+  ex.rebuild(f.map);
+  std::size_t row = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    f.map.clearDirty();
+    while (f.map.dirtyVoxels().size() < f.map.numVoxels() / 20) {
+      const std::size_t r = row++ % f.field.ids.size();
+      f.map.deintegrate(f.field.ids[r]);
+      f.map.integrate(f.field.ids[r], f.field.poses[r], f.field.clouds[r]);
+    }
+    state.ResumeTiming();
+    ex.update(f.map);
+  }
+  state.counters["objects"] = static_cast<double>(ex.objects().size());
+}
+BENCHMARK(BM_ExtractObjectsSegmentSplitDirty)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
