@@ -214,6 +214,7 @@ nlohmann::json toJson(const SearchEpisodeResult& r) {
                       {"large_objects_in_graph", r.large_objects_in_graph},
                       {"relations_in_graph", r.relations_in_graph},
                       {"found_by", r.found_by},
+                      {"first_sighting_s", r.first_sighting_s},
                       {"sim_wall_s", r.sim_wall_s},
                       {"pipeline_wall_s", r.pipeline_wall_s}};
   return j;

@@ -247,6 +247,7 @@ class Episode {
     }
     r_.pipeline_wall_s += std::chrono::duration<double>(Clock::now() - t1).count();
     markSeen(T_world_camera);
+    noteSightings();
     point(found_ ? "found" : event);
     if (found_) {
       std::snprintf(buf, sizeof buf, "target detected in keyframe %zu (%s), %.1f m away",
@@ -282,6 +283,20 @@ class Episode {
     }
   }
 
+  // Objects of the target class that the graph gained: a robot that has mapped its target goes to
+  // it (the planner ranks sightings first).
+  void noteSightings() {
+    for (const auto& [id, o] : g2n_.graph().objects()) {
+      if (o.class_name != s_.target_class || !sighted_.insert(id).second) continue;
+      if (inspectedNow().count(id)) continue;
+      new_sighting_ = true;
+      if (r_.first_sighting_s < 0) r_.first_sighting_s = now();
+      std::snprintf(buf, sizeof buf, "%s mapped at %s, %.1f m away", o.name.c_str(),
+                    fmtXY(o.centroid.head<2>()).c_str(), (o.centroid.head<2>() - xy_).norm());
+      log(buf);
+    }
+  }
+
   // ---- motion ----
   void turnTo(double yaw_goal, double& bucket) {
     double remaining = planning::wrapAngle(yaw_goal - yaw_);
@@ -297,7 +312,9 @@ class Episode {
   }
 
   void moveAlong(const std::vector<Vec2>& waypoints) {
-    for (std::size_t k = 1; k < waypoints.size() && !found_ && !outOfTime(); ++k) {
+    // A new sighting of the target class stops the drive: the robot replans and goes there.
+    for (std::size_t k = 1; k < waypoints.size() && !found_ && !new_sighting_ && !outOfTime();
+         ++k) {
       const Vec2 d = waypoints[k] - xy_;
       const double len = d.norm();
       if (len < 1e-6) continue;
@@ -305,7 +322,7 @@ class Episode {
       if (found_) return;
       const Vec2 dir = d / len;
       double left = len;
-      while (left > 1e-9 && !found_) {
+      while (left > 1e-9 && !found_ && !new_sighting_) {
         const double step = std::min(left, c_.keyframe_distance_m - since_dist_);
         xy_ += dir * step;
         left -= step;
@@ -314,7 +331,7 @@ class Episode {
         r_.path_length_m += step;
         if (since_dist_ >= c_.keyframe_distance_m - 1e-9) keyframe("move");
       }
-      xy_ = found_ ? xy_ : waypoints[k];
+      xy_ = found_ || new_sighting_ ? xy_ : waypoints[k];
     }
   }
 
@@ -442,7 +459,7 @@ class Episode {
   std::set<ObjectId> inspectedNow() const {
     std::set<ObjectId> out;
     for (const auto& [id, o] : g2n_.graph().objects()) {
-      if (!o.is_large) continue;
+      if (!o.is_large && o.class_name != s_.target_class) continue;
       if (inspected_.count(id)) {
         out.insert(id);
         continue;
@@ -470,6 +487,7 @@ class Episode {
   }
 
   planning::Plan makePlan() {
+    new_sighting_ = false;
     planning::SearchState st{s_.target_class, xy_, yaw_, inspectedNow()};
     if (planner_->name() != "heuristic") g2n_.updateRegions();
     const auto t0 = Clock::now();
@@ -531,6 +549,8 @@ class Episode {
         if (o.is_large && look.comment.find(o.name) != std::string::npos) add(&o);
       }
     }
+    // A stop at a sighting of the target is about the sighting (it is the anchor).
+    if (!out.empty() && out.front()->class_name == s_.target_class) return out;
     // The anchor (nearest to the goal) first.
     const ObjectNode* nearest = nullptr;
     double best = 1.5;
@@ -563,6 +583,10 @@ class Episode {
           for (const ObjectId id : pending_ids)
             if (const auto* o = g2n_.graph().findObject(id)) markInspected(*o);
           continue;
+        }
+        if (new_sighting_ && !found_) {
+          log("a " + s_.target_class + " is in the map now: replanning");
+          return;
         }
         ++r_.stops;
         point("stop");
@@ -633,8 +657,12 @@ class Episode {
       const auto* o = g2n_.graph().findObject(seen_ids[k]);
       if (!o) continue;
       const std::string item = o->name + " " + fmtXY(o->centroid.head<2>());
-      if (k > 0 &&
-          !planning::seesFootprint(sight, xy_, planning::ViewTarget::of(*o), c_.inspect_range_m) &&
+      // A sighting of the target that a close look did not confirm gets a second look (from
+      // elsewhere) before it counts as a false detection.
+      const bool sighting = o->class_name == s_.target_class;
+      if ((k > 0 || sighting) &&
+          (sighting || !planning::seesFootprint(sight, xy_, planning::ViewTarget::of(*o),
+                                                c_.inspect_range_m)) &&
           ++missed_[o->id] < 2) {
         missed += (missed.empty() ? "" : ", ") + item;
         continue;
@@ -696,7 +724,7 @@ class Episode {
       seen_[idx(x, y)] = 1;
       return true;
     }
-    if (!found_) lookAround("explore");
+    if (!found_ && !new_sighting_) lookAround("explore");
     for (int dy = -2; dy <= 2; ++dy)
       for (int dx = -2; dx <= 2; ++dx)
         if (nav_.inside(x + dx, y + dy)) seen_[idx(x + dx, y + dy)] = 1;
@@ -727,6 +755,8 @@ class Episode {
   double since_dist_ = 0.0, since_angle_ = 0.0;
   KeyframeId next_id_ = 1;
   bool found_ = false;
+  std::set<ObjectId> sighted_;  // target-class graph objects already noted
+  bool new_sighting_ = false;   // one since the last plan: stop driving and replan
   std::set<ObjectId> inspected_;
   std::vector<std::pair<std::string, Vec2>> inspected_xy_;
   std::set<ObjectId> planned_large_;

@@ -153,6 +153,30 @@ std::vector<SearchStop> HeuristicPlanner::rankStops(const SceneGraph& graph,
     for (const ObjectId d : duplicatesOf(graph, id)) covered.insert(d);
   std::vector<SearchStop> stops;
   Vec2 at = state.robot_xy;
+  // A robot that has its target in the map goes to it first (both modes: this is what the map
+  // shows, not relational knowledge), nearest sighting first; only then the large objects.
+  std::vector<const ObjectNode*> sightings;
+  for (const auto& [id, o] : graph.objects())
+    if (o.class_name == state.target_class && !state.inspected.count(id)) sightings.push_back(&o);
+  while (!sightings.empty()) {
+    auto nearest = std::min_element(sightings.begin(), sightings.end(),
+                                    [&](const ObjectNode* a, const ObjectNode* b) {
+                                      const double da = (xy(*a) - at).norm();
+                                      const double db = (xy(*b) - at).norm();
+                                      return da < db || (da == db && a->id < b->id);
+                                    });
+    const ObjectNode* o = *nearest;
+    sightings.erase(nearest);
+    SearchStop s;
+    s.anchor = o->id;
+    s.covers = {o->id};
+    s.prior = 1.0;
+    s.cost_s = (xy(*o) - at).norm() / config_.speed_mps + config_.look_time_s;
+    s.score = s.prior / std::max(s.cost_s, 1e-6);
+    at = xy(*o);
+    stops.push_back(std::move(s));
+    if (config_.max_stops && stops.size() >= config_.max_stops) return stops;
+  }
   while (true) {
     std::optional<SearchStop> best;
     for (const auto& [id, w] : weight) {
@@ -194,6 +218,17 @@ Plan HeuristicPlanner::plan(const SceneGraph& graph, const SearchState& state) c
     nav.action = PlanAction::kNavigate;
     nav.target = xy(*a);
     nav.comment = "Go to " + a->name;
+    if (a->class_name == state.target_class) {
+      // A mapped sighting: confirm it from close by.
+      nav.comment += " (a " + state.target_class + " is in the map there)";
+      p.steps.push_back(std::move(nav));
+      PlanStep look;
+      look.action = PlanAction::kLook;
+      look.objects = {state.target_class, a->name};
+      look.comment = "Confirm the " + state.target_class + " " + a->name;
+      p.steps.push_back(std::move(look));
+      continue;
+    }
     p.steps.push_back(std::move(nav));
     PlanStep look;
     look.action = PlanAction::kLook;

@@ -176,4 +176,40 @@ TEST(SearchEpisode, FoundMeansDetectedWithinTheFoundRange) {
   }
 }
 
+// A robot that has mapped an object of its target class goes there next (both modes): after the
+// log's first "mapped at" line, the next stop is that sighting, unless the target is confirmed on
+// the way.
+TEST(SearchEpisode, DrivesToAMappedTarget) {
+  int sighted = 0;
+  for (const std::uint64_t seed : {5000u, 5002u, 5004u, 5008u}) {
+    ScenarioOptions o;
+    o.world = "lab";
+    o.seed = seed;
+    o.target_class = "backpack";
+    const auto s = makeSearchScenario(o);
+    SearchEpisodeConfig c;
+    c.use_relations = seed % 4 == 0;
+    const auto r = runSearchEpisode(s, c);
+    if (r.first_sighting_s < 0) continue;
+    ++sighted;
+    EXPECT_TRUE(r.success) << seed;
+    EXPECT_LE(r.first_sighting_s, r.time_s);
+    auto body = [](const std::string& line) { return line.substr(line.find("] ") + 2); };
+    std::size_t k = 0;
+    while (k < r.log.size() && r.log[k].find(" mapped at ") == std::string::npos) ++k;
+    ASSERT_LT(k, r.log.size()) << seed;
+    const std::string sighting = body(r.log[k]).substr(0, body(r.log[k]).find(' '));
+    EXPECT_EQ(sighting.rfind("backpack_", 0), 0u) << r.log[k];
+    for (++k; k < r.log.size(); ++k) {
+      const std::string b = body(r.log[k]);
+      if (b.rfind("target detected in keyframe", 0) == 0) break;
+      if (b.rfind("at ", 0) == 0) {
+        EXPECT_EQ(b.rfind("at backpack_", 0), 0u) << "seed " << seed << ": " << b;
+        break;
+      }
+    }
+  }
+  EXPECT_GE(sighted, 1);
+}
+
 }  // namespace

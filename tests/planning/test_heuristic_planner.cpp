@@ -234,3 +234,32 @@ TEST(HeuristicPlanner, ContextOnlyRaisesClassesTheTableListsForTheTarget) {
 }
 
 }  // namespace
+
+namespace {
+
+// A mapped object of the target class comes first in both modes (nearest first), then the large
+// objects; once inspected it is no longer a stop.
+TEST(HeuristicPlanner, MappedTargetIsVisitedFirstInBothModes) {
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "chair", 1, 0));
+  g.upsertObject(makeObject(2, "backpack", 6, 0, /*large=*/false));
+  g.upsertObject(makeObject(3, "backpack", 4, 3, /*large=*/false));
+  g.upsertObject(makeObject(4, "cup", 2, 0, /*large=*/false));
+  SearchState s{"backpack", Vec2::Zero(), 0.0, {}};
+  for (const bool relations : {false, true}) {
+    const auto p = makePlanner(relations);
+    EXPECT_EQ(anchors(p.rankStops(g, s)), (std::vector<ObjectId>{3, 2, 1})) << relations;
+    const Plan plan = p.plan(g, s);
+    ASSERT_GE(plan.steps.size(), 2u);
+    EXPECT_EQ(plan.steps[0].action, PlanAction::kNavigate);
+    EXPECT_NEAR(plan.steps[0].target->x(), 4.0, 1e-9);
+    EXPECT_EQ(plan.steps[1].action, PlanAction::kLook);
+    EXPECT_EQ(plan.steps[1].objects, (std::vector<std::string>{"backpack", "backpack_3"}));
+  }
+  s.inspected = {3};
+  EXPECT_EQ(anchors(makePlanner(true).rankStops(g, s)), (std::vector<ObjectId>{2, 1}));
+  s.target_class = "bottle";  // no bottle mapped: only large objects
+  EXPECT_EQ(anchors(makePlanner(true).rankStops(g, s)), (std::vector<ObjectId>{1}));
+}
+
+}  // namespace

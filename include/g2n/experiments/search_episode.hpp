@@ -4,7 +4,9 @@
 //   into emulated 2D panoptic scene graphs and fed to the live Graph2Nav pipeline → the planner
 //   (heuristic or LLM) plans over the scene graph → the robot drives the plan on the occupancy
 //   grid (A*, 0.5 m/s, turn rate) and looks at the planned objects → it replans when the graph
-//   gains large objects, and explores unseen space (nearest frontier) when nothing is left.
+//   gains large objects, and explores unseen space (nearest frontier) when nothing is left. When
+//   an object of the target class enters the graph the robot stops driving, replans and goes to
+//   it first (both modes); a sighting that two close looks do not confirm counts as inspected.
 // Success: a keyframe's emulated 2D graph holds a segment of the target class that comes from
 // the target instance, in a keyframe taken within found_range_m of the target. Search time = motion
 // + looking + modelled planning time; LLM latency is reported separately.
@@ -91,6 +93,9 @@ struct SearchEpisodeResult {
   std::size_t relations_in_graph = 0;
   std::size_t llm_fallbacks = 0;
   std::string found_by;  // keyframe event that saw the target
+  // Search time when an object of the target class first entered the graph (-1: never); from
+  // then on the robot drives to it.
+  double first_sighting_s = -1.0;
   std::vector<TrajectoryPoint> trajectory;
   std::vector<std::string> log;  // one line per decision
 };

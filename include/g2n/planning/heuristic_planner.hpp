@@ -14,9 +14,12 @@
 // PriorTable::contextFactor of those small classes — the desk with a laptop is where the backpack
 // is likely left. Without relations the planner sees the same small objects but not what they
 // stand on, so it ranks large objects by class, distance and (no) coverage only (SayNav).
-// In both modes, fragments of one physical object (same class, overlapping footprints: the map
-// may split a table in two) are one candidate, inspected together and counted once. Stops are
-// chained greedily from the robot's position; ties break on object id, so plans are
+// In both modes, an object of the target class that is already in the graph (a backpack mapped
+// from 5 m) is the first stop, nearest first, before any large object: a robot that has seen its
+// target goes to it and confirms it from close by (SearchState::inspected holds the sightings it
+// already looked at). In both modes, fragments of one physical object (same class, overlapping
+// footprints: the map may split a table in two) are one candidate, inspected together and counted
+// once. Stops are chained greedily from the robot's position; ties break on object id, so plans are
 // deterministic.
 
 #include <functional>
@@ -36,7 +39,7 @@ struct SearchState {
   std::string target_class;  // PSG class name, e.g. "bottle"
   Vec2 robot_xy = Vec2::Zero();
   double robot_yaw = 0.0;
-  std::set<ObjectId> inspected;  // large objects already looked at (no need to go back)
+  std::set<ObjectId> inspected;  // large objects and target sightings already looked at
 };
 
 struct HeuristicPlannerConfig {
