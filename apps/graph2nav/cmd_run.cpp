@@ -212,6 +212,7 @@ RunSummary runSequence(const RunOptions& opt) {
                     {"amodal_centroids", config.graph.amodal_centroids},
                     {"counts", counts},
                     {"latency_ms", latencyJson(pipeline.latency())},
+                    {"latency_cpu_ms", latencyJson(pipeline.cpuLatency())},
                     {"map_memory_bytes", pipeline.map().memoryBytes()},
                     {"wall_seconds", summary.seconds},
                     {"outputs",

@@ -78,6 +78,9 @@ TEST_F(RunCommand, WritesAllOutputs) {
   for (const char* stage : {"projection", "fusion", "extraction", "graph", "total"}) {
     ASSERT_TRUE(run["latency_ms"].contains(stage)) << stage;
     for (const char* k : {"p50", "p95", "max"}) EXPECT_GE(run["latency_ms"][stage][k], 0.0);
+    // The same stages on the thread-CPU clock.
+    ASSERT_TRUE(run["latency_cpu_ms"].contains(stage)) << stage;
+    EXPECT_EQ(run["latency_cpu_ms"][stage]["count"], run["latency_ms"][stage]["count"]) << stage;
   }
   EXPECT_EQ(run["counts"]["keyframes"], 38);
   EXPECT_EQ(run["counts"]["pose_update_batches"], 1);

@@ -1,0 +1,122 @@
+// Per-keyframe latency of the Graph2Nav pipeline on a simulated tour: what `graph2nav run` (and
+// `graph2nav demo`) does, keyframe for keyframe, unlike BM_PipelineRgbd640's synthetic scene that
+// re-observes one small space. The camera keeps entering new space, so fusion inserts new
+// voxels and blocks and the extractor clusters new objects all the way.
+//
+// The tour: `graph2nav sim --world W --seed 1 [--length-m L]` (640x480 RGB-D, psgformer noise),
+// simulated in-process on first use into $TMPDIR/g2n_bench_tours/ (untimed, kept for later
+// runs; delete the folder after a simulator change). Keyframes are then read from disk one at a
+// time (untimed) and fed to Graph2Nav with the default config (5 cm voxels); loop-closure pose
+// updates are applied where they arrive, as `graph2nav run` does, and timed separately.
+// Counters: per-keyframe total (projection + fusion + extraction + graph) p50 / p95 / max on
+// this thread's CPU clock (cpu_*) and on the wall clock (the latency_ms of run.json), the CPU p95
+// of each stage, and, for tours of 250+ keyframes, the growth ratio: median of the last 100
+// keyframes / median of keyframes [50, 150) (target <= 1.3).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "g2n/io/keyframe_source.hpp"
+#include "g2n/pipeline/graph2nav.hpp"
+#include "g2n/sim/simulate.hpp"
+
+namespace {
+
+using namespace g2n;
+namespace fs = std::filesystem;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// The tour's sequence directory, simulated once.
+fs::path tourSequence(const std::string& world, double length_m) {
+  const char* tmp = std::getenv("TMPDIR");
+  const fs::path root = fs::path(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") / "g2n_bench_tours";
+  const std::string name =
+      world + "_seed1" +
+      (length_m > 0.0 ? "_" + std::to_string(static_cast<int>(length_m)) + "m" : "");
+  const fs::path dir = root / name;
+  if (fs::exists(dir / "complete")) return dir;
+  std::fprintf(stderr, "simulating the %s tour into %s (once) ...\n", name.c_str(),
+               dir.string().c_str());
+  sim::SimulateOptions o;
+  o.world = world;
+  o.seed = 1;
+  if (length_m > 0.0) o.length_m = length_m;
+  sim::simulate(o, dir);
+  std::FILE* f = std::fopen((dir / "complete").string().c_str(), "w");
+  if (f != nullptr) std::fclose(f);
+  return dir;
+}
+
+void runTour(benchmark::State& state, const std::string& world, double length_m) {
+  const fs::path dir = tourSequence(world, length_m);
+  const auto source = io::openKeyframeSource(dir);
+  std::multimap<KeyframeId, io::PoseUpdateBatch> batches;
+  for (auto& b : source->poseUpdates()) batches.emplace(b.after_frame, std::move(b));
+  for (auto _ : state) {
+    state.PauseTiming();
+    Graph2Nav pipeline(PipelineConfig{}, source->rig());
+    auto pending = batches;
+    state.ResumeTiming();
+    for (std::size_t i = 0; i < source->size(); ++i) {
+      state.PauseTiming();  // reading and decoding the PNGs is not the pipeline's
+      const Keyframe kf = source->keyframe(i);
+      const PanopticGraph2D psg = *source->psg(i);
+      state.ResumeTiming();
+      pipeline.addKeyframe(kf, psg);
+      while (!pending.empty() && pending.begin()->first <= kf.id) {
+        std::map<KeyframeId, Isometry3> poses;
+        for (const auto& p : pending.begin()->second.poses) poses[p.frame] = p.T_world_sensor;
+        pipeline.applyPoseUpdates(poses);
+        pending.erase(pending.begin());
+      }
+    }
+    const auto& cpu = pipeline.cpuLatency();
+    const auto& wall = pipeline.latency();
+    const auto c = cpu.summary("total");
+    const auto w = wall.summary("total");
+    state.counters["keyframes"] = static_cast<double>(c.count);
+    state.counters["cpu_p50_ms"] = c.p50_ms;
+    state.counters["cpu_p95_ms"] = c.p95_ms;
+    state.counters["cpu_max_ms"] = c.max_ms;
+    state.counters["p50_ms"] = w.p50_ms;
+    state.counters["p95_ms"] = w.p95_ms;
+    state.counters["max_ms"] = w.max_ms;
+    for (const char* stage : {"projection", "fusion", "extraction", "graph"}) {
+      state.counters[std::string("cpu_") + stage + "_p95_ms"] = cpu.summary(stage).p95_ms;
+    }
+    state.counters["cpu_regions_max_ms"] = cpu.summary("regions").max_ms;
+    state.counters["cpu_pose_update_max_ms"] = cpu.summary("pose_update").max_ms;
+    const auto& total = cpu.samples("total");
+    if (total.size() >= 250) {
+      state.counters["cpu_growth"] = median({total.end() - 100, total.end()}) /
+                                     median({total.begin() + 50, total.begin() + 150});
+    }
+    state.counters["voxels"] = static_cast<double>(pipeline.map().numVoxels());
+    state.counters["objects"] = static_cast<double>(pipeline.graph().objects().size());
+  }
+}
+
+// The demo's tour (lab, seed 1, one round: 120 keyframes).
+void BM_PipelineTourLab(benchmark::State& state) { runTour(state, "lab", 0.0); }
+BENCHMARK(BM_PipelineTourLab)->Iterations(1)->Unit(benchmark::kSecond);
+
+// A long lab tour (250 m) for the growth figure.
+void BM_PipelineTourLab250m(benchmark::State& state) { runTour(state, "lab", 250.0); }
+BENCHMARK(BM_PipelineTourLab250m)->Iterations(1)->Unit(benchmark::kSecond);
+
+// The cafeteria, one round.
+void BM_PipelineTourCafeteria(benchmark::State& state) { runTour(state, "cafeteria", 0.0); }
+BENCHMARK(BM_PipelineTourCafeteria)->Iterations(1)->Unit(benchmark::kSecond);
+
+}  // namespace
