@@ -3,7 +3,7 @@
 // re-observes one small space. The camera keeps entering new space, so fusion inserts new
 // voxels and blocks and the extractor clusters new objects all the way.
 //
-// The tour: `graph2nav sim --world W --seed 1 [--length-m L]` (640x480 RGB-D, psgformer noise),
+// The tour: `graph2nav sim --world W --seed 1 [--length-m L] [--max-keyframes N]` (640x480 RGB-D),
 // simulated in-process on first use into $TMPDIR/g2n_bench_tours/ (untimed, kept for later
 // runs; delete the folder after a simulator change). Keyframes are then read from disk one at a
 // time (untimed) and fed to Graph2Nav with the default config (5 cm voxels); loop-closure pose
@@ -38,7 +38,7 @@ double median(std::vector<double> v) {
 }
 
 // The tour's sequence directory, simulated once.
-fs::path tourSequence(const std::string& world, double length_m) {
+fs::path tourSequence(const std::string& world, double length_m, std::size_t max_keyframes) {
   const char* tmp = std::getenv("TMPDIR");
   const fs::path root = fs::path(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") / "g2n_bench_tours";
   const std::string name =
@@ -52,14 +52,16 @@ fs::path tourSequence(const std::string& world, double length_m) {
   o.world = world;
   o.seed = 1;
   if (length_m > 0.0) o.length_m = length_m;
+  if (max_keyframes > 0) o.max_keyframes = max_keyframes;
   sim::simulate(o, dir);
   std::FILE* f = std::fopen((dir / "complete").string().c_str(), "w");
   if (f != nullptr) std::fclose(f);
   return dir;
 }
 
-void runTour(benchmark::State& state, const std::string& world, double length_m) {
-  const fs::path dir = tourSequence(world, length_m);
+void runTour(benchmark::State& state, const std::string& world, double length_m,
+             std::size_t max_keyframes = 0) {
+  const fs::path dir = tourSequence(world, length_m, max_keyframes);
   const auto source = io::openKeyframeSource(dir);
   std::multimap<KeyframeId, io::PoseUpdateBatch> batches;
   for (auto& b : source->poseUpdates()) batches.emplace(b.after_frame, std::move(b));
@@ -107,8 +109,8 @@ void runTour(benchmark::State& state, const std::string& world, double length_m)
   }
 }
 
-// The demo's tour (lab, seed 1, one round: 120 keyframes).
-void BM_PipelineTourLab(benchmark::State& state) { runTour(state, "lab", 0.0); }
+// The demo's keyframes (`graph2nav demo`: lab, seed 1, the first 120 keyframes of the tour).
+void BM_PipelineTourLab(benchmark::State& state) { runTour(state, "lab", 0.0, 120); }
 BENCHMARK(BM_PipelineTourLab)->Iterations(1)->Unit(benchmark::kSecond);
 
 // A long lab tour (250 m) for the growth figure.
