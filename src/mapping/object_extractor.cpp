@@ -1198,12 +1198,23 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
     std::uint32_t voxel;
   };
   std::vector<Hit> hits;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t* head = sample_head_.find(vox[i].key);
-    if (head == nullptr) continue;
-    for (std::uint32_t e = *head; e != kNone; e = sample_nodes_[e].next) {
+  auto addHits = [&](std::uint32_t head, std::size_t i) {
+    for (std::uint32_t e = head; e != kNone; e = sample_nodes_[e].next) {
       hits.push_back(Hit{comp_[i], sample_nodes_[e].keyframe, sample_nodes_[e].segment,
                          static_cast<std::uint32_t>(i)});
+    }
+  };
+  if (sample_head_.size() < n / 8) {
+    // Fewer samples than voxels (a full pass): find each sample's voxel (vox is in key order).
+    sample_head_.forEach([&](std::uint64_t key, std::uint32_t head) {
+      const auto it = std::lower_bound(vox.begin(), vox.end(), key,
+                                       [](const CVoxel& v, std::uint64_t k) { return v.key < k; });
+      if (it != vox.end() && it->key == key)
+        addHits(head, static_cast<std::size_t>(it - vox.begin()));
+    });
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (const std::uint32_t* head = sample_head_.find(vox[i].key)) addHits(*head, i);
     }
   }
   if (hits.empty()) return num_comp;
