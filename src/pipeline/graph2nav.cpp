@@ -112,6 +112,8 @@ Graph2Nav::Graph2Nav(const PipelineConfig& config, const SensorRig& rig, const L
     cloud_.points.reserve(points);
     prefaultForWrite(cloud_.points.data(), cloud_.points.capacity() * sizeof(LabeledPoint));
     map_.reserveFrame(points);
+    // The first keyframes insert every voxel they see: start with the pool's first chunk mapped.
+    map_.reserveVoxels(points);
   }
 }
 

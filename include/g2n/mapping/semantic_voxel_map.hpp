@@ -141,6 +141,8 @@ class SemanticVoxelMap {
   // points, so that the first keyframes do not pay for growing them (rehashes, copies, page
   // faults). Optional: integrate() grows whatever is short. Changes no map state.
   void reserveFrame(std::size_t points);
+  // Room for `voxels` voxels in the voxel table's pool (up to one 8 MiB chunk), mapped in now.
+  void reserveVoxels(std::size_t voxels) { voxels_.reservePool(voxels); }
 
   bool contains(KeyframeId id) const { return keyframes_.count(id) != 0; }
   std::optional<Isometry3> pose(KeyframeId id) const;

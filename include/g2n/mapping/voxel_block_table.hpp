@@ -75,6 +75,17 @@ class VoxelBlockTable {
     size_ = 0;
   }
 
+  // Gives the pool room for `voxels` voxels (at most one chunk), mapped in now: a map that will
+  // grow large skips chunk 0's copy-and-fault growth steps. Changes no contents or order.
+  void reservePool(std::size_t voxels) {
+    if (chunks_.empty()) chunks_.emplace_back();
+    Chunk& first = chunks_.front();
+    const std::size_t n = std::min<std::size_t>(voxels, kChunk);
+    if (n <= first.capacity()) return;
+    first.reserve(n);
+    prefaultForWrite(first.data(), first.capacity() * sizeof(V));
+  }
+
   // Makes room for about n more voxels in m more blocks without growing step by step.
   void reserveBlocks(std::size_t more_blocks) { blocks_.reserve(blocks_.size() + more_blocks); }
 
