@@ -111,22 +111,8 @@ void BM_IntegrateLidarScan(benchmark::State& state) {
 }
 BENCHMARK(BM_IntegrateLidarScan)->Unit(benchmark::kMillisecond);
 
-// The ~1M-voxel box-field map, built once.
-struct FieldMap {
-  benchworld::BoxField field = benchworld::makeBoxField(29, 0.05);
-  SemanticVoxelMap map{mapConfig(0.05), LabelSpace::psg()};
-  FieldMap() {
-    benchworld::integrateField(map, field);
-    map.clearDirty();
-  }
-};
-FieldMap& fieldMap() {
-  static FieldMap f;
-  return f;
-}
-
 void BM_ExtractObjectsFull(benchmark::State& state) {
-  FieldMap& f = fieldMap();
+  benchworld::BoxFieldMap& f = benchworld::boxFieldMap();
   ObjectExtractor ex(ObjectExtractorConfig{}, LabelSpace::psg());
   for (auto _ : state) {
     ex.rebuild(f.map);
@@ -139,7 +125,7 @@ BENCHMARK(BM_ExtractObjectsFull)->Unit(benchmark::kMillisecond);
 
 // Without instance splitting: the configuration compared with PCL's Euclidean clustering.
 void BM_ExtractObjectsFullNoSplit(benchmark::State& state) {
-  FieldMap& f = fieldMap();
+  benchworld::BoxFieldMap& f = benchworld::boxFieldMap();
   ObjectExtractorConfig cfg;
   cfg.split_instances = false;
   ObjectExtractor ex(cfg, LabelSpace::psg());
@@ -153,7 +139,7 @@ BENCHMARK(BM_ExtractObjectsFullNoSplit)->Unit(benchmark::kMillisecond);
 
 // 5 % of the map dirty: 1 or 2 of the 29 keyframe rows re-integrated per iteration (untimed).
 void BM_ExtractObjectsDirty(benchmark::State& state) {
-  FieldMap& f = fieldMap();
+  benchworld::BoxFieldMap& f = benchworld::boxFieldMap();
   ObjectExtractor ex(ObjectExtractorConfig{}, LabelSpace::psg());
   ex.rebuild(f.map);
   std::size_t row = 0, dirty = 0;

@@ -11,24 +11,6 @@ namespace {
 
 using namespace g2n;
 
-struct SplitFieldMap {
-  benchworld::BoxField field = benchworld::makeBoxField(29, 0.05);
-  SemanticVoxelMap map{[] {
-                         SemanticVoxelMapConfig c;
-                         c.voxel_size_m = 0.05;
-                         return c;
-                       }(),
-                       LabelSpace::psg()};
-  SplitFieldMap() {
-    benchworld::integrateField(map, field);
-    map.clearDirty();
-  }
-};
-SplitFieldMap& splitFieldMap() {
-  static SplitFieldMap f;
-  return f;
-}
-
 ObjectExtractorConfig splitConfig(const benchmark::State& state) {
   ObjectExtractorConfig cfg;
   cfg.split_segments = state.range(0) != 0;
@@ -36,7 +18,7 @@ ObjectExtractorConfig splitConfig(const benchmark::State& state) {
 }
 
 void BM_ExtractObjectsSegmentSplitFull(benchmark::State& state) {
-  SplitFieldMap& f = splitFieldMap();
+  benchworld::BoxFieldMap& f = benchworld::boxFieldMap();
   ObjectExtractor ex(splitConfig(state), LabelSpace::psg());
   for (auto _ : state) {
     ex.rebuild(f.map);
@@ -48,7 +30,7 @@ BENCHMARK(BM_ExtractObjectsSegmentSplitFull)->Arg(0)->Arg(1)->Unit(benchmark::kM
 
 // 5 % of the map dirty, as BM_ExtractObjectsDirty.
 void BM_ExtractObjectsSegmentSplitDirty(benchmark::State& state) {
-  SplitFieldMap& f = splitFieldMap();
+  benchworld::BoxFieldMap& f = benchworld::boxFieldMap();
   ObjectExtractor ex(splitConfig(state), LabelSpace::psg());
   ex.rebuild(f.map);
   std::size_t row = 0;

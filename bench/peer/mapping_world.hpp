@@ -258,4 +258,24 @@ inline void integrateField(SemanticVoxelMap& map, const BoxField& field) {
     map.integrate(field.ids[i], field.poses[i], field.clouds[i]);
 }
 
+// The ~1M-voxel box-field map at 5 cm, built once per benchmark binary and shared by the
+// extraction benchmarks (the dirty ones re-integrate rows of it, which leaves its content as is).
+struct BoxFieldMap {
+  BoxField field = makeBoxField(29, 0.05);
+  SemanticVoxelMap map{[] {
+                         SemanticVoxelMapConfig c;
+                         c.voxel_size_m = 0.05;
+                         return c;
+                       }(),
+                       LabelSpace::psg()};
+  BoxFieldMap() {
+    integrateField(map, field);
+    map.clearDirty();
+  }
+};
+inline BoxFieldMap& boxFieldMap() {
+  static BoxFieldMap f;
+  return f;
+}
+
 }  // namespace g2n::benchworld

@@ -101,4 +101,19 @@ inline void expectSameObjects(const std::map<ObjectId, Object3D>& a,
   }
 }
 
+// Fed keyframe by keyframe with an update after each, the extractor must end with the objects
+// of one full pass (`full`).
+inline void expectIncrementalEqualsFull(const std::vector<SceneFrame>& frames,
+                                        const ObjectExtractorConfig& config,
+                                        const std::map<ObjectId, Object3D>& full) {
+  const LabelSpace& labels = LabelSpace::psg();
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  ObjectExtractor inc(config, labels);
+  for (const auto& f : frames) {
+    map.integrate(f.id, f.T_world_camera, f.cloud);
+    inc.update(map);
+  }
+  expectSameObjects(inc.objects(), full);
+}
+
 }  // namespace g2n::test

@@ -176,13 +176,7 @@ TEST(ObjectExtractor, TouchingSameClassInstancesAreSplitBy2DEvidence) {
   EXPECT_EQ(merged_chairs, 1u);
 
   // Incremental equals full with splitting on, too.
-  SemanticVoxelMap map2(SemanticVoxelMapConfig{}, labels);
-  ObjectExtractor inc(ObjectExtractorConfig{}, labels);
-  for (const auto& f : frames) {
-    map2.integrate(f.id, f.T_world_camera, f.cloud);
-    inc.update(map2);
-  }
-  test::expectSameObjects(inc.objects(), split.objects());
+  test::expectIncrementalEqualsFull(frames, ObjectExtractorConfig{}, split.objects());
 }
 
 TEST(ObjectExtractor, ToleranceBridgesGapsAndMinVoxelsDropsSpecks) {

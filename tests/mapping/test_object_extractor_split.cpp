@@ -65,13 +65,7 @@ TEST(ObjectExtractorSplit, SameClassObjectsJoinedByAOneVoxelBridgeStayTwo) {
   for (const VoxelKey& k : chairs[1]->voxels) EXPECT_GT(map.centerOf(k).x(), -0.35);
 
   // Incremental, keyframe by keyframe, equals the full pass.
-  SemanticVoxelMap map2(SemanticVoxelMapConfig{}, labels);
-  ObjectExtractor inc(ObjectExtractorConfig{}, labels);
-  for (const auto& f : frames) {
-    map2.integrate(f.id, f.T_world_camera, f.cloud);
-    inc.update(map2);
-  }
-  test::expectSameObjects(inc.objects(), split.objects());
+  test::expectIncrementalEqualsFull(frames, ObjectExtractorConfig{}, split.objects());
 }
 
 TEST(ObjectExtractorSplit, LoopClosureGivesTheSameSplitAsAFreshBuild) {
