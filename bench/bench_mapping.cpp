@@ -145,13 +145,7 @@ void BM_ExtractObjectsDirty(benchmark::State& state) {
   std::size_t row = 0, dirty = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    f.map.clearDirty();
-    // Re-integrate whole rows until ~5 % of the voxels are dirty.
-    while (f.map.dirtyVoxels().size() < f.map.numVoxels() / 20) {
-      const std::size_t r = row++ % f.field.ids.size();
-      f.map.deintegrate(f.field.ids[r]);
-      f.map.integrate(f.field.ids[r], f.field.poses[r], f.field.clouds[r]);
-    }
+    f.dirtyFivePercent(row);
     dirty = f.map.dirtyVoxels().size();
     state.ResumeTiming();
     ex.update(f.map);

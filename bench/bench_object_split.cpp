@@ -36,12 +36,7 @@ void BM_ExtractObjectsSegmentSplitDirty(benchmark::State& state) {
   std::size_t row = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    f.map.clearDirty();
-    while (f.map.dirtyVoxels().size() < f.map.numVoxels() / 20) {
-      const std::size_t r = row++ % f.field.ids.size();
-      f.map.deintegrate(f.field.ids[r]);
-      f.map.integrate(f.field.ids[r], f.field.poses[r], f.field.clouds[r]);
-    }
+    f.dirtyFivePercent(row);
     state.ResumeTiming();
     ex.update(f.map);
   }

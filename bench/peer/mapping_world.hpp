@@ -272,6 +272,15 @@ struct BoxFieldMap {
     integrateField(map, field);
     map.clearDirty();
   }
+  // Re-integrates whole rows (from `row` on) until ~5 % of the voxels are dirty.
+  void dirtyFivePercent(std::size_t& row) {
+    map.clearDirty();
+    while (map.dirtyVoxels().size() < map.numVoxels() / 20) {
+      const std::size_t r = row++ % field.ids.size();
+      map.deintegrate(field.ids[r]);
+      map.integrate(field.ids[r], field.poses[r], field.clouds[r]);
+    }
+  }
 };
 inline BoxFieldMap& boxFieldMap() {
   static BoxFieldMap f;

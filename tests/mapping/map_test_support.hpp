@@ -101,6 +101,23 @@ inline void expectSameObjects(const std::map<ObjectId, Object3D>& a,
   }
 }
 
+// Integrates `frames` at drifted poses (drift step * i, seed offset + i), updating `ex` after
+// each; returns the true poses as the loop closure's corrections.
+inline std::map<KeyframeId, Isometry3> integrateDrifted(SemanticVoxelMap& map, ObjectExtractor& ex,
+                                                        const std::vector<SceneFrame>& frames,
+                                                        double drift_step, int seed_offset) {
+  std::map<KeyframeId, Isometry3> corrections;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    map.integrate(frames[i].id,
+                  drifted(frames[i].T_world_camera, drift_step * static_cast<double>(i),
+                          static_cast<int>(i) + seed_offset),
+                  frames[i].cloud);
+    ex.update(map);
+    corrections[frames[i].id] = frames[i].T_world_camera;
+  }
+  return corrections;
+}
+
 // Fed keyframe by keyframe with an update after each, the extractor must end with the objects
 // of one full pass (`full`).
 inline void expectIncrementalEqualsFull(const std::vector<SceneFrame>& frames,

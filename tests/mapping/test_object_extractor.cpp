@@ -120,14 +120,7 @@ TEST(ObjectExtractor, LoopClosureGivesTheSameObjectsAsAFreshBuild) {
   const auto frames = test::renderFrames(boxes, truth, labels);
   SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
   ObjectExtractor ex(ObjectExtractorConfig{}, labels);
-  std::map<KeyframeId, Isometry3> corrections;
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    map.integrate(frames[i].id,
-                  test::drifted(frames[i].T_world_camera, 0.05 * i, static_cast<int>(i) + 3),
-                  frames[i].cloud);
-    ex.update(map);
-    corrections[frames[i].id] = frames[i].T_world_camera;
-  }
+  const auto corrections = test::integrateDrifted(map, ex, frames, 0.05, 3);
   map.applyPoseUpdates(corrections);
   ex.update(map);
   SemanticVoxelMap fresh_map(SemanticVoxelMapConfig{}, labels);

@@ -73,14 +73,7 @@ TEST(ObjectExtractorSplit, LoopClosureGivesTheSameSplitAsAFreshBuild) {
   const auto frames = test::renderFrames(bridgedChairs(labels, 11, 12), views(), labels, 200, 150);
   SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
   ObjectExtractor ex(ObjectExtractorConfig{}, labels);
-  std::map<KeyframeId, Isometry3> corrections;
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    map.integrate(frames[i].id,
-                  test::drifted(frames[i].T_world_camera, 0.04 * i, static_cast<int>(i) + 5),
-                  frames[i].cloud);
-    ex.update(map);
-    corrections[frames[i].id] = frames[i].T_world_camera;
-  }
+  const auto corrections = test::integrateDrifted(map, ex, frames, 0.04, 5);
   // Half of the keyframes first, then the rest, then one taken out and put back.
   std::map<KeyframeId, Isometry3> first, second;
   for (const auto& [id, T] : corrections) (id % 2 ? first : second)[id] = T;
