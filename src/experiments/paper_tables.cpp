@@ -216,7 +216,6 @@ PaperTablesResult runPaperTables(const PaperTablesOptions& options,
 PooledRelations poolRelations(const std::vector<const eval::EvalReport*>& reports) {
   PooledRelations p;
   double baseline_sum = 0.0;
-  std::size_t graph_on_coobserved = 0;
   for (const auto* r : reports) {
     p.relations += r->relations.gt_relations;
     p.correct += r->relations.correct;
@@ -224,14 +223,14 @@ PooledRelations poolRelations(const std::vector<const eval::EvalReport*>& report
       for (const auto& [index, acc] : r->single_frame_2d->per_relation_accuracy) {
         ++p.coobserved;
         baseline_sum += acc;
-        if (r->relations.outcomes[index].correct) ++graph_on_coobserved;
+        if (r->relations.outcomes.at(index).correct) ++p.correct_on_coobserved;
       }
     }
   }
   p.accuracy = p.relations == 0 ? 0.0 : double(p.correct) / double(p.relations);
   if (p.coobserved > 0) {
     p.baseline_2d_accuracy = baseline_sum / double(p.coobserved);
-    p.accuracy_on_coobserved = double(graph_on_coobserved) / double(p.coobserved);
+    p.accuracy_on_coobserved = double(p.correct_on_coobserved) / double(p.coobserved);
   }
   return p;
 }

@@ -172,13 +172,15 @@ std::vector<fs::path> writePaperTablesPlots(const PaperTablesResult& r, const fs
   // Relation accuracy per predicate: the 2D baseline and each relation source.
   std::map<std::string, std::pair<std::size_t, double>> base;  // predicate -> (n, sum of acc)
   std::map<RelationSource, std::map<std::string, std::pair<std::size_t, std::size_t>>> variant;
+  // Every series on the same relations: the co-observed ones (Table II's set).
   for (const auto& e : r.environments) {
     for (const auto& [source, rep] : e.reports) {
-      for (const auto& [name, p] : rep.relations.per_predicate) {
-        if (p.gt == 0) continue;
-        auto& v = variant[source][name];
-        v.first += p.gt;
-        v.second += p.correct;
+      if (!rep.single_frame_2d) continue;
+      for (const auto& [index, acc] : rep.single_frame_2d->per_relation_accuracy) {
+        const auto& outcome = rep.relations.outcomes.at(index);
+        auto& v = variant[source][outcome.gt.predicate_name];
+        ++v.first;
+        if (outcome.correct) ++v.second;
       }
     }
     const auto& rep = e.fused();
@@ -223,8 +225,8 @@ std::vector<fs::path> writePaperTablesPlots(const PaperTablesResult& r, const fs
     series.push_back(s);
   }
   const fs::path f2 = dir / "relation_accuracy_per_predicate.svg";
-  barChart(f2, "Relation accuracy per predicate (all environments)", "accuracy", predicates, series,
-           1.0);
+  barChart(f2, "Relation accuracy per predicate (all environments, relations seen together)",
+           "accuracy", predicates, series, 1.0);
   out.push_back(f2);
   return out;
 }
@@ -328,39 +330,53 @@ std::string paperTablesMarkdown(const PaperTablesResult& r) {
   };
   const auto in_f = pooled(eval::Environment::kIndoor, RelationSource::kFused);
   const auto out_f = pooled(eval::Environment::kOutdoor, RelationSource::kFused);
+  // Both headline rows on the same relations (see PooledRelations); the all-in-view figure below.
   s += format(
       "| **2D graph baseline (ours)** | %s (%zu relations seen together, both objects >= %d px) "
       "| %s (%zu) |\n",
       pct(in_f.baseline_2d_accuracy).c_str(), in_f.coobserved, r.options.eval.appear_min_pixels,
       pct(out_f.baseline_2d_accuracy).c_str(), out_f.coobserved);
-  s += format("| **Graph2Nav fused (ours)** | %s (%zu/%zu) | %s (%zu/%zu) |\n",
-              pct(in_f.accuracy).c_str(), in_f.correct, in_f.relations, pct(out_f.accuracy).c_str(),
-              out_f.correct, out_f.relations);
-  s += format("| fused, on the relations the 2D baseline saw | %s | %s |\n",
-              pct(in_f.accuracy_on_coobserved).c_str(), pct(out_f.accuracy_on_coobserved).c_str());
+  s += format("| **Graph2Nav fused (ours)**, same relations | %s (%zu/%zu) | %s (%zu/%zu) |\n",
+              pct(in_f.accuracy_on_coobserved).c_str(), in_f.correct_on_coobserved, in_f.coobserved,
+              pct(out_f.accuracy_on_coobserved).c_str(), out_f.correct_on_coobserved,
+              out_f.coobserved);
   for (const auto source : {RelationSource::k2d, RelationSource::k3d}) {
     const auto a = pooled(eval::Environment::kIndoor, source);
     const auto b = pooled(eval::Environment::kOutdoor, source);
-    s += format("| `--relations %s` (ours) | %s (%zu/%zu) | %s (%zu/%zu) |\n",
-                std::string(toString(source)).c_str(), pct(a.accuracy).c_str(), a.correct,
-                a.relations, pct(b.accuracy).c_str(), b.correct, b.relations);
+    s += format("| `--relations %s` (ours), same relations | %s (%zu/%zu) | %s (%zu/%zu) |\n",
+                std::string(toString(source)).c_str(), pct(a.accuracy_on_coobserved).c_str(),
+                a.correct_on_coobserved, a.coobserved, pct(b.accuracy_on_coobserved).c_str(),
+                b.correct_on_coobserved, b.coobserved);
   }
+  s += format(
+      "| Graph2Nav fused (ours), every evaluated relation in view, incl. pairs never seen "
+      "together | %s (%zu/%zu) | %s (%zu/%zu) |\n",
+      pct(in_f.accuracy).c_str(), in_f.correct, in_f.relations, pct(out_f.accuracy).c_str(),
+      out_f.correct, out_f.relations);
+  s += "\nBoth rows of the paper's Table II are scored on the same annotated relations, so ours "
+       "are too: the relations whose two objects appear together in at least one keyframe (the "
+       "only ones a single 2D graph can label; docs/RESULTS.md, Protocol). The last row scores "
+       "the graph on every true relation whose objects are in view.\n";
 
   s += "\n## Per environment (fused graph unless noted)\n\n";
-  s += "| | rel. accuracy | rel. precision | rel. recall | 2D baseline | 2d / 3d variants | "
-       "objects in right region | connection recall |\n|---|---|---|---|---|---|---|---|\n";
+  s += "| | rel. accuracy, same relations as the 2D baseline | rel. accuracy, all in view | "
+       "rel. precision | rel. recall | 2D baseline | 2d / 3d variants (same relations) | "
+       "objects in right region | connection recall |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& e : r.environments) {
     const auto& f = e.fused();
-    s += format("| %s | %s (%zu/%zu) | %s | %s | %s | %s / %s | %s | %s (%zu/%zu) |\n",
-                e.environment.label.c_str(), pct(f.relations.accuracy).c_str(), f.relations.correct,
-                f.relations.gt_relations, pct(f.relations.precision).c_str(),
-                pct(f.relations.recall).c_str(),
-                f.single_frame_2d ? pct(f.single_frame_2d->accuracy).c_str() : "-",
-                pct(e.reports.at(RelationSource::k2d).relations.accuracy).c_str(),
-                pct(e.reports.at(RelationSource::k3d).relations.accuracy).c_str(),
-                pct(f.regions.object_region_accuracy).c_str(),
-                pct(f.regions.connection_recall).c_str(), f.regions.connections_found,
-                f.regions.gt_connections);
+    const auto one = [&](RelationSource source) { return poolRelations({&e.reports.at(source)}); };
+    const auto f_pool = one(RelationSource::kFused);
+    s += format(
+        "| %s | %s (%zu/%zu) | %s (%zu/%zu) | %s | %s | %s | %s / %s | %s | %s (%zu/%zu) |\n",
+        e.environment.label.c_str(), pct(f_pool.accuracy_on_coobserved).c_str(),
+        f_pool.correct_on_coobserved, f_pool.coobserved, pct(f.relations.accuracy).c_str(),
+        f.relations.correct, f.relations.gt_relations, pct(f.relations.precision).c_str(),
+        pct(f.relations.recall).c_str(),
+        f.single_frame_2d ? pct(f.single_frame_2d->accuracy).c_str() : "-",
+        pct(one(RelationSource::k2d).accuracy_on_coobserved).c_str(),
+        pct(one(RelationSource::k3d).accuracy_on_coobserved).c_str(),
+        pct(f.regions.object_region_accuracy).c_str(), pct(f.regions.connection_recall).c_str(),
+        f.regions.connections_found, f.regions.gt_connections);
   }
 
   s += "\n## Checks (issue 5 targets)\n\n";
@@ -383,17 +399,23 @@ std::string paperTablesMarkdown(const PaperTablesResult& r) {
               mark(all_beat), misses.empty() ? "" : (" (misses:" + misses + ")").c_str());
   s += format("- Mean improvement over the single-image baseline >= 25 %%: %s (%.1f %%)\n",
               mark(mean_impr >= 0.25), 100.0 * mean_impr);
-  const bool has_in = in_f.relations > 0, has_out = out_f.relations > 0;
+  const bool has_in = in_f.coobserved > 0, has_out = out_f.coobserved > 0;
   if (has_in) {
-    s += format("- Fused relation accuracy >= 85 %% indoors: %s (%s)\n",
-                mark(in_f.accuracy >= 0.85), pct(in_f.accuracy).c_str());
+    s += format(
+        "- Fused relation accuracy >= 85 %% indoors (same relations as the baseline): %s "
+        "(%s; every relation in view: %s)\n",
+        mark(in_f.accuracy_on_coobserved >= 0.85), pct(in_f.accuracy_on_coobserved).c_str(),
+        pct(in_f.accuracy).c_str());
     s += format("- 2D baseline within 55-65 %% indoors: %s (%s)\n",
                 mark(in_f.baseline_2d_accuracy >= 0.55 && in_f.baseline_2d_accuracy <= 0.65),
                 pct(in_f.baseline_2d_accuracy).c_str());
   }
   if (has_out) {
-    s += format("- Fused relation accuracy >= 90 %% outdoors: %s (%s)\n",
-                mark(out_f.accuracy >= 0.90), pct(out_f.accuracy).c_str());
+    s += format(
+        "- Fused relation accuracy >= 90 %% outdoors (same relations as the baseline): %s "
+        "(%s; every relation in view: %s)\n",
+        mark(out_f.accuracy_on_coobserved >= 0.90), pct(out_f.accuracy_on_coobserved).c_str(),
+        pct(out_f.accuracy).c_str());
     s += format("- 2D baseline within 55-65 %% outdoors: %s (%s)\n",
                 mark(out_f.baseline_2d_accuracy >= 0.55 && out_f.baseline_2d_accuracy <= 0.65),
                 pct(out_f.baseline_2d_accuracy).c_str());
@@ -443,10 +465,13 @@ nlohmann::json paperTablesJson(const PaperTablesResult& r) {
     json k = json::object();
     for (const auto source : relationVariants()) {
       const auto p = poolRelations(reportsOf(r, kind, source));
-      k[std::string(toString(source))] = {
-          {"relations", p.relations},   {"correct", p.correct},
-          {"accuracy", p.accuracy},     {"baseline_2d_accuracy", p.baseline_2d_accuracy},
-          {"coobserved", p.coobserved}, {"accuracy_on_coobserved", p.accuracy_on_coobserved}};
+      k[std::string(toString(source))] = {{"relations", p.relations},
+                                          {"correct", p.correct},
+                                          {"accuracy", p.accuracy},
+                                          {"baseline_2d_accuracy", p.baseline_2d_accuracy},
+                                          {"coobserved", p.coobserved},
+                                          {"correct_on_coobserved", p.correct_on_coobserved},
+                                          {"accuracy_on_coobserved", p.accuracy_on_coobserved}};
     }
     table2[std::string(eval::toString(kind))] = k;
   }

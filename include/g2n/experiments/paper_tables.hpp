@@ -102,13 +102,18 @@ struct PaperTablesResult {
 PaperTablesResult runPaperTables(const PaperTablesOptions& options,
                                  const std::function<void(double, const std::string&)>& progress);
 
-// Pooled Table II numbers of several environments (same kind): accuracy = correct / relations;
-// the 2D baseline is the mean per-relation accuracy over the pooled co-observed relations.
+// Pooled Table II numbers of several environments (same kind). Table II scores both of its rows
+// on one set of relations, as the paper's rows share their 30 / 17 annotated relations: the
+// *co-observed* ones, whose two objects appear together in at least one keyframe (the only ones
+// a single 2D graph can label). There, the 2D baseline is the mean per-relation accuracy and the
+// graph's accuracy is correct_on_coobserved / coobserved. `accuracy` = correct / relations is the
+// stricter figure over every evaluated relation in view, reported beside it.
 struct PooledRelations {
   std::size_t relations = 0;
   std::size_t correct = 0;
   double accuracy = 0.0;
   std::size_t coobserved = 0;
+  std::size_t correct_on_coobserved = 0;
   double baseline_2d_accuracy = 0.0;
   double accuracy_on_coobserved = 0.0;
 };
