@@ -53,15 +53,17 @@ int runPaperTablesCommand(const PaperTablesCliOptions& cli) {
       });
   bar.finish();
 
-  std::printf("%-9s %-10s %5s  %-22s  %-22s  %s\n", "", "world", "kf", "centroid err single/fused",
-              "relations 2D/fused", "obj P/R");
+  // Relations: 2D baseline and graph on the same (co-observed) relations, then the graph on all.
+  std::printf("%-9s %-10s %5s  %-22s  %-30s  %s\n", "", "world", "kf", "centroid err single/fused",
+              "relations 2D/fused (all)", "obj P/R");
   for (const auto& e : result.environments) {
     const auto& f = e.fused();
     std::printf(
-        "%-9s %-10s %5zu  %8.3f / %-8.3f m     %5.1f %% / %5.1f %%       %3.0f/%3.0f %%\n",
+        "%-9s %-10s %5zu  %8.3f / %-8.3f m     %5.1f %% / %5.1f %% (%5.1f %%)  %3.0f/%3.0f %%\n",
         e.environment.label.c_str(), e.environment.world.c_str(), e.simulation.keyframes,
         f.single_image ? f.single_image->centroid_error.mean : 0.0, f.objects.centroid_error.mean,
-        f.single_frame_2d ? 100.0 * f.single_frame_2d->accuracy : 0.0, 100.0 * f.relations.accuracy,
+        f.single_frame_2d ? 100.0 * f.single_frame_2d->accuracy : 0.0,
+        100.0 * f.relation_accuracy_on_coobserved.value_or(0.0), 100.0 * f.relations.accuracy,
         100.0 * f.objects.precision, 100.0 * f.objects.recall);
   }
   std::printf("%.0f s; report: %s\n", result.seconds,
