@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
+#include <vector>
 
 #include "command.hpp"
 #include "g2n/graph/scene_graph_text.hpp"
@@ -31,10 +32,13 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-PipelineConfig loadConfig(const RunOptions& opt) {
+// voxel_size_auto: map.voxel_size_m is left to the sensor (no --config, key absent or "auto").
+PipelineConfig loadConfig(const RunOptions& opt, bool& voxel_size_auto) {
   PipelineConfig config;
+  voxel_size_auto = true;
   if (opt.config_file) {
-    config = parsePipelineConfigYaml(io::readFile(*opt.config_file), opt.config_file->string());
+    config = parsePipelineConfigYaml(io::readFile(*opt.config_file), opt.config_file->string(), {},
+                                     &voxel_size_auto);
   }
   if (opt.relations) {
     const auto r = relationSourceFromString(*opt.relations);
@@ -79,9 +83,20 @@ json latencyJson(const LatencyStats& stats) {
 RunSummary runSequence(const RunOptions& opt) {
   const auto t_start = std::chrono::steady_clock::now();
   if (opt.out_dir.empty()) throw std::invalid_argument("--out: an output directory is required");
-  const PipelineConfig config = loadConfig(opt);
+  bool voxel_size_auto = true;
+  PipelineConfig config = loadConfig(opt, voxel_size_auto);
   const LabelSpace& labels = LabelSpace::psg();
   auto source = io::openKeyframeSource(opt.sequence, opt.format, labels);
+  if (voxel_size_auto && source->size() > 0) {
+    try {
+      config.map.voxel_size_m =
+          sensorDefaultVoxelSize(source->rig().kind, source->rig().kind == SensorKind::kLidarCamera
+                                                         ? source->keyframe(0).points_L
+                                                         : std::vector<Vec3f>{});
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(opt.sequence.string() + ": " + e.what());
+    }
+  }
   if (const auto* ds = dynamic_cast<const io::DatasetSource*>(source.get()); ds && !opt.quiet) {
     for (const auto& note : ds->notes())
       std::fprintf(stderr, "graph2nav run: note: %s\n", note.c_str());
@@ -210,6 +225,8 @@ RunSummary runSequence(const RunOptions& opt) {
                     {"relations", std::string(toString(config.graph.relations))},
                     {"no_fusion", config.graph.no_fusion},
                     {"amodal_centroids", config.graph.amodal_centroids},
+                    {"voxel_size_m", config.map.voxel_size_m},
+                    {"voxel_size_from", voxel_size_auto ? "sensor" : "config"},
                     {"counts", counts},
                     {"latency_ms", latencyJson(pipeline.latency())},
                     {"latency_cpu_ms", latencyJson(pipeline.cpuLatency())},

@@ -16,6 +16,7 @@
 #include "g2n/io/graph_json.hpp"
 #include "g2n/io/run_output.hpp"
 #include "g2n/io/sequence.hpp"
+#include "g2n/pipeline/pipeline_config.hpp"
 
 namespace g2n::experiments {
 
@@ -31,6 +32,11 @@ const std::vector<PaperEnvironment>& paperEnvironments() {
       {"Outdoor2", "parking", SensorKind::kLidarCamera, 800.0, 100.0, 1.0403, 0.8407},
   };
   return envs;
+}
+
+std::string environmentNoiseProfile(const PaperEnvironment& env, const std::string& noise) {
+  if (noise == "psgformer" && env.sensor == SensorKind::kLidarCamera) return "psgformer-outdoor";
+  return noise;
 }
 
 PaperRelationRow paperRelationRow(eval::Environment e) {
@@ -161,7 +167,8 @@ PaperTablesResult runPaperTables(const PaperTablesOptions& options,
     sim_options.world = env.world;
     sim_options.seed = options.seed;
     sim_options.sensor = env.sensor;
-    sim_options.noise = options.noise;
+    sim_options.noise = environmentNoiseProfile(env, options.noise);
+    er.noise = sim_options.noise;
     sim_options.length_m =
         options.length_m.value_or(options.quick ? env.quick_length_m : env.length_m);
     sim_options.threads = 0;  // the job's limit above applies
@@ -170,9 +177,18 @@ PaperTablesResult runPaperTables(const PaperTablesOptions& options,
              env.world + ": simulating " + std::to_string(d) + "/" + std::to_string(t));
     });
 
+    PipelineConfig base = options.pipeline;
+    if (options.sensor_voxel_size) {
+      const io::SequenceReader sequence(er.sequence_dir);
+      base.map.voxel_size_m = sensorDefaultVoxelSize(
+          sequence.info().rig.kind, sequence.size() > 0 && env.sensor == SensorKind::kLidarCamera
+                                        ? sequence.keyframe(0).points_L
+                                        : std::vector<Vec3f>{});
+    }
+    er.voxel_size_m = base.map.voxel_size_m;
     std::vector<PipelineConfig> configs;
     for (const auto v : relationVariants()) {
-      PipelineConfig c = options.pipeline;
+      PipelineConfig c = base;
       c.graph.relations = v;
       configs.push_back(c);
     }

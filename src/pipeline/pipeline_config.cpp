@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cmath>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -177,7 +179,7 @@ class YamlReader {
     }
   }
   void convert(const YAML::Node& n, const std::string& p, double& out) const {
-    out = scalar<double>(n, p, "a number");
+    out = scalar<double>(n, p, p == "map.voxel_size_m" ? "a number or auto" : "a number");
   }
   void convert(const YAML::Node& n, const std::string& p, float& out) const {
     out = scalar<float>(n, p, "a number");
@@ -252,7 +254,7 @@ class YamlWriter {
 }  // namespace
 
 PipelineConfig parsePipelineConfigYaml(const std::string& yaml_text, const std::string& source,
-                                       const PipelineConfig& base) {
+                                       const PipelineConfig& base, bool* voxel_size_auto) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -261,8 +263,18 @@ PipelineConfig parsePipelineConfigYaml(const std::string& yaml_text, const std::
                                 ": not valid YAML (" + e.msg + ")");
   }
   PipelineConfig c = base;
+  if (voxel_size_auto) *voxel_size_auto = true;
   if (!root || root.IsNull()) return c;
   if (!root.IsMap()) throw std::invalid_argument(source + ": expected a mapping at the top level");
+  // "auto" is taken out before the typed walk, which then keeps base's value.
+  if (YAML::Node map = root["map"]; map && map.IsMap()) {
+    const YAML::Node v = map["voxel_size_m"];
+    if (v && v.IsScalar() && v.Scalar() == "auto") {
+      map.remove("voxel_size_m");
+    } else if (v && voxel_size_auto) {
+      *voxel_size_auto = false;
+    }
+  }
   YamlReader reader(root, source);
   visitConfig(reader, c);
   reader.checkUnknown();
@@ -272,6 +284,53 @@ PipelineConfig parsePipelineConfigYaml(const std::string& yaml_text, const std::
     throw std::invalid_argument(source + ": " + e.what());
   }
   return c;
+}
+
+std::optional<double> lidarAngularSpacingRad(const std::vector<Vec3f>& points_L) {
+  // 3-degree cells hold ~9 returns of a 20k-point 360 x 59 deg sweep, so a covered cell is almost
+  // never empty by chance; one cell's solid angle is d_azimuth * (sin el1 - sin el0).
+  constexpr double kPi = 3.141592653589793;
+  constexpr double kCell = 3.0 * kPi / 180.0;
+  const int n_az = static_cast<int>(std::ceil(2.0 * kPi / kCell));
+  const int n_el = static_cast<int>(std::ceil(kPi / kCell));
+  std::vector<char> covered(static_cast<std::size_t>(n_az) * static_cast<std::size_t>(n_el), 0);
+  std::size_t usable = 0;
+  for (const Vec3f& p : points_L) {
+    const double r = p.cast<double>().norm();
+    if (!std::isfinite(r) || r < 1e-6) continue;
+    const double az = std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x())) + kPi;
+    const double el = std::asin(std::clamp(static_cast<double>(p.z()) / r, -1.0, 1.0)) + kPi / 2;
+    const int a = std::min(n_az - 1, static_cast<int>(az / kCell));
+    const int e = std::min(n_el - 1, static_cast<int>(el / kCell));
+    covered[static_cast<std::size_t>(e) * static_cast<std::size_t>(n_az) +
+            static_cast<std::size_t>(a)] = 1;
+    ++usable;
+  }
+  if (usable < 100) return std::nullopt;
+  double solid_angle = 0.0;
+  for (int e = 0; e < n_el; ++e) {
+    const double el0 = e * kCell - kPi / 2, el1 = std::min(kPi / 2, (e + 1) * kCell - kPi / 2);
+    const double cell_sr = (2.0 * kPi / n_az) * (std::sin(el1) - std::sin(el0));
+    for (int a = 0; a < n_az; ++a) {
+      if (covered[static_cast<std::size_t>(e) * static_cast<std::size_t>(n_az) +
+                  static_cast<std::size_t>(a)]) {
+        solid_angle += cell_sr;
+      }
+    }
+  }
+  return std::sqrt(solid_angle / static_cast<double>(usable));
+}
+
+double sensorDefaultVoxelSize(SensorKind kind, const std::vector<Vec3f>& first_sweep_L) {
+  if (kind == SensorKind::kRgbd) return kRgbdVoxelSizeM;
+  const auto spacing = lidarAngularSpacingRad(first_sweep_L);
+  if (!spacing) {
+    throw std::invalid_argument(
+        "map.voxel_size_m: auto needs a LiDAR sweep of at least 100 points to measure the point "
+        "spacing on (the first keyframe has " +
+        std::to_string(first_sweep_L.size()) + "); set map.voxel_size_m explicitly");
+  }
+  return std::clamp(*spacing * kLidarVoxelReferenceRangeM, kRgbdVoxelSizeM, kLidarMaxVoxelSizeM);
 }
 
 std::string pipelineConfigToYaml(const PipelineConfig& config) {

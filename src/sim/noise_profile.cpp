@@ -110,17 +110,18 @@ NoiseProfile psgformerProfile() {
   return p;
 }
 
-// psgformer outdoors (LiDAR-camera tours): the same network, so every rate is psgformer's, except
-// that detection depends on the object's apparent size alone. A detector sees pixels; PSG's
-// images are COCO's, whose street scenes hold cars, trucks and trees 20-50 m away, and COCO
-// measures recall by area (small / medium / large), not by metres. psgformer's range factor
-// (half at 15 m) costs at most 13 % on the calibration room's 1-8 m views, but outdoors it would
-// drop a car of 3000 px at 20 m in 70 % of frames. Checked on the outdoor calibration lot
-// (psg_calibration_scene.hpp) viewed like the outdoor tours.
+// psgformer outdoors (LiDAR-camera tours): the same network, so every rate is psgformer's except
+// the range factor, calibrated on the outdoor calibration lot (makeCalibrationLot: cars, trucks,
+// trees and benches 3-30 m from the camera) as psgformer's was on the room (1-8 m). A detector sees
+// pixels first (the area factor); what it loses with distance beyond that (haze, contrast, motion
+// blur) psgformer fitted at half detection at 15 m from views no farther than 8 m, which drops
+// most cars of 1000-6000 px at 15-30 m outdoors (lot statistic 50.7 %). Half detection at 25 m
+// puts the lot's single-frame relation accuracy at 60.6 % (sweep in docs/noise_profiles.md: no
+// range factor 69.1 %, 20 m 54.9 %, 30 m 63.6 %).
 NoiseProfile psgformerOutdoorProfile() {
   NoiseProfile p = psgformerProfile();
   p.name = "psgformer-outdoor";
-  p.detect_range_half_m = 0.0;
+  p.detect_range_half_m = 25.0;
   return p;
 }
 

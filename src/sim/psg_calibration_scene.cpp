@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "g2n/sim/renderer.hpp"
 #include "psg_rng.hpp"
 
 namespace g2n::sim {
@@ -111,6 +112,47 @@ bool rayBox(const Vec3& o, const Vec3& inv_d, const Aabb& b, double& t_hit) {
   return t0 > 1e-6;
 }
 
+// Views from free floor (no box within 0.35 m of the eye, slabs thinner than `slab_m` ignored),
+// facing a target 1.0 m-high eye, pitched 10 deg down, with +-0.25 rad of yaw jitter.
+void placeViews(CalibrationScene& scene, const std::vector<Vec3>& targets, std::uint64_t seed,
+                std::size_t num_views, const Vec3& eye_min, const Vec3& eye_max, double min_dist,
+                double max_dist, double slab_m, const char* who) {
+  const double pitch = 10.0 * 3.141592653589793 / 180.0;
+  for (std::uint64_t attempt = 0; scene.views.size() < num_views && attempt < 100000; ++attempt) {
+    detail::PsgRng rng(seed, attempt, detail::RngPurpose::kDetect, 0xca11b);
+    const Vec3 eye(rng.uniform(eye_min.x(), eye_max.x()), rng.uniform(eye_min.y(), eye_max.y()),
+                   1.0);
+    const Vec3 target = targets[rng.index(targets.size())];
+    const double dist = (target - eye).head<2>().norm();
+    if (dist < min_dist || dist > max_dist) continue;
+    bool inside = false;
+    for (const CalibrationPart& p : scene.parts) {
+      const Vec3 lo = p.box.min - Vec3::Constant(0.35), hi = p.box.max + Vec3::Constant(0.35);
+      const bool slab = p.box.size().minCoeff() <= slab_m + 1e-9;
+      if (!slab && (eye.array() >= lo.array()).all() && (eye.array() <= hi.array()).all()) {
+        inside = true;
+      }
+    }
+    if (inside) continue;
+    const double yaw =
+        std::atan2(target.y() - eye.y(), target.x() - eye.x()) + rng.uniform(-0.25, 0.25);
+    const Vec3 forward(std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch),
+                       -std::sin(pitch));
+    const Vec3 right = forward.cross(Vec3::UnitZ()).normalized();
+    const Vec3 down = forward.cross(right);
+    Isometry3 T = Isometry3::Identity();
+    T.linear().col(0) = right;
+    T.linear().col(1) = down;
+    T.linear().col(2) = forward;
+    T.translation() = eye;
+    scene.views.push_back(T);
+  }
+  if (scene.views.size() < num_views) {
+    throw std::runtime_error(std::string(who) + ": could not place " + std::to_string(num_views) +
+                             " views");
+  }
+}
+
 }  // namespace
 
 CalibrationScene makeCalibrationRoom(const LabelSpace& labels, std::uint64_t seed,
@@ -182,39 +224,73 @@ CalibrationScene makeCalibrationRoom(const LabelSpace& labels, std::uint64_t see
       if (labels.isThing(o.class_id)) targets.push_back(o.centroid);
     }
   }
-  const double pitch = 10.0 * 3.141592653589793 / 180.0;
-  for (std::uint64_t attempt = 0; scene.views.size() < num_views && attempt < 100000; ++attempt) {
-    detail::PsgRng rng(seed, attempt, detail::RngPurpose::kDetect, 0xca11b);
-    const Vec3 eye(rng.uniform(0.6, X - 0.6), rng.uniform(0.6, Y - 0.6), 1.0);
-    const Vec3 target = targets[rng.index(targets.size())];
-    const double dist = (target - eye).head<2>().norm();
-    if (dist < 1.0 || dist > 8.0) continue;
-    bool inside = false;
-    for (const CalibrationPart& p : scene.parts) {
-      const Vec3 lo = p.box.min - Vec3::Constant(0.35), hi = p.box.max + Vec3::Constant(0.35);
-      const bool wall_like = p.box.size().minCoeff() <= w + 1e-9;
-      if (!wall_like && (eye.array() >= lo.array()).all() && (eye.array() <= hi.array()).all()) {
-        inside = true;
-      }
+  placeViews(scene, targets, seed, num_views, Vec3(0.6, 0.6, 1.0), Vec3(X - 0.6, Y - 0.6, 1.0), 1.0,
+             8.0, w, "makeCalibrationRoom");
+  return std::move(scene);
+}
+
+CalibrationScene makeCalibrationLot(const LabelSpace& labels, std::uint64_t seed,
+                                    std::size_t num_views) {
+  SceneBuilder b(labels);
+  b.object("pavement-merged", {box(-10, -10, -0.1, 85, 50, 0)});
+  // A car: body and cabin; a truck: cab and cargo box. x along the row, the nose towards +y.
+  auto car = [&](double x0, double y0, double width) {
+    return b.object("car", {box(x0, y0, 0.25, x0 + width, y0 + 4.4, 1.0),
+                            box(x0 + 0.1, y0 + 1.0, 1.0, x0 + width - 0.1, y0 + 3.4, 1.48)});
+  };
+  auto truck = [&](double x0, double y0, double width) {
+    return b.object("truck", {box(x0, y0 + 4.6, 0.35, x0 + width, y0 + 6.6, 2.6),
+                              box(x0, y0, 0.4, x0 + width, y0 + 4.5, 3.0)});
+  };
+  // Three rows an aisle (7 m) apart. Per bay: 'c' car, 't' truck, '.' empty. A bay is the
+  // vehicle's width plus a margin cycling through 0.55-0.85 m, so neighbours stand 0.55-0.85 m
+  // apart, like the parking world's 0.5-0.9 m.
+  const std::vector<std::string> rows = {"cc.ccct.cc.cccc.cc", "c.ccc.cc.tcc.ccc.c",
+                                         "ccc.cc.ccc.cc.ccc."};
+  const double margin[] = {0.6, 0.7, 0.8, 0.55, 0.75, 0.85};
+  const double car_w[] = {1.85, 1.8, 1.75, 1.85, 1.9, 1.78};
+  std::size_t k = 0;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const double y0 = 11.6 * static_cast<double>(r);
+    double x = 0.0;
+    std::uint64_t previous = 0;
+    for (const char bay : rows[r]) {
+      const double cw = bay == 't' ? 2.3 : car_w[k % 6];
+      const double m = margin[k % 6];
+      ++k;
+      std::uint64_t here = 0;
+      if (bay == 'c') here = car(x + 0.5 * m, y0, cw);
+      if (bay == 't') here = truck(x + 0.5 * m, y0, cw);
+      if (here != 0 && previous != 0) b.relation(here, "beside", previous);
+      previous = here;
+      x += cw + m;
     }
-    if (inside) continue;
-    const double yaw =
-        std::atan2(target.y() - eye.y(), target.x() - eye.x()) + rng.uniform(-0.25, 0.25);
-    const Vec3 forward(std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch),
-                       -std::sin(pitch));
-    const Vec3 right = forward.cross(Vec3::UnitZ()).normalized();
-    const Vec3 down = forward.cross(right);
-    Isometry3 T = Isometry3::Identity();
-    T.linear().col(0) = right;
-    T.linear().col(1) = down;
-    T.linear().col(2) = forward;
-    T.translation() = eye;
-    scene.views.push_back(T);
   }
-  if (scene.views.size() < num_views) {
-    throw std::runtime_error("makeCalibrationRoom: could not place " + std::to_string(num_views) +
-                             " views");
+  // Trees along the far edge; benches in the shade of three of them, 0.6-0.8 m from the trunk.
+  const double tree_x[] = {4.0, 16.0, 29.0, 41.0, 53.0};
+  for (int t = 0; t < 5; ++t) {
+    const double tx = tree_x[t], ty = 40.0;
+    const auto tree =
+        b.object("tree-merged", {box(tx - 0.18, ty - 0.18, 0, tx + 0.18, ty + 0.18, 2.4),
+                                 box(tx - 1.7, ty - 1.7, 2.4, tx + 1.7, ty + 1.7, 5.8)});
+    if (t % 2 == 0) {
+      const double bx = tx + 0.6 + 0.1 * t;
+      const auto bench = b.object("bench", {box(bx, ty - 0.8, 0.4, bx + 0.5, ty + 0.8, 0.46),
+                                            box(bx + 0.42, ty - 0.8, 0.46, bx + 0.5, ty + 0.8, 0.9),
+                                            box(bx, ty - 0.8, 0.0, bx + 0.5, ty - 0.72, 0.4),
+                                            box(bx, ty + 0.72, 0.0, bx + 0.5, ty + 0.8, 0.4)});
+      b.relation(bench, "beside", tree);
+    }
   }
+
+  CalibrationScene& scene = b.scene();
+  scene.camera = PinholeCamera(RgbdSensorSpec{}.intrinsics);
+  std::vector<Vec3> targets;
+  for (const io::GtObject& o : scene.gt.objects) {
+    if (o.is_large && o.class_name != "pavement-merged") targets.push_back(o.centroid);
+  }
+  placeViews(scene, targets, seed, num_views, Vec3(-6, -6, 1), Vec3(55, 46, 1), 3.0, 30.0, 0.1,
+             "makeCalibrationLot");
   return std::move(scene);
 }
 

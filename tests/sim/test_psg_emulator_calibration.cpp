@@ -28,20 +28,37 @@ struct Calibration {
 
 // Back-projects each detected thing's mask with the true depth (what a single-image baseline
 // does with a depth camera) and compares its mean with the true centroid.
-Calibration runCalibration(const std::string& profile, std::size_t views, std::size_t repeats) {
+struct RenderedScene {
+  CalibrationScene scene;
+  std::vector<TrueFrame> frames;
+};
+
+RenderedScene render(CalibrationScene scene) {
+  RenderedScene r{std::move(scene), {}};
+  for (std::size_t v = 0; v < r.scene.views.size(); ++v) {
+    r.frames.push_back(renderCalibrationView(r.scene, v, v));
+  }
+  return r;
+}
+
+// "room": the indoor calibration room (RGB-D environments); "lot": the outdoor calibration lot
+// (LiDAR-camera environments).
+const RenderedScene& calibrationScene(const std::string& which) {
+  static const RenderedScene room = render(makeCalibrationRoom(LabelSpace::psg(), 2024, 24));
+  static const RenderedScene lot = render(makeCalibrationLot(LabelSpace::psg(), 2024, 40));
+  return which == "lot" ? lot : room;
+}
+
+Calibration runCalibration(const std::string& where, const NoiseProfile& noise, std::size_t views,
+                           std::size_t repeats) {
+  const std::string& profile = noise.name;
   const LabelSpace& labels = LabelSpace::psg();
-  static const CalibrationScene scene = makeCalibrationRoom(labels, 2024, 24);
-  static std::vector<TrueFrame> frames = [] {
-    std::vector<TrueFrame> out;
-    for (std::size_t v = 0; v < scene.views.size(); ++v) {
-      out.push_back(renderCalibrationView(scene, v, v));
-    }
-    return out;
-  }();
+  const CalibrationScene& scene = calibrationScene(where).scene;
+  const std::vector<TrueFrame>& frames = calibrationScene(where).frames;
   std::map<std::uint64_t, Vec3> centroid;
   for (const io::GtObject& o : scene.gt.objects) centroid[o.instance] = o.centroid;
 
-  const PsgEmulator emu(NoiseProfile::named(profile), labels, 11);
+  const PsgEmulator emu(noise, labels, 11);
   Calibration c;
   double error_sum = 0.0;
   for (std::size_t rep = 0; rep < repeats; ++rep) {
@@ -82,10 +99,11 @@ Calibration runCalibration(const std::string& profile, std::size_t views, std::s
           : 0.0;
   c.centroid_error_m = c.objects ? error_sum / c.objects : 0.0;
   std::printf(
-      "[calibration] %-9s relation accuracy %.3f (%zu appearing true relations; %.3f over %zu "
+      "[calibration] %-4s %-17s relation accuracy %.3f (%zu appearing true relations; %.3f over "
+      "%zu "
       "visible), centroid error %.3f m (%zu objects), detection %.3f, confusion %.3f, "
       "spurious/frame %.2f, emitted %.3f, predicate right %.3f\n",
-      profile.c_str(), c.relation_accuracy, c.relations, c.visible_relation_accuracy,
+      where.c_str(), profile.c_str(), c.relation_accuracy, c.relations, c.visible_relation_accuracy,
       c.stats.true_relations_visible, c.centroid_error_m, c.objects,
       static_cast<double>(c.stats.detected_things) /
           std::max<std::size_t>(1, c.stats.visible_things),
@@ -100,11 +118,16 @@ Calibration runCalibration(const std::string& profile, std::size_t views, std::s
 }
 
 // Memoised: several tests look at the same run.
-const Calibration& calibrate(const std::string& profile, std::size_t views, std::size_t repeats) {
-  static std::map<std::tuple<std::string, std::size_t, std::size_t>, Calibration> cache;
-  const auto key = std::make_tuple(profile, views, repeats);
+const Calibration& calibrate(const std::string& profile, std::size_t views, std::size_t repeats,
+                             const std::string& where = "room") {
+  static std::map<std::tuple<std::string, std::string, std::size_t, std::size_t>, Calibration>
+      cache;
+  const auto key = std::make_tuple(where, profile, views, repeats);
   auto it = cache.find(key);
-  if (it == cache.end()) it = cache.emplace(key, runCalibration(profile, views, repeats)).first;
+  if (it == cache.end()) {
+    it = cache.emplace(key, runCalibration(where, NoiseProfile::named(profile), views, repeats))
+             .first;
+  }
   return it->second;
 }
 
@@ -168,6 +191,74 @@ TEST(PsgEmulatorCalibration, HarshIsWorseThanPsgformer) {
   const Calibration& h = calibrate("harsh", 24, 5);
   EXPECT_LT(h.relation_accuracy, p.relation_accuracy - 0.1);
   EXPECT_GT(h.centroid_error_m, p.centroid_error_m);
+}
+
+// ---- the outdoor calibration lot (LiDAR-camera environments) ----
+
+TEST(PsgEmulatorCalibration, LotIsConsistent) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const RenderedScene& lot = calibrationScene("lot");
+  ASSERT_EQ(lot.frames.size(), 40u);
+  std::map<std::uint64_t, int> seen;
+  for (const TrueFrame& f : lot.frames) {
+    for (int y = 0; y < f.camera.height(); ++y) {
+      for (int x = 0; x < f.camera.width(); ++x) {
+        const std::uint32_t id = f.instance_ids(x, y);
+        // Sky: nothing hit, no depth.
+        EXPECT_EQ(id == 0, f.depth_m(x, y) == 0.0f);
+        if (id != 0) ++seen[id];
+      }
+    }
+  }
+  std::size_t vehicles = 0, vehicle_pairs = 0;
+  for (const io::GtObject& o : lot.scene.gt.objects) {
+    if (o.class_name == "car" || o.class_name == "truck") ++vehicles;
+  }
+  for (const io::GtRelation& r : lot.scene.gt.relations) {
+    const auto& s = lot.scene.gt.objects.at(r.subject - 1);
+    const auto& o = lot.scene.gt.objects.at(r.object - 1);
+    EXPECT_EQ(r.predicate_name, "beside");
+    EXPECT_TRUE(s.is_large && o.is_large) << s.class_name << " " << o.class_name;
+    if (s.class_name != "bench") {
+      ++vehicle_pairs;
+      // Neighbouring bays: 0.5-0.9 m between the vehicles' sides.
+      const double gap = std::max(s.aabb.min.x() - o.aabb.max.x(), o.aabb.min.x() - s.aabb.max.x());
+      EXPECT_GE(gap, 0.5 - 1e-9);
+      EXPECT_LE(gap, 0.9 + 1e-9);
+    }
+  }
+  EXPECT_GE(vehicles, 35u);
+  EXPECT_GE(vehicle_pairs, 20u);
+  EXPECT_EQ(labels.className(lot.scene.gt.objects.front().class_id), "pavement-merged");
+  // The views look at things 3-30 m away: both near and far vehicles are in the images.
+  std::size_t seen_vehicles = 0;
+  for (const io::GtObject& o : lot.scene.gt.objects) {
+    if ((o.class_name == "car" || o.class_name == "truck") && seen[o.instance] > 0) ++seen_vehicles;
+  }
+  EXPECT_GE(seen_vehicles, vehicles * 2 / 3);
+}
+
+TEST(PsgEmulatorCalibration, LotCleanProfileBaseline) {
+  const Calibration& c = calibrate("clean", 40, 1, "lot");
+  ASSERT_GT(c.relations, 50u);
+  // Trees are stuff ("tree-merged": one segment for all trees of a frame), so a bench's relation
+  // can land on the segment of two trees; everything else is right.
+  EXPECT_GE(c.relation_accuracy, 0.95);
+}
+
+TEST(PsgEmulatorCalibration, PsgformerOutdoorSingleFrameRelationAccuracyIs55To65Percent) {
+  const Calibration& c = calibrate("psgformer-outdoor", 40, 20, "lot");
+  ASSERT_GT(c.relations, 1000u);
+  EXPECT_GE(c.relation_accuracy, 0.55);
+  EXPECT_LE(c.relation_accuracy, 0.65);
+}
+
+TEST(PsgEmulatorCalibration, IndoorPsgformerLosesTheLotsFarVehicles) {
+  // The indoor calibration's range factor (half detection at 15 m) is what the outdoor
+  // calibration replaces: on the lot it is far below the band.
+  const Calibration& indoor = calibrate("psgformer", 40, 5, "lot");
+  const Calibration& outdoor = calibrate("psgformer-outdoor", 40, 20, "lot");
+  EXPECT_LT(indoor.relation_accuracy, outdoor.relation_accuracy - 0.1);
 }
 
 }  // namespace

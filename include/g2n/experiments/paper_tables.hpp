@@ -34,6 +34,8 @@ struct PaperEnvironment {
 };
 // Indoor1 cafeteria, Indoor2 lab, Outdoor1 courtyard, Outdoor2 parking.
 const std::vector<PaperEnvironment>& paperEnvironments();
+// The noise profile an environment is simulated with (PaperTablesOptions::noise).
+std::string environmentNoiseProfile(const PaperEnvironment& env, const std::string& noise);
 
 // The paper's Table II (percent; indoor and outdoor pooled), with its counts.
 struct PaperRelationRow {
@@ -55,7 +57,13 @@ struct PaperTablesOptions {
   std::filesystem::path out_dir;
   bool quick = false;
   std::uint64_t seed = 1;
+  // "psgformer" is the network: its indoor calibration for the RGB-D environments and its outdoor
+  // calibration ("psgformer-outdoor", docs/noise_profiles.md) for the LiDAR-camera ones. Any
+  // other profile applies to all four.
   std::string noise = "psgformer";
+  // map.voxel_size_m from each environment's sensor (pipeline_config.hpp, sensorDefaultVoxelSize)
+  // instead of pipeline.map.voxel_size_m.
+  bool sensor_voxel_size = true;
   std::vector<std::string> environments;  // labels or world names; empty = all four
   std::optional<double> length_m;         // overrides every environment's length
   PipelineConfig pipeline;                // relations are set per variant
@@ -88,6 +96,8 @@ struct EnvironmentResult {
   sim::SimulateSummary simulation;
   std::map<RelationSource, eval::EvalReport> reports;  // per relation variant
   std::map<RelationSource, double> run_seconds;
+  std::string noise;          // the profile the environment was simulated with
+  double voxel_size_m = 0.0;  // the pipelines' map.voxel_size_m
   const eval::EvalReport& fused() const { return reports.at(RelationSource::kFused); }
 };
 

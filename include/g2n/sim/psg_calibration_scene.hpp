@@ -35,6 +35,16 @@ struct CalibrationScene {
 CalibrationScene makeCalibrationRoom(const LabelSpace& labels, std::uint64_t seed,
                                      std::size_t num_views, int width = 640, int height = 480);
 
+// The outdoor counterpart, for the LiDAR-camera environments: a 75 m x 50 m parking lot on
+// pavement with three rows of bays (2.4-2.6 m bays, cars 1.75-1.9 m wide, so neighbours stand
+// 0.5-0.9 m apart; two trucks), each vehicle "beside" the one in the next bay, and a line of trees
+// with benches beside three of them. Views as the outdoor tours' camera sees it (the simulator's
+// 640 x 480, 90 deg camera, 1.0 m high, 10 deg down) from free pavement, facing a vehicle, tree or
+// bench 3-30 m away. No sky: rays that leave the lot hit nothing (instance 0, depth 0), as in the
+// simulator. Only relations between large objects (what outdoor Table II evaluates) are annotated.
+CalibrationScene makeCalibrationLot(const LabelSpace& labels, std::uint64_t seed,
+                                    std::size_t num_views);
+
 // Nearest-hit ray casting of the scene's boxes from view `view`: true instance ids and depth.
 TrueFrame renderCalibrationView(const CalibrationScene& scene, std::size_t view, KeyframeId frame);
 
