@@ -112,16 +112,15 @@ NoiseProfile psgformerProfile() {
 
 // psgformer outdoors (LiDAR-camera tours): the same network, so every rate is psgformer's except
 // the range factor, calibrated on the outdoor calibration lot (makeCalibrationLot: cars, trucks,
-// trees and benches 3-30 m from the camera) as psgformer's was on the room (1-8 m). A detector sees
-// pixels first (the area factor); what it loses with distance beyond that (haze, contrast, motion
-// blur) psgformer fitted at half detection at 15 m from views no farther than 8 m, which drops
-// most cars of 1000-6000 px at 15-30 m outdoors (lot statistic 50.7 %). Half detection at 25 m
-// puts the lot's single-frame relation accuracy at 60.6 % (sweep in docs/noise_profiles.md: no
-// range factor 69.1 %, 20 m 54.9 %, 30 m 63.6 %).
+// trees and benches seen from the lot's aisles like the outdoor tours) as psgformer's was on the
+// room. A detector sees pixels (the area factor; COCO measures recall by area): psgformer's range
+// factor, fitted on views no farther than 8 m, drops most cars of 1000-6000 px at 15-30 m and puts
+// the lot at 32.0 %. Without it the lot's single-frame relation accuracy is 59.5 % (in the paper's
+// band; half detection at 25 / 40 / 80 m: 52.1 / 57.3 / 59.3 %, docs/noise_profiles.md).
 NoiseProfile psgformerOutdoorProfile() {
   NoiseProfile p = psgformerProfile();
   p.name = "psgformer-outdoor";
-  p.detect_range_half_m = 25.0;
+  p.detect_range_half_m = 0.0;
   return p;
 }
 

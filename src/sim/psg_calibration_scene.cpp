@@ -285,12 +285,50 @@ CalibrationScene makeCalibrationLot(const LabelSpace& labels, std::uint64_t seed
 
   CalibrationScene& scene = b.scene();
   scene.camera = PinholeCamera(RgbdSensorSpec{}.intrinsics);
-  std::vector<Vec3> targets;
-  for (const io::GtObject& o : scene.gt.objects) {
-    if (o.is_large && o.class_name != "pavement-merged") targets.push_back(o.centroid);
+  // The tours drive along the lot's aisles looking ahead: an eye on an aisle (within 1 m of its
+  // centre line), heading along it either way, +-0.35 rad of yaw (turns, lane changes).
+  struct Aisle {
+    Vec3 from, to;
+  };
+  const double x_end = 49.0;
+  const std::vector<Aisle> aisles = {
+      {Vec3(-4, -3.5, 1), Vec3(x_end, -3.5, 1)}, {Vec3(-4, 8.0, 1), Vec3(x_end, 8.0, 1)},
+      {Vec3(-4, 19.6, 1), Vec3(x_end, 19.6, 1)}, {Vec3(-4, 33.5, 1), Vec3(x_end, 33.5, 1)},
+      {Vec3(-4, -3.5, 1), Vec3(-4, 33.5, 1)},    {Vec3(x_end, -3.5, 1), Vec3(x_end, 33.5, 1)}};
+  const double pitch = 10.0 * 3.141592653589793 / 180.0;
+  for (std::uint64_t attempt = 0; scene.views.size() < num_views && attempt < 100000; ++attempt) {
+    detail::PsgRng rng(seed, attempt, detail::RngPurpose::kDetect, 0x107);
+    const Aisle& a = aisles[rng.index(aisles.size())];
+    const Vec3 along = (a.to - a.from).normalized();
+    const Vec3 side(-along.y(), along.x(), 0.0);
+    const Vec3 eye =
+        a.from + rng.uniform(0.0, 1.0) * (a.to - a.from) + rng.uniform(-1.0, 1.0) * side;
+    bool inside = false;
+    for (const CalibrationPart& p : scene.parts) {
+      const Vec3 lo = p.box.min - Vec3::Constant(0.35), hi = p.box.max + Vec3::Constant(0.35);
+      if (p.box.size().minCoeff() > 0.1 && (eye.array() >= lo.array()).all() &&
+          (eye.array() <= hi.array()).all()) {
+        inside = true;
+      }
+    }
+    if (inside) continue;
+    const double heading =
+        std::atan2(along.y(), along.x()) + (rng.uniform(0.0, 1.0) < 0.5 ? 0.0 : 3.141592653589793);
+    const double yaw = heading + rng.uniform(-0.35, 0.35);
+    const Vec3 forward(std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch),
+                       -std::sin(pitch));
+    const Vec3 right = forward.cross(Vec3::UnitZ()).normalized();
+    Isometry3 T = Isometry3::Identity();
+    T.linear().col(0) = right;
+    T.linear().col(1) = forward.cross(right);
+    T.linear().col(2) = forward;
+    T.translation() = eye;
+    scene.views.push_back(T);
   }
-  placeViews(scene, targets, seed, num_views, Vec3(-6, -6, 1), Vec3(55, 46, 1), 3.0, 30.0, 0.1,
-             "makeCalibrationLot");
+  if (scene.views.size() < num_views) {
+    throw std::runtime_error("makeCalibrationLot: could not place " + std::to_string(num_views) +
+                             " views");
+  }
   return std::move(scene);
 }
 

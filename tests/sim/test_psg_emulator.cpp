@@ -48,8 +48,8 @@ TEST(NoiseProfile, NamedProfilesValidate) {
 TEST(NoiseProfile, OutdoorPsgformerDiffersOnlyByTheRangeFactor) {
   const NoiseProfile indoor = NoiseProfile::named("psgformer");
   NoiseProfile outdoor = NoiseProfile::named("psgformer-outdoor");
-  // Calibrated on the outdoor lot: detection falls off farther out than indoors.
-  EXPECT_GT(outdoor.detect_range_half_m, indoor.detect_range_half_m);
+  // Calibrated on the outdoor lot: detection by apparent size alone.
+  EXPECT_DOUBLE_EQ(outdoor.detect_range_half_m, 0.0);
   EXPECT_GT(indoor.detect_range_half_m, 0.0);
   // Given psgformer's range factor back, it is psgformer: every other rate is the same.
   outdoor.detect_range_half_m = indoor.detect_range_half_m;

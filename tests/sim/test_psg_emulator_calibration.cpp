@@ -45,7 +45,7 @@ RenderedScene render(CalibrationScene scene) {
 // (LiDAR-camera environments).
 const RenderedScene& calibrationScene(const std::string& which) {
   static const RenderedScene room = render(makeCalibrationRoom(LabelSpace::psg(), 2024, 24));
-  static const RenderedScene lot = render(makeCalibrationLot(LabelSpace::psg(), 2024, 40));
+  static const RenderedScene lot = render(makeCalibrationLot(LabelSpace::psg(), 2024, 60));
   return which == "lot" ? lot : room;
 }
 
@@ -198,7 +198,7 @@ TEST(PsgEmulatorCalibration, HarshIsWorseThanPsgformer) {
 TEST(PsgEmulatorCalibration, LotIsConsistent) {
   const LabelSpace& labels = LabelSpace::psg();
   const RenderedScene& lot = calibrationScene("lot");
-  ASSERT_EQ(lot.frames.size(), 40u);
+  ASSERT_EQ(lot.frames.size(), 60u);
   std::map<std::uint64_t, int> seen;
   for (const TrueFrame& f : lot.frames) {
     for (int y = 0; y < f.camera.height(); ++y) {
@@ -239,7 +239,7 @@ TEST(PsgEmulatorCalibration, LotIsConsistent) {
 }
 
 TEST(PsgEmulatorCalibration, LotCleanProfileBaseline) {
-  const Calibration& c = calibrate("clean", 40, 1, "lot");
+  const Calibration& c = calibrate("clean", 60, 1, "lot");
   ASSERT_GT(c.relations, 50u);
   // Trees are stuff ("tree-merged": one segment for all trees of a frame), so a bench's relation
   // can land on the segment of two trees; everything else is right.
@@ -247,7 +247,7 @@ TEST(PsgEmulatorCalibration, LotCleanProfileBaseline) {
 }
 
 TEST(PsgEmulatorCalibration, PsgformerOutdoorSingleFrameRelationAccuracyIs55To65Percent) {
-  const Calibration& c = calibrate("psgformer-outdoor", 40, 20, "lot");
+  const Calibration& c = calibrate("psgformer-outdoor", 60, 20, "lot");
   ASSERT_GT(c.relations, 1000u);
   EXPECT_GE(c.relation_accuracy, 0.55);
   EXPECT_LE(c.relation_accuracy, 0.65);
@@ -255,9 +255,9 @@ TEST(PsgEmulatorCalibration, PsgformerOutdoorSingleFrameRelationAccuracyIs55To65
 
 TEST(PsgEmulatorCalibration, IndoorPsgformerLosesTheLotsFarVehicles) {
   // The indoor calibration's range factor (half detection at 15 m) is what the outdoor
-  // calibration replaces: on the lot it is far below the band.
-  const Calibration& indoor = calibrate("psgformer", 40, 5, "lot");
-  const Calibration& outdoor = calibrate("psgformer-outdoor", 40, 20, "lot");
+  // calibration drops: on the lot it is far below the band (32 %).
+  const Calibration& indoor = calibrate("psgformer", 60, 5, "lot");
+  const Calibration& outdoor = calibrate("psgformer-outdoor", 60, 20, "lot");
   EXPECT_LT(indoor.relation_accuracy, outdoor.relation_accuracy - 0.1);
 }
 

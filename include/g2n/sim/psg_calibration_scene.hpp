@@ -39,8 +39,8 @@ CalibrationScene makeCalibrationRoom(const LabelSpace& labels, std::uint64_t see
 // pavement with three rows of bays (2.4-2.6 m bays, cars 1.75-1.9 m wide, so neighbours stand
 // 0.5-0.9 m apart; two trucks), each vehicle "beside" the one in the next bay, and a line of trees
 // with benches beside three of them. Views as the outdoor tours' camera sees it (the simulator's
-// 640 x 480, 90 deg camera, 1.0 m high, 10 deg down) from free pavement, facing a vehicle, tree or
-// bench 3-30 m away. No sky: rays that leave the lot hit nothing (instance 0, depth 0), as in the
+// 640 x 480, 90 deg camera, 1.0 m high, 10 deg down), driving the lot's aisles: an eye within 1 m
+// of an aisle's centre line, looking along it (+-0.35 rad). No sky: rays that leave the lot hit nothing (instance 0, depth 0), as in the
 // simulator. Only relations between large objects (what outdoor Table II evaluates) are annotated.
 CalibrationScene makeCalibrationLot(const LabelSpace& labels, std::uint64_t seed,
                                     std::size_t num_views);
