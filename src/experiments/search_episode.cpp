@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <map>
 #include <set>
@@ -26,6 +27,8 @@ void SearchEpisodeConfig::validate() const {
     bad("keyframe_angle_deg", "must be in (0, 180]");
   if (!(standoff_m > 0)) bad("standoff_m", "must be > 0");
   if (!(inspect_range_m > 0)) bad("inspect_range_m", "must be > 0");
+  if (!(group_inspect_range_m >= 0) || !std::isfinite(group_inspect_range_m))
+    bad("group_inspect_range_m", "must be >= 0");
   if (!(planning_time_s >= 0)) bad("planning_time_s", "must be >= 0");
   if (!(max_time_s > 0)) bad("max_time_s", "must be > 0");
   if (!(found_range_m >= 0) || !std::isfinite(found_range_m)) bad("found_range_m", "must be >= 0");
@@ -103,6 +106,7 @@ class Episode {
       for (int x = 0; x < occ.width(); ++x) sight_.setBlocked(x, y, obstacle_[idx(x, y)] != 0);
     view_.standoff_m = c.standoff_m;
     view_.max_view_m = c.inspect_range_m;
+    view_.member_view_m = c.group_inspect_range_m;
     if (!planner_) {
       planning::HeuristicPlannerConfig hc = c.heuristic;
       hc.use_relations = c.use_relations;
@@ -662,7 +666,7 @@ class Episode {
       const bool sighting = o->class_name == s_.target_class;
       if ((k > 0 || sighting) &&
           (sighting || !planning::seesFootprint(sight, xy_, planning::ViewTarget::of(*o),
-                                                c_.inspect_range_m)) &&
+                                                view_.memberViewRange())) &&
           ++missed_[o->id] < 2) {
         missed += (missed.empty() ? "" : ", ") + item;
         continue;

@@ -1,9 +1,12 @@
 #include "g2n/planning/heuristic_planner.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 #include "g2n/core/label_space.hpp"
@@ -23,6 +26,11 @@ void HeuristicPlannerConfig::validate() const {
   if (!(min_relation_confidence >= 0 && min_relation_confidence <= 1)) {
     bad("min_relation_confidence", "must be in [0, 1]");
   }
+  if (order != "greedy" && order != "tour")
+    bad("order", "must be greedy or tour, got '" + order + "'");
+  if (tour_size < 1 || tour_size > 14) bad("tour_size", "must be in [1, 14]");
+  if (!(group_look_fraction >= 0 && group_look_fraction <= 1))
+    bad("group_look_fraction", "must be in [0, 1]");
 }
 
 HeuristicPlanner::HeuristicPlanner(HeuristicPlannerConfig config, const PriorTable& priors)
@@ -128,9 +136,8 @@ std::map<ObjectId, double> HeuristicPlanner::contextFactors(const SceneGraph& gr
   return out;
 }
 
-std::vector<SearchStop> HeuristicPlanner::rankStops(const SceneGraph& graph,
-                                                    const SearchState& state) const {
-  // Candidates: uninspected large objects with their prior weight.
+std::map<ObjectId, double> HeuristicPlanner::candidateWeights(const SceneGraph& graph,
+                                                              const SearchState& state) const {
   const auto& labels = LabelSpace::psg();
   std::map<ObjectId, double> weight;
   for (const auto& [id, o] : graph.objects()) {
@@ -147,6 +154,145 @@ std::vector<SearchStop> HeuristicPlanner::rankStops(const SceneGraph& graph,
   for (const auto& [id, f] : contextFactors(graph, state.target_class)) {
     if (weight.count(id)) weight[id] *= f;
   }
+  return weight;
+}
+
+void HeuristicPlanner::priceStop(const SceneGraph& graph, const std::map<ObjectId, double>& weight,
+                                 SearchStop& stop, double& look_s) const {
+  // Prior mass and looking time per physical object: fragments count once.
+  std::vector<const ObjectNode*> distinct;
+  stop.prior = 0.0;
+  for (const ObjectId c : stop.covers) {
+    const ObjectNode* co = graph.findObject(c);
+    if (!co) continue;
+    bool dup = false;
+    for (const ObjectNode* d : distinct) dup = dup || sameObject(*d, *co);
+    if (dup) continue;
+    distinct.push_back(co);
+    const auto it = weight.find(c);
+    stop.prior += it != weight.end() ? it->second : 0.0;
+  }
+  const double extra = distinct.empty() ? 0.0 : static_cast<double>(distinct.size() - 1);
+  look_s = config_.look_time_s * (1.0 + config_.group_look_fraction * extra);
+}
+
+std::vector<SearchStop> HeuristicPlanner::tourStops(const SceneGraph& graph,
+                                                    const std::map<ObjectId, double>& weight,
+                                                    std::set<ObjectId> covered,
+                                                    const Vec2& from) const {
+  struct Candidate {
+    SearchStop stop;
+    Vec2 at = Vec2::Zero();
+    double look_s = 0.0;
+  };
+  // Disjoint stops: repeatedly the uncovered object whose stop covers the most (then the most
+  // prior mass, then the lowest id) becomes an anchor, its group is taken out.
+  std::vector<Candidate> cands;
+  while (true) {
+    std::optional<Candidate> best;
+    for (const auto& [id, w] : weight) {
+      if (covered.count(id)) continue;
+      Candidate c;
+      c.stop.anchor = id;
+      c.stop.covers = coverageOf(graph, id, covered);
+      priceStop(graph, weight, c.stop, c.look_s);
+      c.at = xy(*graph.findObject(id));
+      if (!best || c.stop.covers.size() > best->stop.covers.size() ||
+          (c.stop.covers.size() == best->stop.covers.size() &&
+           c.stop.prior > best->stop.prior + 1e-12)) {
+        best = std::move(c);
+      }
+    }
+    if (!best) break;
+    for (const ObjectId c : best->stop.covers) covered.insert(c);
+    cands.push_back(std::move(*best));
+  }
+  if (cands.empty()) return {};
+  auto leg = [&](const Vec2& a, const Candidate& c) {
+    return (c.at - a).norm() / config_.speed_mps + c.look_s;
+  };
+  // The exactly ordered part: the candidates with the best prior / cost from the robot.
+  std::vector<std::size_t> order(cands.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return cands[a].stop.prior / std::max(leg(from, cands[a]), 1e-6) >
+           cands[b].stop.prior / std::max(leg(from, cands[b]), 1e-6) + 1e-12;
+  });
+  const std::size_t n = std::min(order.size(), config_.tour_size);
+  std::vector<std::size_t> tour(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n));
+  std::sort(tour.begin(), tour.end());  // deterministic DP over candidate order
+  double total = 0.0;
+  for (const auto& c : cands) total += c.stop.prior;
+  // dp[S][g]: least expected-time contribution of visiting set S, ending at g. Each leg costs its
+  // duration times the prior mass not yet looked at when it starts.
+  const std::size_t full = (std::size_t{1} << n) - 1;
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> dp((full + 1) * n, inf), mass(full + 1, 0.0);
+  std::vector<int> parent((full + 1) * n, -1);
+  for (std::size_t set = 1; set <= full; ++set) {
+    const std::size_t low = static_cast<std::size_t>(std::countr_zero(set));
+    mass[set] = mass[set & (set - 1)] + cands[tour[low]].stop.prior;
+  }
+  for (std::size_t g = 0; g < n; ++g)
+    dp[(std::size_t{1} << g) * n + g] = leg(from, cands[tour[g]]) * total;
+  for (std::size_t set = 1; set <= full; ++set) {
+    const double left = total - mass[set];
+    for (std::size_t g = 0; g < n; ++g) {
+      const double here = dp[set * n + g];
+      if (!(set >> g & 1) || here == inf) continue;
+      for (std::size_t h = 0; h < n; ++h) {
+        if (set >> h & 1) continue;
+        const std::size_t next = set | (std::size_t{1} << h);
+        const double v = here + leg(cands[tour[g]].at, cands[tour[h]]) * left;
+        if (v < dp[next * n + h] - 1e-9) {
+          dp[next * n + h] = v;
+          parent[next * n + h] = static_cast<int>(g);
+        }
+      }
+    }
+  }
+  std::size_t last = 0;
+  for (std::size_t g = 1; g < n; ++g)
+    if (dp[full * n + g] < dp[full * n + last] - 1e-9) last = g;
+  std::vector<std::size_t> seq;
+  for (std::size_t set = full, g = last; set;) {
+    seq.push_back(tour[g]);
+    const int p = parent[set * n + g];
+    set &= ~(std::size_t{1} << g);
+    if (p < 0) break;
+    g = static_cast<std::size_t>(p);
+  }
+  std::reverse(seq.begin(), seq.end());
+  // The rest greedily after the tour.
+  std::vector<bool> used(cands.size(), false);
+  for (const std::size_t i : seq) used[i] = true;
+  std::vector<SearchStop> out;
+  Vec2 at = from;
+  auto emit = [&](std::size_t i) {
+    SearchStop s = cands[i].stop;
+    s.cost_s = leg(at, cands[i]);
+    s.score = s.prior / std::max(s.cost_s, 1e-6);
+    at = cands[i].at;
+    out.push_back(std::move(s));
+  };
+  for (const std::size_t i : seq) emit(i);
+  while (out.size() < cands.size()) {
+    std::optional<std::size_t> best;
+    double best_score = -1.0;
+    for (std::size_t i = 0; i < cands.size(); ++i) {
+      if (used[i]) continue;
+      const double sc = cands[i].stop.prior / std::max(leg(at, cands[i]), 1e-6);
+      if (!best || sc > best_score + 1e-12) best = i, best_score = sc;
+    }
+    used[*best] = true;
+    emit(*best);
+  }
+  return out;
+}
+
+std::vector<SearchStop> HeuristicPlanner::rankStops(const SceneGraph& graph,
+                                                    const SearchState& state) const {
+  const std::map<ObjectId, double> weight = candidateWeights(graph, state);
   // A fragment of an inspected object is inspected too.
   std::set<ObjectId> covered = state.inspected;
   for (const ObjectId id : state.inspected)
@@ -177,6 +323,13 @@ std::vector<SearchStop> HeuristicPlanner::rankStops(const SceneGraph& graph,
     stops.push_back(std::move(s));
     if (config_.max_stops && stops.size() >= config_.max_stops) return stops;
   }
+  if (config_.order == "tour") {
+    for (auto& s : tourStops(graph, weight, covered, at)) {
+      stops.push_back(std::move(s));
+      if (config_.max_stops && stops.size() >= config_.max_stops) break;
+    }
+    return stops;
+  }
   while (true) {
     std::optional<SearchStop> best;
     for (const auto& [id, w] : weight) {
@@ -185,19 +338,9 @@ std::vector<SearchStop> HeuristicPlanner::rankStops(const SceneGraph& graph,
       SearchStop s;
       s.anchor = id;
       s.covers = coverageOf(graph, id, covered);
-      // Prior mass and looking time per physical object: fragments count once.
-      std::vector<const ObjectNode*> distinct;
-      for (const ObjectId c : s.covers) {
-        const ObjectNode* co = graph.findObject(c);
-        if (!co) continue;
-        bool dup = false;
-        for (const ObjectNode* d : distinct) dup = dup || sameObject(*d, *co);
-        if (dup) continue;
-        distinct.push_back(co);
-        s.prior += weight.count(c) ? weight.at(c) : 0.0;
-      }
-      s.cost_s = (xy(*o) - at).norm() / config_.speed_mps +
-                 config_.look_time_s * static_cast<double>(distinct.size());
+      double look_s = 0.0;
+      priceStop(graph, weight, s, look_s);
+      s.cost_s = (xy(*o) - at).norm() / config_.speed_mps + look_s;
       s.score = s.prior / std::max(s.cost_s, 1e-6);
       if (!best || s.score > best->score + 1e-12) best = std::move(s);
     }

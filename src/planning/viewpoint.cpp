@@ -25,6 +25,7 @@ void ViewpointConfig::validate() const {
     if (!(e >= 0) || !std::isfinite(e)) bad("ring_extra_m", "rings must be >= 0");
   if (headings < 4) bad("headings", "must be >= 4");
   if (!(max_view_m > 0) || !std::isfinite(max_view_m)) bad("max_view_m", "must be > 0");
+  if (!(member_view_m >= 0) || !std::isfinite(member_view_m)) bad("member_view_m", "must be >= 0");
   if (!(travel_weight >= 0) || !std::isfinite(travel_weight)) bad("travel_weight", "must be >= 0");
   if (!(ring_weight >= 0) || !std::isfinite(ring_weight)) bad("ring_weight", "must be >= 0");
 }
@@ -95,8 +96,10 @@ std::vector<Viewpoint> rankViewpoints(const NavGrid& free_space, const NavGrid& 
         if (!free_space.freeAt(p)) continue;
         Viewpoint v;
         v.xy = p;
-        for (const auto& t : targets)
-          if (seesFootprint(sight, p, t, config.max_view_m)) v.sees.push_back(t.id);
+        for (std::size_t i = 0; i < targets.size(); ++i) {
+          const double range = i == 0 ? config.max_view_m : config.memberViewRange();
+          if (seesFootprint(sight, p, targets[i], range)) v.sees.push_back(targets[i].id);
+        }
         v.sees_anchor = !v.sees.empty() && v.sees.front() == targets.front().id;
         v.score = config.travel_weight * (p - robot_xy).norm() + config.ring_weight * extra;
         out.push_back(std::move(v));

@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
+#include <set>
+
 #include "g2n/planning/heuristic_planner.hpp"
 #include "planning/graph_fixtures.hpp"
 
@@ -260,6 +264,109 @@ TEST(HeuristicPlanner, MappedTargetIsVisitedFirstInBothModes) {
   EXPECT_EQ(anchors(makePlanner(true).rankStops(g, s)), (std::vector<ObjectId>{2, 1}));
   s.target_class = "bottle";  // no bottle mapped: only large objects
   EXPECT_EQ(anchors(makePlanner(true).rankStops(g, s)), (std::vector<ObjectId>{1}));
+}
+
+HeuristicPlanner tourPlanner(bool relations) {
+  HeuristicPlannerConfig c;
+  c.use_relations = relations;
+  c.order = "tour";
+  return HeuristicPlanner(c, PriorTable::defaults());
+}
+
+TEST(HeuristicPlanner, TourTakesTheNearStopOnTheWayToALikelyFarOne) {
+  // Robot at 0; a chair at 1 m behind it (low prior for a bottle) and, 6 m ahead, a dining table,
+  // then a counter 1 m past the table. Greedy takes the best prior per second from where it is;
+  // the tour orders the stops for the least expected time over the whole route.
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "chair", -1, 0));
+  g.upsertObject(makeObject(2, "dining table", 6, 0));
+  g.upsertObject(makeObject(3, "counter", 7, 0));
+  const SearchState s{"bottle", Vec2::Zero(), 0.0, {}};
+  const auto tour = tourPlanner(false).rankStops(g, s);
+  ASSERT_EQ(tour.size(), 3u);
+  // Expected time of an order = sum over legs of (leg time × prior mass not yet looked at):
+  // check the tour's order is the best of all six by brute force.
+  const PriorTable& pt = PriorTable::defaults();
+  const std::map<ObjectId, double> w = {{1, pt.weight("bottle", "chair")},
+                                        {2, pt.weight("bottle", "dining table")},
+                                        {3, pt.weight("bottle", "counter")}};
+  auto expected = [&](std::vector<ObjectId> order) {
+    double left = w.at(1) + w.at(2) + w.at(3), total = 0.0;
+    Vec2 at = Vec2::Zero();
+    for (const ObjectId id : order) {
+      const Vec2 p = g.findObject(id)->centroid.head<2>();
+      total += ((p - at).norm() / 0.5 + 3.0) * left;
+      left -= w.at(id);
+      at = p;
+    }
+    return total;
+  };
+  std::vector<ObjectId> order = {1, 2, 3}, best;
+  double best_cost = 1e18;
+  do {
+    const double e = expected(order);
+    if (e < best_cost - 1e-9) best_cost = e, best = order;
+  } while (std::next_permutation(order.begin(), order.end()));
+  EXPECT_EQ(anchors(tour), best);
+  EXPECT_NEAR(expected(anchors(tour)), best_cost, 1e-9);
+  EXPECT_LE(best_cost, expected(anchors(makePlanner(false).rankStops(g, s))) + 1e-9);
+}
+
+TEST(HeuristicPlanner, TourKeepsGroupsAsOneStopAndSightingsFirst) {
+  // The paper's Fig. 5 group with relations is one stop anchored at the table (it covers the
+  // most); without relations every object is its own stop. A mapped target still comes first.
+  SceneGraph g = figureFiveGraph();
+  const SearchState s{"backpack", Vec2::Zero(), 0.0, {}};
+  const auto with = tourPlanner(true).rankStops(g, s);
+  ASSERT_EQ(with.size(), 2u);
+  EXPECT_EQ(with[0].anchor, 1u);
+  EXPECT_EQ(with[0].covers, (std::vector<ObjectId>{1, 2, 3}));
+  EXPECT_EQ(tourPlanner(false).rankStops(g, s).size(), 4u);
+  g.upsertObject(makeObject(9, "backpack", -2, 0, /*large=*/false));
+  const auto sighted = tourPlanner(true).rankStops(g, s);
+  ASSERT_EQ(sighted.size(), 3u);
+  EXPECT_EQ(sighted[0].anchor, 9u);
+  // Every candidate appears once, whatever tour_size cuts the exact part to.
+  for (const std::size_t n : {1u, 2u, 14u}) {
+    HeuristicPlannerConfig c;
+    c.use_relations = false;
+    c.order = "tour";
+    c.tour_size = n;
+    const auto stops = HeuristicPlanner(c, PriorTable::defaults()).rankStops(figureFiveGraph(), s);
+    EXPECT_EQ(stops.size(), 4u) << n;
+    std::set<ObjectId> seen;
+    for (const auto& st : stops) seen.insert(st.anchor);
+    EXPECT_EQ(seen.size(), 4u) << n;
+  }
+}
+
+TEST(HeuristicPlanner, GroupLookFractionMakesAGroupCheaper) {
+  const SceneGraph g = figureFiveGraph();
+  const SearchState s{"backpack", Vec2::Zero(), 0.0, {}};
+  HeuristicPlannerConfig c;
+  const auto full = HeuristicPlanner(c, PriorTable::defaults()).rankStops(g, s);
+  c.group_look_fraction = 0.0;
+  const auto shared = HeuristicPlanner(c, PriorTable::defaults()).rankStops(g, s);
+  ASSERT_EQ(full[0].anchor, shared[0].anchor);
+  // Three objects: 3 looks vs 1 look of 3 s, same travel.
+  EXPECT_NEAR(full[0].cost_s - shared[0].cost_s, 6.0, 1e-9);
+}
+
+TEST(HeuristicPlanner, TourOptionsAreValidated) {
+  auto expectBad = [](auto edit, const std::string& field) {
+    HeuristicPlannerConfig c;
+    edit(c);
+    try {
+      c.validate();
+      FAIL() << "accepted bad " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  expectBad([](HeuristicPlannerConfig& c) { c.order = "random"; }, "order");
+  expectBad([](HeuristicPlannerConfig& c) { c.tour_size = 0; }, "tour_size");
+  expectBad([](HeuristicPlannerConfig& c) { c.tour_size = 15; }, "tour_size");
+  expectBad([](HeuristicPlannerConfig& c) { c.group_look_fraction = 1.5; }, "group_look_fraction");
 }
 
 }  // namespace

@@ -75,6 +75,31 @@ TEST(RankViewpoints, PrefersAPointThatSeesTheWholeGroup) {
   EXPECT_GT((best.xy - robot).norm(), (nearest->xy - robot).norm());
 }
 
+TEST(RankViewpoints, MemberRangeLimitsWhatAGroupStopSees) {
+  // A table and a chair 2.4 m apart in an open room: with the default ranges some standing point
+  // sees both; with members counted only within 0.3 m of the eye none does (every candidate
+  // stands at least 0.8 m off the footprints), and the anchor is still seen.
+  Room r;
+  const ViewTarget table = box(1, Vec2(4.5, 4.5), Vec2(5.5, 5.5));
+  const ViewTarget chair = box(2, Vec2(7.9, 4.8), Vec2(8.3, 5.2));
+  ViewpointConfig c;
+  const auto wide = rankViewpoints(r.free_space, r.sight, {table, chair}, Vec2(2, 5), c);
+  ASSERT_FALSE(wide.empty());
+  EXPECT_EQ(wide.front().sees.size(), 2u);
+  c.member_view_m = 0.3;
+  EXPECT_DOUBLE_EQ(c.memberViewRange(), 0.3);
+  const auto narrow = rankViewpoints(r.free_space, r.sight, {table, chair}, Vec2(2, 5), c);
+  ASSERT_EQ(narrow.size(), wide.size());
+  for (const auto& v : narrow) {
+    EXPECT_LE(v.sees.size(), 1u);
+    if (v.sees_anchor) {
+      EXPECT_EQ(v.sees.front(), ObjectId{1});
+    }
+  }
+  EXPECT_TRUE(narrow.front().sees_anchor);
+  EXPECT_DOUBLE_EQ(ViewpointConfig{}.memberViewRange(), ViewpointConfig{}.max_view_m);
+}
+
 TEST(RankViewpoints, SingleObjectTakesTheNearestFreeRingPoint) {
   Room r;
   const ViewTarget t = box(7, Vec2(5, 5), Vec2(6, 6));
@@ -113,6 +138,7 @@ TEST(ViewpointConfig, RejectsBadFields) {
   expectBad([](ViewpointConfig& c) { c.ring_extra_m = {-1.0}; }, "ring_extra_m");
   expectBad([](ViewpointConfig& c) { c.headings = 2; }, "headings");
   expectBad([](ViewpointConfig& c) { c.max_view_m = -1; }, "max_view_m");
+  expectBad([](ViewpointConfig& c) { c.member_view_m = -0.5; }, "member_view_m");
   expectBad([](ViewpointConfig& c) { c.travel_weight = -1; }, "travel_weight");
 }
 

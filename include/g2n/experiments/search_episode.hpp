@@ -41,6 +41,9 @@ struct SearchEpisodeConfig {
   // A look inspects an object only when its footprint is this close and in sight (a small target
   // beside it is rarely detected from farther at the episode camera's resolution).
   double inspect_range_m = 2.5;
+  // The same for the other objects of a stop's group (relations mode; 0: inspect_range_m): a
+  // group's look counts only for the members it sees this close, the rest stay candidates.
+  double group_inspect_range_m = 0.0;
   double planning_time_s = 1.0;  // modelled time per (re)plan, counted in the search time
   double max_time_s = 900.0;     // give up after this much search time
   // Found means detected from at most this far (0: from anywhere), like ObjectNav's success

@@ -55,7 +55,20 @@ struct HeuristicPlannerConfig {
   // are taken as fragments of one object.
   double duplicate_merge_m = 0.6;
   std::size_t max_stops = 0;  // 0 = all candidates
-  void validate() const;      // throws std::invalid_argument naming the field
+  // How the stops over large objects are ordered (the same rule in both modes):
+  //   "greedy": chained from the robot, each next stop the best prior / cost;
+  //   "tour": the candidates are first cut into disjoint stops (a group and the member that
+  //   covers most of it as anchor), then the first tour_size of them are ordered to minimise the
+  //   expected time until the target's place is looked at (sum over stops of the prior mass
+  //   still unlooked-at times the stop's travel + look time; exact, by dynamic programming over
+  //   subsets), so a stop on the way to a likely far one is taken on the way. The rest follow
+  //   greedily.
+  std::string order = "greedy";
+  std::size_t tour_size = 9;  // stops ordered exactly (2^n · n² work); at most 14
+  // Looking time of a stop: look_time_s for its first object and this for each further one
+  // (a group seen from one standing point shares the turn; 1.0 = every object its own look).
+  double group_look_fraction = 1.0;
+  void validate() const;  // throws std::invalid_argument naming the field
 };
 
 struct SearchStop {
@@ -95,6 +108,16 @@ class HeuristicPlanner {
   HeuristicPlannerConfig& mutableConfig() { return config_; }
 
  private:
+  // Candidate large objects with their prior weight (context applied), and those already covered.
+  std::map<ObjectId, double> candidateWeights(const SceneGraph& graph,
+                                              const SearchState& state) const;
+  // Prior mass and looking time of a stop covering `covers` (fragments count once).
+  void priceStop(const SceneGraph& graph, const std::map<ObjectId, double>& weight,
+                 SearchStop& stop, double& look_s) const;
+  std::vector<SearchStop> tourStops(const SceneGraph& graph,
+                                    const std::map<ObjectId, double>& weight,
+                                    std::set<ObjectId> covered, const Vec2& from) const;
+
   HeuristicPlannerConfig config_;
   const PriorTable& priors_;
 };

@@ -28,11 +28,15 @@ struct ViewpointConfig {
   double standoff_m = 0.8;  // first ring: this far beyond the anchor's footprint
   std::vector<double> ring_extra_m = {0.0, 0.4, 0.9, 1.5};  // further rings
   int headings = 24;                                        // candidates per ring
-  double max_view_m = 2.5;     // an object farther than this (from its footprint) is not inspected
+  double max_view_m = 2.5;  // an object farther than this (from its footprint) is not inspected
+  // The same for the other objects of a group (0: max_view_m). A group's stop only counts for
+  // the objects it sees this close: a small target beside a far member is rarely detected.
+  double member_view_m = 0.0;
   double travel_weight = 1.0;  // score per metre of straight-line travel from the robot
   // Score per metre of extra distance: above travel_weight, so the robot does not stop short of
   // an object to save driving (closer looks detect small objects better).
   double ring_weight = 1.2;
+  double memberViewRange() const { return member_view_m > 0 ? member_view_m : max_view_m; }
   void validate() const;  // throws std::invalid_argument naming the field
 };
 
