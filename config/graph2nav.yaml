@@ -7,8 +7,9 @@ projector:
   min_score: 0               # drop points on 2D segments scoring below this
 map:
   # auto (or left out): 0.05 m for an RGB-D camera; for a LiDAR-camera rig the LiDAR's point
-  # spacing at 10 m measured on the first sweep, within 0.05-0.2 m (0.17 m for the simulated
-  # 360 x 59 deg, 20k-point LiDAR). A number here always wins; run.json records the value used.
+  # spacing at 10 m measured on the first sweep, within 0.05-0.2 m (the simulated 360 x 59 deg,
+  # 20k-point LiDAR: 0.17 m in theory, 0.2 m on the outdoor tours' first sweeps). A number here
+  # always wins; run.json records the value used.
   voxel_size_m: auto
   p_correct: 0.7             # label-fusion confusion model: P(2D label right)
   scale_by_score: true
