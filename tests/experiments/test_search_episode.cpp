@@ -212,4 +212,18 @@ TEST(SearchEpisode, DrivesToAMappedTarget) {
   EXPECT_GE(sighted, 1);
 }
 
+TEST(SearchEpisode, GroupInspectRangeIsValidated) {
+  SearchEpisodeConfig c;
+  EXPECT_NO_THROW(c.validate());
+  c.group_inspect_range_m = 1.8;
+  EXPECT_NO_THROW(c.validate());
+  c.group_inspect_range_m = -0.5;
+  try {
+    c.validate();
+    FAIL() << "accepted a negative group_inspect_range_m";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("group_inspect_range_m"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
