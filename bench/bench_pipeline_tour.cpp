@@ -31,12 +31,6 @@ namespace {
 using namespace g2n;
 namespace fs = std::filesystem;
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 // The tour's sequence directory, simulated once.
 fs::path tourSequence(const std::string& world, double length_m, std::size_t max_keyframes) {
   const char* tmp = std::getenv("TMPDIR");
@@ -99,11 +93,8 @@ void runTour(benchmark::State& state, const std::string& world, double length_m,
     }
     state.counters["cpu_regions_max_ms"] = cpu.summary("regions").max_ms;
     state.counters["cpu_pose_update_max_ms"] = cpu.summary("pose_update").max_ms;
-    const auto& total = cpu.samples("total");
-    if (total.size() >= 250) {
-      state.counters["cpu_growth"] = median({total.end() - 100, total.end()}) /
-                                     median({total.begin() + 50, total.begin() + 150});
-    }
+    if (const auto g = latencyGrowth(cpu.samples("total"))) state.counters["cpu_growth"] = *g;
+    if (const auto g = latencyGrowth(wall.samples("total"))) state.counters["growth"] = *g;
     state.counters["voxels"] = static_cast<double>(pipeline.map().numVoxels());
     state.counters["objects"] = static_cast<double>(pipeline.graph().objects().size());
   }

@@ -1,6 +1,7 @@
 // `graph2nav run SEQ_DIR --out DIR`: the whole pipeline over a sequence, then the exports.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "command.hpp"
@@ -78,6 +80,75 @@ json latencyJson(const LatencyStats& stats) {
   return out;
 }
 
+// Per keyframe, in processing order (output only): what run.json's percentiles summarise, to see
+// which keyframes are slow and whether latency grows with the map.
+struct KeyframeTrace {
+  KeyframeId id = 0;
+  bool regions = false;  // a region update ran inside this keyframe's graph stage
+  std::size_t voxels = 0;
+  std::size_t map_memory_bytes = 0;  // at the end of each latency window only, else 0
+};
+
+constexpr std::size_t kLatencyWindow = 100;  // keyframes per run.json latency window
+
+const char* const kTracedStages[] = {"projection", "fusion", "extraction", "graph", "total"};
+
+// latency.csv: one row per keyframe, every stage on the wall clock and the thread-CPU clock.
+std::string latencyCsv(const std::vector<KeyframeTrace>& trace, const Graph2Nav& pipeline) {
+  std::string out = "index,keyframe_id";
+  for (const char* clock : {"", "cpu_"}) {
+    for (const char* stage : kTracedStages) out += fmt::format(",{}{}_ms", clock, stage);
+  }
+  out += ",region_update,voxels,map_memory_bytes\n";
+  for (std::size_t i = 0; i < trace.size(); ++i) {
+    out += fmt::format("{},{}", i, trace[i].id);
+    for (const LatencyStats* stats : {&pipeline.latency(), &pipeline.cpuLatency()}) {
+      for (const char* stage : kTracedStages) {
+        const auto& v = stats->samples(stage);
+        out += fmt::format(",{:.3f}", i < v.size() ? v[i] : 0.0);
+      }
+    }
+    out += fmt::format(",{},{},{}\n", trace[i].regions ? 1 : 0, trace[i].voxels,
+                       trace[i].map_memory_bytes);
+  }
+  return out;
+}
+
+// run.json "latency_windows": the per-keyframe total in consecutive windows of 100 keyframes
+// (p50 / p95 / max, wall and CPU), the map size at each window's end, and, from 250 keyframes on,
+// growth = median of the last 100 keyframes / median of keyframes [50, 150) (issue 4: <= 1.3).
+json latencyWindowsJson(const std::vector<KeyframeTrace>& trace, const Graph2Nav& pipeline) {
+  const auto& wall = pipeline.latency().samples("total");
+  const auto& cpu = pipeline.cpuLatency().samples("total");
+  json windows = json::array();
+  for (std::size_t begin = 0; begin < wall.size(); begin += kLatencyWindow) {
+    const std::size_t end = std::min(wall.size(), begin + kLatencyWindow);
+    const auto span = [&](const std::vector<double>& v) {
+      return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(begin),
+                                 v.begin() + static_cast<std::ptrdiff_t>(end));
+    };
+    const auto w = span(wall), c = span(cpu);
+    windows.push_back(
+        {{"first", begin},
+         {"last", end - 1},
+         {"p50", percentile(w, 0.5)},
+         {"p95", percentile(w, 0.95)},
+         {"max", *std::max_element(w.begin(), w.end())},
+         {"cpu_p50", percentile(c, 0.5)},
+         {"cpu_p95", percentile(c, 0.95)},
+         {"voxels", end - 1 < trace.size() ? trace[end - 1].voxels : 0},
+         {"map_memory_bytes", end - 1 < trace.size() ? trace[end - 1].map_memory_bytes : 0}});
+  }
+  json out = {{"window", kLatencyWindow}, {"windows", windows}};
+  const auto growth = [](const std::vector<double>& v) {
+    const auto g = latencyGrowth(v);
+    return g ? json(*g) : json(nullptr);
+  };
+  out["growth"] = growth(wall);
+  out["cpu_growth"] = growth(cpu);
+  return out;
+}
+
 }  // namespace
 
 RunSummary runSequence(const RunOptions& opt) {
@@ -111,6 +182,9 @@ RunSummary runSequence(const RunOptions& opt) {
   std::optional<io::ProgressBar> bar;
   if (!opt.quiet) bar.emplace("run", source->size());
   std::vector<Vec3> trajectory;
+  std::vector<KeyframeTrace> trace;
+  trace.reserve(source->size());
+  std::size_t regions_before = 0;
   std::size_t batches = 0;
   for (std::size_t i = 0; i < source->size(); ++i) {
     const Keyframe kf = source->keyframe(i);
@@ -128,6 +202,12 @@ RunSummary runSequence(const RunOptions& opt) {
           fmt::format("{}: keyframe {} (id {}): {}", where, i, kf.id, e.what()));
     }
     trajectory.push_back(kf.T_world_sensor.translation());
+    // memoryBytes() walks every keyframe log: only at the end of each latency window.
+    const bool window_end = (i + 1) % kLatencyWindow == 0 || i + 1 == source->size();
+    trace.push_back(
+        KeyframeTrace{kf.id, pipeline.latency().samples("regions").size() > regions_before,
+                      pipeline.map().numVoxels(), window_end ? pipeline.map().memoryBytes() : 0});
+    regions_before = pipeline.latency().samples("regions").size();
     for (const auto& cb : opt.on_keyframe) {
       cb(KeyframeEvent{i, source->size(), &kf, &psg, &result, &pipeline});
     }
@@ -210,11 +290,13 @@ RunSummary runSequence(const RunOptions& opt) {
   const fs::path obs_file = opt.out_dir / "observations.jsonl";
   const fs::path config_file = opt.out_dir / "config.yaml";
   const fs::path run_file = opt.out_dir / "run.json";
+  const fs::path latency_file = opt.out_dir / "latency.csv";
   io::writeGraphJson(graph_file, graph, labels, extras);
   io::writeSparkDsgJson(spark_file, graph, labels);
   io::writeFileAtomic(prompt_file, describeSceneGraph(graph));
   io::writeObservationsJsonl(obs_file, pipeline.builder());
   io::writeFileAtomic(config_file, pipelineConfigToYaml(config));
+  io::writeFileAtomic(latency_file, latencyCsv(trace, pipeline));
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   const json run = {{"format", "graph2nav-run/1"},
@@ -230,14 +312,17 @@ RunSummary runSequence(const RunOptions& opt) {
                     {"counts", counts},
                     {"latency_ms", latencyJson(pipeline.latency())},
                     {"latency_cpu_ms", latencyJson(pipeline.cpuLatency())},
+                    {"latency_windows", latencyWindowsJson(trace, pipeline)},
                     {"map_memory_bytes", pipeline.map().memoryBytes()},
                     {"wall_seconds", summary.seconds},
                     {"outputs",
                      {graph_file.filename().string(), spark_file.filename().string(),
                       prompt_file.filename().string(), obs_file.filename().string(),
-                      config_file.filename().string(), run_file.filename().string()}}};
+                      config_file.filename().string(), latency_file.filename().string(),
+                      run_file.filename().string()}}};
   io::writeFileAtomic(run_file, run.dump(1) + "\n");
-  summary.outputs = {graph_file, spark_file, prompt_file, obs_file, config_file, run_file};
+  summary.outputs = {graph_file,  spark_file,   prompt_file, obs_file,
+                     config_file, latency_file, run_file};
   return summary;
 }
 

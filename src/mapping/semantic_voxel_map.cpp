@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -55,8 +56,8 @@ std::string kfName(KeyframeId id) { return "keyframe " + std::to_string(id); }
 // Sorts distinct packed keys inside the box [lo, hi] ascending, as std::sort would: LSD radix
 // sort (11-bit digits) of the keys repacked relative to lo, usually 2-3 passes instead of a
 // comparison sort (a keyframe footprint is tens of thousands of keys).
-void sortPackedKeys(std::vector<std::uint64_t>& keys, const VoxelKey& lo, const VoxelKey& hi,
-                    std::vector<std::uint64_t>& tmp) {
+template <typename Keys>
+void sortPackedKeys(Keys& keys, const VoxelKey& lo, const VoxelKey& hi, Keys& tmp) {
   if (keys.size() < 64) {
     std::sort(keys.begin(), keys.end());
     return;
@@ -167,14 +168,13 @@ void SemanticVoxelMap::reserveFrame(std::size_t points) {
   const std::size_t voxels = points / 4 + 1;
   reserveMapped(point_keys_, points);
   reserveMapped(point_segments_, points);
-  local_index_.reserve(voxels);
+  // A frame's voxels lie on surfaces: a block holds ~8-16 of them.
+  local_block_index_.reserve(voxels / 4 + 1);
+  reserveMapped(local_blocks_, voxels / 4 + 1);
   reserveMapped(local_voxels_, voxels);
   reserveMapped(local_contribs_, voxels + voxels / 2);
   reserveMapped(local_dominant_, voxels);
   reserveMapped(dirty_.keys_, voxels);
-  if (local_cache_.empty()) {
-    local_cache_.assign(kLocalCacheSize, LocalCacheEntry{PackedVoxelKey::kEmpty, kNone});
-  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -206,8 +206,25 @@ SemanticVoxelMap::QuantaToVoxels SemanticVoxelMap::quantaToVoxels(
 void SemanticVoxelMap::resetAggregate() const {
   local_voxels_.clear();
   local_contribs_.clear();
-  local_index_.clearKeepCapacity();
-  local_cache_.assign(kLocalCacheSize, LocalCacheEntry{PackedVoxelKey::kEmpty, kNone});
+  local_block_index_.clearKeepCapacity();
+  local_blocks_.clear();
+  last_block_key_ = PackedVoxelKey::kEmpty;
+}
+
+std::uint32_t& SemanticVoxelMap::localSlot(std::uint64_t packed) const {
+  using Table = VoxelBlockTable<VoxelData>;
+  const std::uint64_t block_key = Table::blockOf(packed);
+  if (block_key != last_block_key_) {
+    auto [b, inserted] = local_block_index_.findOrInsert(block_key);
+    if (inserted) {
+      *b = static_cast<std::uint32_t>(local_blocks_.size());
+      local_blocks_.emplace_back();
+      std::fill_n(local_blocks_.back().voxel, Table::kVoxelsPerBlock, kNone);
+    }
+    last_block_key_ = block_key;
+    last_block_ = *b;
+  }
+  return local_blocks_[last_block_].voxel[Table::localOf(packed)];
 }
 
 // Starts a new run of points (voxel, segment) in the frame's aggregate, flushing the previous
@@ -220,24 +237,17 @@ void SemanticVoxelMap::addToAggregate(AggregateCursor& cur, std::uint64_t key, s
   if (key == cur.key) {
     voxel = cur.voxel;
   } else {
-    LocalCacheEntry& ce = local_cache_[localCacheSlot(key)];
-    if (ce.key == key) {
-      voxel = ce.index;
-    } else {
-      auto [slot, inserted] = local_index_.findOrInsert(key);
-      if (inserted) {
-        *slot = static_cast<std::uint32_t>(local_voxels_.size());
-        local_voxels_.push_back(
-            LocalVoxel{key, static_cast<std::uint32_t>(local_contribs_.size()), 1});
-        local_contribs_.push_back(LocalContribution{seg, 0, kNone});
-        ce = LocalCacheEntry{key, *slot};
-        cur = AggregateCursor{key, *slot, seg,
-                              static_cast<std::uint32_t>(local_contribs_.size() - 1), w};
-        return;
-      }
-      voxel = *slot;
-      ce = LocalCacheEntry{key, voxel};
+    std::uint32_t& slot = localSlot(key);
+    if (slot == kNone) {
+      slot = static_cast<std::uint32_t>(local_voxels_.size());
+      local_voxels_.push_back(
+          LocalVoxel{key, static_cast<std::uint32_t>(local_contribs_.size()), 1});
+      local_contribs_.push_back(LocalContribution{seg, 0, kNone});
+      cur = AggregateCursor{key, slot, seg, static_cast<std::uint32_t>(local_contribs_.size() - 1),
+                            w};
+      return;
     }
+    voxel = slot;
   }
   // The voxel's contributions, one per segment (usually one or two).
   LocalVoxel& lv = local_voxels_[voxel];
@@ -434,6 +444,7 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
     }
   }
   // Pass 2: quantise and key, no data-dependent branch (four points a lane with SSE2).
+  static_assert(sizeof(StoredPoint) == 8 && offsetof(StoredPoint, segment) == 6);
   point_keys_.resize(n);
   std::uint64_t* keys = point_keys_.data();
   StoredPoint* out = log.points.data();
@@ -450,7 +461,8 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
     for (int k = 0; k < 9; ++k) r[k] = _mm_set1_ps(qv.r[k]);
     for (int k = 0; k < 3; ++k) c[k] = _mm_set1_ps(qv.c[k]);
     __m128 all_ok = _mm_castsi128_ps(_mm_set1_epi32(-1));
-    alignas(16) std::int32_t q[3][4];
+    const __m128i v_low16 = _mm_set1_epi32(0xFFFF);
+    const bool out_aligned = reinterpret_cast<std::uintptr_t>(out) % 16 == 0;
     alignas(16) std::int32_t kf[3][4];
     for (; i + 4 <= n; i += 4) {
       // x y z (segment) of four points, transposed to one register per axis.
@@ -461,13 +473,13 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
       _MM_TRANSPOSE4_PS(p0, p1, p2, p3);
       const __m128 axis[3] = {p0, p1, p2};
       __m128 qf[3];
+      __m128i qi[3];
       for (int a = 0; a < 3; ++a) {
         const __m128 sc = _mm_mul_ps(axis[a], v_inv_q);
         all_ok = _mm_and_ps(all_ok, _mm_cmplt_ps(_mm_andnot_ps(v_sign, sc), v_lim));
         const __m128 rounded = _mm_add_ps(sc, _mm_or_ps(_mm_and_ps(sc, v_sign), v_half));
-        const __m128i qi = _mm_cvttps_epi32(rounded);
-        _mm_store_si128(reinterpret_cast<__m128i*>(q[a]), qi);
-        qf[a] = _mm_cvtepi32_ps(qi);
+        qi[a] = _mm_cvttps_epi32(rounded);
+        qf[a] = _mm_cvtepi32_ps(qi[a]);
       }
       for (int a = 0; a < 3; ++a) {
         __m128 v = _mm_mul_ps(r[3 * a], qf[0]);
@@ -476,16 +488,29 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
         v = _mm_add_ps(v, c[a]);
         _mm_store_si128(reinterpret_cast<__m128i*>(kf[a]), _mm_cvttps_epi32(v));
       }
+      // Four stored points {x, y, z, segment} (int16 each: the low halves of the quanta) in two
+      // 16-byte stores. The log is new memory that this frame does not read again: streaming
+      // stores skip reading each line in first (the largest stall of this loop).
+      const __m128i seg4 = _mm_unpacklo_epi16(
+          _mm_loadl_epi64(reinterpret_cast<const __m128i*>(segs + i)), _mm_setzero_si128());
+      const __m128i xy = _mm_or_si128(_mm_and_si128(qi[0], v_low16), _mm_slli_epi32(qi[1], 16));
+      const __m128i zs = _mm_or_si128(_mm_and_si128(qi[2], v_low16), _mm_slli_epi32(seg4, 16));
+      auto* dst = reinterpret_cast<__m128i*>(out + i);
+      if (out_aligned) {
+        _mm_stream_si128(dst, _mm_unpacklo_epi32(xy, zs));
+        _mm_stream_si128(dst + 1, _mm_unpackhi_epi32(xy, zs));
+      } else {
+        _mm_storeu_si128(dst, _mm_unpacklo_epi32(xy, zs));
+        _mm_storeu_si128(dst + 1, _mm_unpackhi_epi32(xy, zs));
+      }
       for (int j = 0; j < 4; ++j) {
-        out[i + j] =
-            StoredPoint{static_cast<std::int16_t>(q[0][j]), static_cast<std::int16_t>(q[1][j]),
-                        static_cast<std::int16_t>(q[2][j]), segs[i + j]};
         keys[i + j] = (static_cast<std::uint64_t>(kf[0][j] + qv.base[0]) << 42) |
                       (static_cast<std::uint64_t>(kf[1][j] + qv.base[1]) << 21) |
                       static_cast<std::uint64_t>(kf[2][j] + qv.base[2]);
       }
     }
     ok = _mm_movemask_ps(all_ok) == 0xF;
+    _mm_sfence();  // order the streaming stores before anything reads the log
   }
 #endif
   for (; i < n; ++i) {
@@ -527,6 +552,8 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
                                                         const LabeledCloud& cloud,
                                                         IntegrationStats& stats) const {
   KeyframeLog log;
+  log.points = decltype(log.points)(ArenaAllocator<StoredPoint>(log_arena_));
+  log.voxels = decltype(log.voxels)(ArenaAllocator<std::uint64_t>(log_arena_));
   log.T_world_sensor = T_world_sensor;
   log.points.resize(cloud.points.size());
   const QuantaToVoxels qv = quantaToVoxels(T_world_sensor);
@@ -763,12 +790,15 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
 }
 
 std::uint32_t SemanticVoxelMap::findLocal(std::uint64_t packed) const {
-  LocalCacheEntry& ce = local_cache_[localCacheSlot(packed)];
-  if (ce.key != packed) {
-    const std::uint32_t* j = local_index_.find(packed);
-    ce = LocalCacheEntry{packed, j == nullptr ? kNone : *j};
+  using Table = VoxelBlockTable<VoxelData>;
+  const std::uint64_t block_key = Table::blockOf(packed);
+  if (block_key != last_block_key_) {
+    const std::uint32_t* b = local_block_index_.find(block_key);
+    if (b == nullptr) return kNone;
+    last_block_key_ = block_key;
+    last_block_ = *b;
   }
-  return ce.index;
+  return local_blocks_[last_block_].voxel[Table::localOf(packed)];
 }
 
 void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
@@ -792,8 +822,6 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
     }
   }
   if (!any_thing) return;
-  // The cache now serves neighbour lookups; start it empty so it holds hits and misses alike.
-  local_cache_.assign(kLocalCacheSize, LocalCacheEntry{PackedVoxelKey::kEmpty, kNone});
   for (std::size_t i = 0; i < local_voxels_.size(); ++i) {
     if (dominant[i] == kNone) continue;
     const StoredSegment& si = log.segments[dominant[i]];
@@ -824,7 +852,13 @@ void SemanticVoxelMap::integrateLog(KeyframeLog& log, bool aggregated, std::size
     throw std::overflow_error("voxel map: a voxel's class weight would overflow 32 bits");
   }
   applySplitEvidence(log, +1);
-  log.voxels.resize(local_voxels_.size());
+  // Re-integrations (loop closures) reuse the buffer; one that must grow gets a little slack,
+  // since a freed arena buffer is not reused until its whole chunk is free.
+  const std::size_t footprint = local_voxels_.size();
+  if (log.voxels.capacity() != 0 && footprint > log.voxels.capacity()) {
+    log.voxels.reserve(footprint + footprint / 16);
+  }
+  log.voxels.resize(footprint);
   VoxelKey lo{PackedVoxelKey::kMax, PackedVoxelKey::kMax, PackedVoxelKey::kMax};
   VoxelKey hi{PackedVoxelKey::kMin, PackedVoxelKey::kMin, PackedVoxelKey::kMin};
   for (std::size_t i = 0; i < local_voxels_.size(); ++i) {
@@ -833,7 +867,6 @@ void SemanticVoxelMap::integrateLog(KeyframeLog& log, bool aggregated, std::size
     lo = VoxelKey{std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
     hi = VoxelKey{std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
   }
-  log.voxels.shrink_to_fit();
   log.voxels_sorted = false;
   log.voxel_min = lo;
   log.voxel_max = hi;
@@ -1067,7 +1100,8 @@ std::size_t SemanticVoxelMap::memoryBytes() const {
   bytes += dirty_.removed_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));
   bytes += point_keys_.capacity() * sizeof(std::uint64_t) +
            point_segments_.capacity() * sizeof(std::uint16_t);
-  bytes += local_index_.memoryBytes() + local_voxels_.capacity() * sizeof(LocalVoxel) +
+  bytes += local_block_index_.memoryBytes() + local_blocks_.capacity() * sizeof(LocalBlock) +
+           local_voxels_.capacity() * sizeof(LocalVoxel) +
            local_contribs_.capacity() * sizeof(LocalContribution);
   return bytes;
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "g2n/graph/map_object_index.hpp"
+#include "g2n/mapping/huge_page_allocator.hpp"
 
 namespace g2n {
 
@@ -202,7 +203,14 @@ std::vector<RegionVoxel> Graph2Nav::fusedVoxels(int stride) const {
 void Graph2Nav::collectFusedVoxels(int stride, std::vector<RegionVoxel>& out,
                                    std::vector<RegionVoxel>& scratch) const {
   out.clear();
-  out.reserve(stride == 1 ? map_.numVoxels() : map_.numVoxels() / 8);
+  // The map grows between region updates: grow these buffers in 1.5x steps, in huge pages mapped
+  // in one call (millions of voxels; 4 KiB pages faulted one by one cost more than the sort).
+  const std::size_t want = stride == 1 ? map_.numVoxels() : map_.numVoxels() / 8;
+  for (std::vector<RegionVoxel>* v : {&out, &scratch}) {
+    if (want <= v->capacity()) continue;
+    v->reserve(std::max(want, v->capacity() + v->capacity() / 2));
+    adviseHugeAndPrefault(v->data(), v->capacity() * sizeof(RegionVoxel));
+  }
   auto keep = [stride](std::int32_t x) {
     return stride <= 1 || ((x % stride) + stride) % stride == 0;
   };

@@ -16,6 +16,14 @@ double percentile(std::vector<double> samples, double q) {
   return *nth;
 }
 
+std::optional<double> latencyGrowth(const std::vector<double>& samples) {
+  if (samples.size() < 250) return std::nullopt;
+  const auto early = percentile({samples.begin() + 50, samples.begin() + 150}, 0.5);
+  const auto late = percentile({samples.end() - 100, samples.end()}, 0.5);
+  if (!(early > 0.0)) return std::nullopt;
+  return late / early;
+}
+
 LatencySummary LatencyStats::summary(const std::string& stage) const {
   LatencySummary s;
   const auto it = samples_.find(stage);

@@ -12,7 +12,12 @@
 #include <sys/mman.h>
 #endif
 
+#include <algorithm>
 #include <cstdint>
+#include <memory>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 namespace g2n {
 
@@ -32,6 +37,19 @@ inline void prefaultForWrite(void* p, std::size_t bytes) noexcept {
   (void)p;
   (void)bytes;
 #endif
+}
+
+// Marks the whole pages inside [p, p + bytes) for transparent huge pages and maps them for
+// writing now: for a large std::vector buffer that is refilled from scratch now and then (its
+// aligned 2 MiB extents then cost one fault each instead of 512). Advice only.
+inline void adviseHugeAndPrefault(void* p, std::size_t bytes) noexcept {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kPage = 4096;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(p) + kPage - 1) & ~(kPage - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kPage - 1);
+  if (end > begin) (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#endif
+  prefaultForWrite(p, bytes);
 }
 
 template <typename T>
@@ -71,6 +89,145 @@ struct HugePageAllocator {
   template <typename U>
   friend bool operator==(const HugePageAllocator&, const HugePageAllocator<U>&) noexcept {
     return true;
+  }
+};
+
+// Bump-allocated buffers that are written once in full and then kept (the voxel map's keyframe
+// point logs, megabytes each, one per keyframe), carved out of 2 MiB-aligned chunks marked for
+// transparent huge pages. Why: on this project's VMs every 4 KiB page a process touches for the
+// first time costs ~10 us on top of the kernel's fault (shadow paging), even after
+// MADV_POPULATE_WRITE, so a new 2.4 MB log took ~7 ms to write; in huge pages it takes ~0.3 ms. A
+// range is mapped when it is handed out (prefaultForWrite), not when the chunk is reserved, so
+// no single call pays for a whole chunk. Freed bytes are reclaimed when their chunk holds no live
+// buffer any more (logs are freed rarely: a keyframe removed, or the map destroyed). Not
+// thread-safe (one map, one thread).
+class HugePageArena {
+ public:
+  static constexpr std::size_t kHugePage = std::size_t{2} << 20;
+  static constexpr std::size_t kAlign = 64;
+
+  explicit HugePageArena(std::size_t chunk_bytes = std::size_t{32} << 20)
+      : chunk_bytes_(roundUp(std::max(chunk_bytes, kHugePage), kHugePage)) {}
+  ~HugePageArena() {
+    for (const Chunk& c : chunks_) std::free(c.base);
+  }
+  HugePageArena(const HugePageArena&) = delete;
+  HugePageArena& operator=(const HugePageArena&) = delete;
+
+  void* allocate(std::size_t bytes) {
+    bytes = roundUp(std::max<std::size_t>(bytes, 1), kAlign);
+    Chunk* c = chunks_.empty() ? nullptr : &chunks_.back();
+    if (c == nullptr || c->size - c->used < bytes) c = addChunk(std::max(bytes, chunk_bytes_));
+    char* p = c->base + c->used;
+    c->used += bytes;
+    c->live += bytes;
+    prefaultForWrite(p, bytes);
+    return p;
+  }
+  void deallocate(void* p, std::size_t bytes) noexcept {
+    bytes = roundUp(std::max<std::size_t>(bytes, 1), kAlign);
+    const auto* q = static_cast<const char*>(p);
+    for (std::size_t i = chunks_.size(); i-- > 0;) {
+      Chunk& c = chunks_[i];
+      if (q < c.base || q >= c.base + c.size) continue;
+      c.live -= bytes;
+      if (c.live == 0) {
+        if (i + 1 == chunks_.size()) {
+          c.used = 0;  // the chunk being filled: start it over (its pages stay mapped)
+        } else {
+          std::free(c.base);
+          chunks_.erase(chunks_.begin() + static_cast<std::ptrdiff_t>(i));
+        }
+      }
+      return;
+    }
+  }
+  // Address space held (chunks), and the bytes of live buffers in it.
+  std::size_t reservedBytes() const {
+    std::size_t n = 0;
+    for (const Chunk& c : chunks_) n += c.size;
+    return n;
+  }
+  std::size_t liveBytes() const {
+    std::size_t n = 0;
+    for (const Chunk& c : chunks_) n += c.live;
+    return n;
+  }
+
+ private:
+  struct Chunk {
+    char* base;
+    std::size_t size, used, live;
+  };
+  static std::size_t roundUp(std::size_t n, std::size_t to) { return (n + to - 1) / to * to; }
+
+  Chunk* addChunk(std::size_t bytes) {
+    bytes = roundUp(bytes, kHugePage);
+    void* p = std::aligned_alloc(kHugePage, bytes);
+    if (p == nullptr) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    (void)::madvise(p, bytes, MADV_HUGEPAGE);  // advice only
+#endif
+    // The chunk being filled stays last; a chunk for one large buffer goes before it.
+    const Chunk c{static_cast<char*>(p), bytes, 0, 0};
+    if (bytes > chunk_bytes_ && !chunks_.empty()) {
+      chunks_.insert(chunks_.end() - 1, c);
+      return &chunks_[chunks_.size() - 2];
+    }
+    chunks_.push_back(c);
+    return &chunks_.back();
+  }
+
+  std::size_t chunk_bytes_;
+  std::vector<Chunk> chunks_;
+};
+
+// Allocator for buffers in a shared HugePageArena (buffers of kMinArenaBytes or more; smaller
+// ones, and all of them when default-constructed without an arena, come from operator new).
+// Leaves elements default-initialised on resize: the buffers are written once, in full.
+template <typename T>
+struct ArenaAllocator {
+  using value_type = T;
+  using propagate_on_container_copy_assignment = std::true_type;
+  using propagate_on_container_move_assignment = std::true_type;
+  using propagate_on_container_swap = std::true_type;
+  static constexpr std::size_t kMinArenaBytes = std::size_t{256} << 10;
+
+  std::shared_ptr<HugePageArena> arena;
+
+  ArenaAllocator() noexcept = default;
+  explicit ArenaAllocator(std::shared_ptr<HugePageArena> a) noexcept : arena(std::move(a)) {}
+  template <typename U>
+  ArenaAllocator(const ArenaAllocator<U>& o) noexcept : arena(o.arena) {}  // NOLINT: rebind
+
+  T* allocate(std::size_t n) {
+    if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_array_new_length();
+    const std::size_t bytes = n * sizeof(T);
+    if (arena != nullptr && bytes >= kMinArenaBytes) {
+      return static_cast<T*>(arena->allocate(bytes));
+    }
+    T* p = static_cast<T*>(::operator new(bytes));
+    if (bytes >= kMinArenaBytes) prefaultForWrite(p, bytes);
+    return p;
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    if (arena != nullptr && n * sizeof(T) >= kMinArenaBytes) {
+      arena->deallocate(p, n * sizeof(T));
+    } else {
+      ::operator delete(p);
+    }
+  }
+  template <typename U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... A>
+  void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+  }
+  template <typename U>
+  friend bool operator==(const ArenaAllocator& a, const ArenaAllocator<U>& b) noexcept {
+    return a.arena == b.arena;
   }
 };
 

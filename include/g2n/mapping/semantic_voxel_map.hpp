@@ -238,38 +238,13 @@ class SemanticVoxelMap {
     std::uint32_t weight = 0;
     bool is_thing = false;
   };
-  // Leaves elements default-initialised on resize: the point buffer is written once, in full.
-  template <typename T>
-  struct DefaultInitAllocator : std::allocator<T> {
-    template <typename U>
-    struct rebind {
-      using other = DefaultInitAllocator<U>;
-    };
-    DefaultInitAllocator() noexcept = default;
-    template <typename U>
-    DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}  // NOLINT: rebind
-    // A keyframe's log is kept, so its buffer is always fresh memory: map it in one call.
-    T* allocate(std::size_t n) {
-      T* p = std::allocator<T>::allocate(n);
-      if (n * sizeof(T) >= kPrefaultBytes) prefaultForWrite(p, n * sizeof(T));
-      return p;
-    }
-    static constexpr std::size_t kPrefaultBytes = std::size_t{256} << 10;
-    template <typename U>
-    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
-      ::new (static_cast<void*>(p)) U;
-    }
-    template <typename U, typename... A>
-    void construct(U* p, A&&... a) {
-      ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
-    }
-  };
   struct KeyframeLog {
     Isometry3 T_world_sensor = Isometry3::Identity();
     std::vector<StoredSegment> segments;
-    std::vector<StoredPoint, DefaultInitAllocator<StoredPoint>> points;
+    // In the map's log arena (huge pages): a keyframe's log is new memory, written once in full.
+    std::vector<StoredPoint, ArenaAllocator<StoredPoint>> points;
     // Voxels touched at the current pose (packed), sorted lazily for keyframesObserving().
-    mutable std::vector<std::uint64_t> voxels;
+    mutable std::vector<std::uint64_t, ArenaAllocator<std::uint64_t>> voxels;
     mutable bool voxels_sorted = false;
     VoxelKey voxel_min, voxel_max;
   };
@@ -334,7 +309,7 @@ class SemanticVoxelMap {
   template <bool kCheckRange>
   void aggregatePoints(const KeyframeLog& log, const QuantaToVoxels& qv,
                        std::size_t* dropped) const;
-  // Index into local_voxels_ of a key of this keyframe, or kNone; through local_cache_.
+  // Index into local_voxels_ of a key of this keyframe, or kNone.
   std::uint32_t findLocal(std::uint64_t packed) const;
   // Applies the first `count` voxels of local_voxels_ with sign +1 / -1. Returns false (after
   // undoing itself) on overflow.
@@ -361,35 +336,37 @@ class SemanticVoxelMap {
   VoxelBlockTable<VoxelData> voxels_;
   std::unordered_map<std::uint64_t, std::vector<ClassWeight>> overflow_;  // classes 4.. by id
   std::unordered_map<EdgeKey, std::uint32_t, EdgeKeyHash> split_edges_;
+  // Where the keyframe logs' buffers live (shared with their allocators).
+  std::shared_ptr<HugePageArena> log_arena_ = std::make_shared<HugePageArena>();
   std::map<KeyframeId, KeyframeLog> keyframes_;
   mutable DirtyVoxelSet dirty_;
   IntegrationStats last_stats_;
 
   // Scratch reused across calls (keeps integration allocation-free in steady state).
-  // packed key -> index into local_voxels_. Kept under 40 % full: at 80 % a lookup of a voxel new
-  // to the frame (linear probing) walks ~13 slots, each likely a cache miss.
-  mutable FlatKeyMap<std::uint32_t> local_index_{0.4};
+  // packed key -> index into local_voxels_, by 4x4x4 block as in the map's table: a hash index of
+  // the frame's blocks (a few thousand, under 40 % full: it stays in L2) and one 64-entry array
+  // per block. Consecutive points and rows revisit the same few blocks, whose arrays stay in L1;
+  // a per-voxel hash index of the whole frame (~200k slots) missed the cache on most lookups.
+  struct LocalBlock {
+    std::uint32_t voxel[64];
+  };
+  mutable FlatKeyMap<std::uint32_t> local_block_index_{0.4};
+  mutable std::vector<LocalBlock> local_blocks_;
+  mutable std::uint64_t last_block_key_ = PackedVoxelKey::kEmpty;  // the block looked up last
+  mutable std::uint32_t last_block_ = 0;
+  // The local_voxels_ slot of a key of this frame (kNone when it has none yet), its block
+  // created when missing; valid until the next call.
+  std::uint32_t& localSlot(std::uint64_t packed) const;
   mutable std::vector<LocalVoxel> local_voxels_;
   mutable std::vector<LocalContribution> local_contribs_;
   mutable std::vector<ClassWeight> scratch_weights_;
-  // A direct-mapped cache in front of local_index_: consecutive points (raster or scan order)
-  // revisit the same few hundred voxels, which then stay in L1/L2 instead of probing a table of
-  // the whole frame. Also caches misses ("not in this keyframe") for the neighbour scan.
-  struct LocalCacheEntry {
-    std::uint64_t key;
-    std::uint32_t index;
-  };
-  static constexpr std::size_t kLocalCacheBits = 12;
-  static constexpr std::size_t kLocalCacheSize = std::size_t{1} << kLocalCacheBits;
-  static std::size_t localCacheSlot(std::uint64_t packed) {
-    return static_cast<std::size_t>((packed * 0x9E3779B97F4A7C15ULL) >> (64 - kLocalCacheBits));
-  }
-  mutable std::vector<std::uint32_t> local_dominant_;  // dominant thing segment per local voxel
-  mutable std::vector<LocalCacheEntry> local_cache_;
+  mutable std::vector<std::uint32_t> local_dominant_;   // dominant thing segment per local voxel
   mutable std::vector<std::uint64_t> point_keys_;       // per point, integrate's fast path
   mutable std::vector<std::uint16_t> point_segments_;   // per point, integrate's fast path
   mutable std::vector<std::uint32_t> segment_weights_;  // per stored segment
-  mutable std::vector<std::uint64_t> sort_scratch_;     // keyframesObserving's footprint sort
+  // keyframesObserving's footprint sort (swapped with the logs' footprints: same allocator)
+  mutable std::vector<std::uint64_t, ArenaAllocator<std::uint64_t>> sort_scratch_{
+      ArenaAllocator<std::uint64_t>(log_arena_)};
 };
 
 }  // namespace g2n

@@ -2,6 +2,7 @@
 // Per-stage latency samples with percentile summaries (p50 / p95 / max), milliseconds.
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,5 +31,11 @@ class LatencyStats {
 
 // Nearest-rank percentile (q in [0,1]) of unsorted samples; 0 for none.
 double percentile(std::vector<double> samples, double q);
+
+// Growth of per-keyframe latency over a run (issue 4: "flat as the map grows"): the median of the
+// last 100 samples over the median of samples [50, 150), the 100th keyframe's neighbourhood past
+// the start-up keyframes. nullopt for fewer than 250 samples (the windows would overlap) or a zero
+// early median.
+std::optional<double> latencyGrowth(const std::vector<double>& samples);
 
 }  // namespace g2n

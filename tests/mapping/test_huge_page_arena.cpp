@@ -1,0 +1,113 @@
+// HugePageArena / ArenaAllocator: buffers are usable, disjoint and aligned, freed chunks are given
+// back, and a vector on the arena behaves like a plain one.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "g2n/mapping/huge_page_allocator.hpp"
+
+namespace g2n {
+namespace {
+
+constexpr std::size_t kMiB = std::size_t{1} << 20;
+
+TEST(HugePageArena, BuffersAreAlignedDisjointAndWritable) {
+  HugePageArena arena(4 * kMiB);
+  std::vector<std::pair<char*, std::size_t>> bufs;
+  for (std::size_t i = 0; i < 10; ++i) {
+    const std::size_t bytes = (i + 1) * 300 * 1024 + 7;
+    auto* p = static_cast<char*>(arena.allocate(bytes));
+    ASSERT_EQ(reinterpret_cast<std::uintptr_t>(p) % HugePageArena::kAlign, 0u);
+    std::memset(p, static_cast<int>(i + 1), bytes);
+    bufs.emplace_back(p, bytes);
+  }
+  // Nothing overlapped: every buffer still holds its own byte.
+  for (std::size_t i = 0; i < bufs.size(); ++i) {
+    const auto [p, bytes] = bufs[i];
+    EXPECT_EQ(p[0], static_cast<char>(i + 1));
+    EXPECT_EQ(p[bytes - 1], static_cast<char>(i + 1));
+  }
+  std::size_t want = 0;
+  for (const auto& [p, bytes] : bufs) want += (bytes + 63) / 64 * 64;
+  EXPECT_EQ(arena.liveBytes(), want);
+  EXPECT_GE(arena.reservedBytes(), want);
+  EXPECT_EQ(arena.reservedBytes() % HugePageArena::kHugePage, 0u);
+}
+
+TEST(HugePageArena, ChunksAreGivenBackWhenTheirBuffersAreFreed) {
+  HugePageArena arena(2 * kMiB);
+  void* a = arena.allocate(1500 * 1024);  // chunk 1
+  void* b = arena.allocate(1500 * 1024);  // does not fit: chunk 2
+  EXPECT_EQ(arena.reservedBytes(), 4 * kMiB);
+  arena.deallocate(a, 1500 * 1024);  // chunk 1 holds nothing live: freed
+  EXPECT_EQ(arena.reservedBytes(), 2 * kMiB);
+  EXPECT_EQ(arena.liveBytes(), 1500u * 1024);
+  arena.deallocate(b, 1500 * 1024);  // the chunk being filled starts over
+  EXPECT_EQ(arena.liveBytes(), 0u);
+  void* c = arena.allocate(1500 * 1024);
+  EXPECT_EQ(c, b);
+  EXPECT_EQ(arena.reservedBytes(), 2 * kMiB);
+  arena.deallocate(c, 1500 * 1024);
+}
+
+TEST(HugePageArena, ABufferLargerThanAChunkGetsItsOwn) {
+  HugePageArena arena(2 * kMiB);
+  void* small = arena.allocate(512 * 1024);
+  void* big = arena.allocate(5 * kMiB);
+  void* small2 = arena.allocate(512 * 1024);  // still cut from the first chunk
+  EXPECT_EQ(static_cast<char*>(small2) - static_cast<char*>(small), 512 * 1024);
+  EXPECT_EQ(arena.reservedBytes(), 2 * kMiB + 6 * kMiB);
+  std::memset(big, 1, 5 * kMiB);
+  arena.deallocate(big, 5 * kMiB);
+  EXPECT_EQ(arena.reservedBytes(), 2 * kMiB);
+  arena.deallocate(small, 512 * 1024);
+  arena.deallocate(small2, 512 * 1024);
+}
+
+TEST(ArenaAllocator, VectorOnTheArenaMatchesAPlainVector) {
+  auto arena = std::make_shared<HugePageArena>(2 * kMiB);
+  using ArenaVec = std::vector<std::uint64_t, ArenaAllocator<std::uint64_t>>;
+  std::mt19937 rng(7);
+  ArenaVec a{ArenaAllocator<std::uint64_t>(arena)};
+  std::vector<std::uint64_t> plain;
+  for (int step = 0; step < 200; ++step) {
+    const std::size_t n = std::uniform_int_distribution<std::size_t>(0, 120000)(rng);
+    a.resize(n);
+    plain.resize(n);
+    for (std::size_t i = 0; i < n; i += 97) a[i] = plain[i] = rng();
+    ASSERT_EQ(a.size(), plain.size());
+    for (std::size_t i = 0; i < n; i += 97) ASSERT_EQ(a[i], plain[i]);
+  }
+  // Swap and move keep each buffer with the arena it came from.
+  ArenaVec b{ArenaAllocator<std::uint64_t>(arena)};
+  b.assign(70000, 5);
+  a.swap(b);
+  EXPECT_EQ(a.size(), 70000u);
+  EXPECT_EQ(a[69999], 5u);
+  ArenaVec moved = std::move(a);
+  EXPECT_EQ(moved.size(), 70000u);
+  EXPECT_TRUE(moved.get_allocator() == b.get_allocator());
+  moved.clear();
+  moved.shrink_to_fit();
+  b.clear();
+  b.shrink_to_fit();
+  EXPECT_EQ(arena->liveBytes(), 0u);
+}
+
+TEST(ArenaAllocator, SmallBuffersAndNoArenaUseTheHeap) {
+  auto arena = std::make_shared<HugePageArena>(2 * kMiB);
+  std::vector<int, ArenaAllocator<int>> small{ArenaAllocator<int>(arena)};
+  small.assign(1000, 3);  // 4 KB: below kMinArenaBytes
+  EXPECT_EQ(arena->liveBytes(), 0u);
+  std::vector<int, ArenaAllocator<int>> none;  // no arena
+  none.assign(200000, 4);
+  EXPECT_EQ(std::accumulate(none.begin(), none.end(), 0L), 800000L);
+  EXPECT_EQ(arena->reservedBytes(), 0u);
+}
+
+}  // namespace
+}  // namespace g2n
