@@ -28,7 +28,7 @@ objects:
   split_segments: true       # cut components where separated same-class segments of one keyframe show two objects
   segment_samples: 64        # stored points sampled per segment for that
   segment_min_samples: 6     # samples of each segment inside a part to count
-  segment_gap_voxels: 2      # two segments are apart when their samples are more than this apart
+  segment_gap_voxels: 2      # two segments are apart when their bodies are more than this apart
   segment_min_support: 2     # keyframes that must agree with a cut
   segment_majority: 0.75     # share of a segment's samples on its side to agree
 graph:
