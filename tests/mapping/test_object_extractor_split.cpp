@@ -27,15 +27,14 @@ std::vector<const Object3D*> objectsOf(const ObjectExtractor& ex, ClassId c) {
 }
 
 // Two chairs 0.6 m apart (segments 11, 12) and a one-voxel bar of chair voxels on the floor
-// between them (a stray third segment, `bar`) that joins them in same-class connectivity.
-std::vector<test::SceneBox> bridgedChairs(const LabelSpace& labels, SegmentId a, SegmentId b,
-                                          SegmentId bar = 13) {
+// between them (a stray third segment, 13) that joins them in same-class connectivity.
+std::vector<test::SceneBox> bridgedChairs(const LabelSpace& labels, SegmentId a, SegmentId b) {
   const ClassId chair = labels.requireClass("chair");
   return {
       {Vec3(-3, -3, -0.1), Vec3(3, 3, 0.0), labels.requireClass("floor-other-merged"), 0.9f, 1},
       {Vec3(-0.8, -0.2, 0.0), Vec3(-0.3, 0.2, 0.6), chair, 0.9f, a},
       {Vec3(0.3, -0.2, 0.0), Vec3(0.8, 0.2, 0.6), chair, 0.9f, b},
-      {Vec3(-0.3, -0.025, 0.0), Vec3(0.3, 0.025, 0.05), chair, 0.9f, bar},
+      {Vec3(-0.3, -0.025, 0.0), Vec3(0.3, 0.025, 0.05), chair, 0.9f, 13},
   };
 }
 
@@ -122,12 +121,11 @@ TEST(ObjectExtractorSplit, OneObjectSeenAsTwoTouchingSegmentsStaysOne) {
 
 TEST(ObjectExtractorSplit, OneKeyframeAloneDoesNotCut) {
   // The bridged chairs, but only one keyframe shows them as two segments (the others as one
-  // segment, 11, bar included): fewer keyframes than segment_min_support agree, so they stay one
-  // object.
+  // segment, 11): fewer keyframes than segment_min_support agree, so they stay one object.
   const LabelSpace& labels = LabelSpace::psg();
   const ClassId chair = labels.requireClass("chair");
   const auto poses = views();
-  auto frames = test::renderFrames(bridgedChairs(labels, 11, 11, 11), poses, labels, 200, 150);
+  auto frames = test::renderFrames(bridgedChairs(labels, 11, 11), poses, labels, 200, 150);
   const auto two =
       test::renderFrames(bridgedChairs(labels, 11, 12), {poses[4]}, labels, 200, 150, frames[4].id);
   frames[4] = two[0];
@@ -141,75 +139,6 @@ TEST(ObjectExtractorSplit, OneKeyframeAloneDoesNotCut) {
   ObjectExtractor ex1(one, labels);
   ex1.rebuild(map);
   EXPECT_EQ(objectsOf(ex1, chair).size(), 2u);
-}
-
-TEST(ObjectExtractorSplit, MaskBleedOntoTheNeighbourDoesNotHideTwoObjects) {
-  // The bridged chairs, and chair 11's mask bleeds past its outline onto the floor right beside
-  // chair 12 (a patch labelled 11, one voxel from chair 12, apart from chair 11 itself). On all
-  // of segment 11's voxels the two segments touch, so no keyframe would be a witness; the
-  // segment's body (its largest 3D-connected set of voxels) leaves the patch out.
-  const LabelSpace& labels = LabelSpace::psg();
-  const ClassId chair = labels.requireClass("chair");
-  auto boxes = bridgedChairs(labels, 11, 12);
-  boxes.push_back({Vec3(0.12, 0.06, 0.0), Vec3(0.25, 0.2, 0.05), chair, 0.9f, 11});
-  const auto frames = test::renderFrames(boxes, views(), labels, 200, 150);
-  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
-  for (const auto& f : frames) map.integrate(f.id, f.T_world_camera, f.cloud);
-
-  // Segment 11's body is chair 11: every voxel left of the bar's middle, the patch dropped.
-  std::size_t witnesses_frames = 0;
-  for (const auto& f : frames) {
-    const auto samples = map.sameClassSegmentSamples(f.id, std::size_t{1} << 24);
-    std::vector<std::uint64_t> a, b;
-    for (const auto& s : samples) {
-      if (s.segment == 11) a = s.voxels;
-      if (s.segment == 12) b = s.voxels;
-    }
-    if (a.empty() || b.empty()) continue;
-    for (const std::uint64_t k : a) EXPECT_LT(map.centerOf(PackedVoxelKey::unpack(k)).x(), 0.0);
-    if (samplesApart(a, b, ObjectExtractorConfig{}.segment_gap_voxels)) ++witnesses_frames;
-  }
-  EXPECT_GE(witnesses_frames, 2u);
-
-  ObjectExtractor ex(ObjectExtractorConfig{}, labels);
-  ex.rebuild(map);
-  const auto chairs = objectsOf(ex, chair);
-  ASSERT_EQ(chairs.size(), 2u);
-  EXPECT_NEAR(chairs[0]->centroid.x(), -0.55, 0.1);
-  EXPECT_NEAR(chairs[1]->centroid.x(), 0.5, 0.15);
-  test::expectIncrementalEqualsFull(frames, ObjectExtractorConfig{}, ex.objects());
-}
-
-TEST(SegmentSamples, KeepTheSegmentsLargestConnectedSetAndSampleItEvenly) {
-  // One segment (11): a box and a small detached patch; another (12) so that class chair has
-  // two segments in the keyframe.
-  const LabelSpace& labels = LabelSpace::psg();
-  const ClassId chair = labels.requireClass("chair");
-  const std::vector<test::SceneBox> boxes = {
-      {Vec3(-3, -3, -0.1), Vec3(3, 3, 0.0), labels.requireClass("floor-other-merged"), 0.9f, 1},
-      {Vec3(-0.8, -0.2, 0.0), Vec3(-0.3, 0.2, 0.6), chair, 0.9f, 11},
-      {Vec3(0.5, -0.1, 0.0), Vec3(0.6, 0.1, 0.05), chair, 0.9f, 11},
-      {Vec3(-0.1, 1.0, 0.0), Vec3(0.3, 1.4, 0.6), chair, 0.9f, 12},
-  };
-  const auto frames = test::renderFrames(boxes, {views()[5]}, labels, 200, 150);
-  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
-  map.integrate(frames[0].id, frames[0].T_world_camera, frames[0].cloud);
-  const auto all = map.sameClassSegmentSamples(frames[0].id, std::size_t{1} << 24);
-  ASSERT_EQ(all.size(), 2u);
-  const auto& body = all[0].segment == 11 ? all[0].voxels : all[1].voxels;
-  ASSERT_FALSE(body.empty());
-  EXPECT_TRUE(std::is_sorted(body.begin(), body.end()));
-  for (const std::uint64_t k : body) {
-    EXPECT_LT(map.centerOf(PackedVoxelKey::unpack(k)).x(), -0.2) << "the patch is not the body";
-  }
-  const auto few = map.sameClassSegmentSamples(frames[0].id, 10);
-  const auto& body10 = few[0].segment == 11 ? few[0].voxels : few[1].voxels;
-  ASSERT_EQ(body10.size(), 10u);
-  EXPECT_TRUE(std::is_sorted(body10.begin(), body10.end()));
-  for (const std::uint64_t k : body10) {
-    EXPECT_TRUE(std::binary_search(body.begin(), body.end(), k));
-  }
-  EXPECT_EQ(body10.front(), body.front());
 }
 
 TEST(SplitComponent, CutsALineBetweenTwoSampleSetsAndNeedsSupport) {

@@ -190,9 +190,8 @@ class SemanticVoxelMap {
   std::size_t numSplitEdges() const { return split_edges_.size(); }
 
   // For the extractor's segment split (object_split.hpp): the thing segments of keyframe `id`
-  // whose class has at least two segments in it, each with its body at the current pose: the
-  // largest 26-connected set of its points' voxels (mask bleed onto the background behind the
-  // object falls outside it), up to `max_per_segment` of them evenly spaced in key order, sorted.
+  // whose class has at least two segments in it, each with the voxels (current pose) of up to
+  // `max_per_segment` of its stored points, evenly spaced in stored order, sorted and unique.
   // Empty for an unknown id. Defined in segment_samples.cpp.
   struct SegmentSample {
     SegmentId segment = kVoidSegment;
