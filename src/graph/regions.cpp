@@ -125,7 +125,9 @@ RegionSegmentation RegionSegmenter::segment(const std::vector<RegionVoxel>& voxe
                                             const std::map<ObjectId, ObjectNode>& objects) const {
   RegionSegmentation out;
   if (voxels.empty() || !(voxel_size > 0.0)) return out;
-  const double cs = config_.cell_size_m;
+  // A voxel marks the one cell holding its centre, so cells finer than the voxels would leave
+  // unobserved gaps between every column (open to the map's edge: no free space at all).
+  const double cs = std::max(config_.cell_size_m, voxel_size);
 
   // ---- columns → cells ----
   std::int64_t min_i = std::numeric_limits<std::int64_t>::max(), min_j = min_i;

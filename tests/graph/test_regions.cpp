@@ -8,14 +8,14 @@ namespace {
 constexpr double kVoxel = 0.1;
 
 struct VoxelWorld {
+  double voxel = kVoxel;
   std::vector<RegionVoxel> voxels;
   void fill(const LabelSpace& labels, const char* cls, Vec3 lo, Vec3 hi) {
     const ClassId c = labels.requireClass(cls);
-    for (double x = lo.x(); x < hi.x() - 1e-9; x += kVoxel) {
-      for (double y = lo.y(); y < hi.y() - 1e-9; y += kVoxel) {
-        for (double z = lo.z(); z < hi.z() - 1e-9; z += kVoxel) {
-          voxels.push_back(
-              {voxelKeyOf(Vec3(x, y, z) + Vec3::Constant(kVoxel / 2), 1.0 / kVoxel), c});
+    for (double x = lo.x(); x < hi.x() - 1e-9; x += voxel) {
+      for (double y = lo.y(); y < hi.y() - 1e-9; y += voxel) {
+        for (double z = lo.z(); z < hi.z() - 1e-9; z += voxel) {
+          voxels.push_back({voxelKeyOf(Vec3(x, y, z) + Vec3::Constant(voxel / 2), 1.0 / voxel), c});
         }
       }
     }
@@ -70,14 +70,15 @@ TEST(Regions, RoomsCutAtTheDoorOpening) {
   EXPECT_EQ(again.regions[1].polygon, r.regions[1].polygon);
 }
 
-TEST(Regions, RoadCutsAreasAndConnectsAcross) {
+void expectRoadCutsAreas(double voxel_size) {
   const auto& labels = LabelSpace::psg();
   VoxelWorld w;
+  w.voxel = voxel_size;
   w.fill(labels, "grass-merged", {0, 0, -0.1}, {10, 8, 0});
   w.fill(labels, "road", {0, 8, -0.1}, {10, 12, 0});
   w.fill(labels, "pavement-merged", {0, 12, -0.1}, {10, 20, 0});
   std::map<ObjectId, ObjectNode> objects{{5, node(5, "car", {5, 15, 0.7})}};
-  const auto r = RegionSegmenter(RegionConfig{}, labels).segment(w.voxels, kVoxel, objects);
+  const auto r = RegionSegmenter(RegionConfig{}, labels).segment(w.voxels, voxel_size, objects);
   ASSERT_EQ(r.regions.size(), 3u);
   std::map<std::string, RegionId> by_name;
   for (const auto& g : r.regions) {
@@ -98,6 +99,13 @@ TEST(Regions, RoadCutsAreasAndConnectsAcross) {
   }
   EXPECT_TRUE(across);
 }
+
+TEST(Regions, RoadCutsAreasAndConnectsAcross) { expectRoadCutsAreas(kVoxel); }
+
+// LiDAR maps use voxels coarser than the region grid (map.voxel_size_m: auto gives 0.2 m on the
+// outdoor tours); one voxel per 2 x 2 cells must not leave the unobserved cells between them
+// open to the map's edge, which left no free space and no region at all.
+TEST(Regions, VoxelsCoarserThanTheGridGiveTheSameAreas) { expectRoadCutsAreas(0.2); }
 
 TEST(Regions, EmptyAndBadConfig) {
   const auto& labels = LabelSpace::psg();

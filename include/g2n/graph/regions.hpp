@@ -21,7 +21,7 @@
 namespace g2n {
 
 struct RegionConfig {
-  double cell_size_m = 0.1;
+  double cell_size_m = 0.1;            // a map with coarser voxels uses its voxel size
   double door_max_width_m = 1.1;       // openings narrower than this separate regions
   double min_region_area_m2 = 1.5;     // smaller seeds are dropped (their cells join neighbours)
   double max_object_distance_m = 1.0;  // objects off the grid join the nearest region within this
