@@ -254,14 +254,16 @@ std::string paperTablesMarkdown(const PaperTablesResult& r) {
        ".\n\n";
 
   s += "## Environments\n\n";
-  s += "| | world | sensor | path (m) | keyframes | loop closures | GT objects evaluated | "
-       "GT relations evaluated |\n|---|---|---|---|---|---|---|---|\n";
+  s += "| | world | sensor | 2D noise profile | voxel (m) | path (m) | keyframes | loop closures | "
+       "GT objects evaluated | GT relations evaluated "
+       "|\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& e : r.environments) {
     const auto& f = e.fused();
-    s += format("| %s | %s | %s | %.0f | %zu | %zu | %zu | %zu |\n", e.environment.label.c_str(),
-                e.environment.world.c_str(), std::string(toString(e.environment.sensor)).c_str(),
-                e.simulation.length_m, e.simulation.keyframes, e.simulation.loop_closures,
-                f.objects.gt_objects, f.relations.gt_relations);
+    s += format("| %s | %s | %s | %s | %.3f | %.0f | %zu | %zu | %zu | %zu |\n",
+                e.environment.label.c_str(), e.environment.world.c_str(),
+                std::string(toString(e.environment.sensor)).c_str(), e.noise.c_str(),
+                e.voxel_size_m, e.simulation.length_m, e.simulation.keyframes,
+                e.simulation.loop_closures, f.objects.gt_objects, f.relations.gt_relations);
   }
 
   s += "\n## Table I — object centroid error (m, lower is better)\n\n|  |";
@@ -447,6 +449,8 @@ nlohmann::json paperTablesJson(const PaperTablesResult& r) {
                                  {"world", e.environment.world},
                                  {"kind", std::string(eval::toString(e.kind))},
                                  {"sensor", std::string(toString(e.environment.sensor))},
+                                 {"noise", e.noise},
+                                 {"voxel_size_m", e.voxel_size_m},
                                  {"paper",
                                   {{"single_image_m", e.environment.paper_single_image_m},
                                    {"graph2nav_m", e.environment.paper_graph2nav_m}}},
