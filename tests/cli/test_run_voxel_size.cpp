@@ -89,9 +89,11 @@ TEST_F(RunVoxelSize, BadValuesAndAnEmptySweepAreOneClearError) {
   EXPECT_NE(r.stderr_text.find("map.voxel_size_m: auto needs a LiDAR sweep"), std::string::npos)
       << r.stderr_text;
   EXPECT_NE(r.stderr_text.find("lidar-empty"), std::string::npos) << r.stderr_text;
-  // With an explicit size the same sequence runs.
+  // With an explicit size the same sequence runs. (ctest runs each test in its own process, so
+  // the file of ExplicitValueWins... is not there.)
+  test::writeText(*dir_ / "explicit-empty.yaml", "map:\n  voxel_size_m: 0.08\n");
   r = runCli("run " + empty.string() + " -q --out " + (*dir_ / "run-empty2").string() +
-             " --config " + (*dir_ / "explicit.yaml").string());
+             " --config " + (*dir_ / "explicit-empty.yaml").string());
   EXPECT_EQ(r.exit_code, 0) << r.stderr_text;
 }
 
