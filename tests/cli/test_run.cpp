@@ -8,8 +8,8 @@
 #include "g2n/io/graph_json.hpp"
 #include "g2n/io/sequence.hpp"
 #include "g2n/pipeline/pipeline_config.hpp"
-#include "pipeline/synthetic_scene.hpp"
 #include "support/test_support.hpp"
+#include "two_room_sequence.hpp"
 
 namespace g2n {
 namespace {
@@ -21,22 +21,8 @@ class RunCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new test::TempDir();
-    const auto scene = test::makeTwoRoomScene(120, 90);
-    const auto& labels = LabelSpace::psg();
     const fs::path seq = sequence();
-    io::SequenceInfo info;
-    info.rig.camera = scene.intrinsics;
-    info.num_frames = scene.poses.size();
-    info.world = "two_rooms";
-    io::writeSequenceInfo(seq, info);
-    std::vector<io::StampedPose> poses;
-    for (std::size_t k = 0; k < scene.poses.size(); ++k) {
-      const auto f = test::renderFrame(scene, k, labels);
-      io::writeDepth(seq, k, f.depth, scene.intrinsics.depth_scale);
-      io::writePsgFrame(seq, k, f.psg, labels);
-      poses.push_back({k, 0.5 * static_cast<double>(k), scene.poses[k]});
-    }
-    io::writePoses(seq / "poses.txt", poses);
+    const auto poses = test::writeTwoRoomSequence(seq, 120, 90);
     // One loop-closure batch that re-states two poses.
     io::PoseUpdateBatch b;
     b.after_frame = 20;

@@ -7,8 +7,8 @@
 #include "g2n/io/atomic_file.hpp"
 #include "g2n/io/sequence.hpp"
 #include "g2n/pipeline/pipeline_config.hpp"
-#include "pipeline/synthetic_scene.hpp"
 #include "support/test_support.hpp"
+#include "two_room_sequence.hpp"
 
 namespace g2n {
 namespace {
@@ -20,23 +20,8 @@ std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 // A short two-room sequence (first 6 frames).
 fs::path writeSequence(const test::TempDir& dir) {
-  const auto scene = test::makeTwoRoomScene(120, 90);
-  const auto& labels = LabelSpace::psg();
   const fs::path seq = dir / "seq";
-  const std::size_t n = std::min<std::size_t>(6, scene.poses.size());
-  io::SequenceInfo info;
-  info.rig.camera = scene.intrinsics;
-  info.num_frames = n;
-  info.world = "two_rooms";
-  io::writeSequenceInfo(seq, info);
-  std::vector<io::StampedPose> poses;
-  for (std::size_t k = 0; k < n; ++k) {
-    const auto f = test::renderFrame(scene, k, labels);
-    io::writeDepth(seq, k, f.depth, scene.intrinsics.depth_scale);
-    io::writePsgFrame(seq, k, f.psg, labels);
-    poses.push_back({k, 0.5 * static_cast<double>(k), scene.poses[k]});
-  }
-  io::writePoses(seq / "poses.txt", poses);
+  test::writeTwoRoomSequence(seq, 120, 90, 6);
   return seq;
 }
 

@@ -10,8 +10,8 @@
 
 #include "g2n/io/atomic_file.hpp"
 #include "g2n/io/sequence.hpp"
-#include "pipeline/synthetic_scene.hpp"
 #include "support/test_support.hpp"
+#include "two_room_sequence.hpp"
 
 namespace g2n {
 namespace {
@@ -29,22 +29,8 @@ std::vector<std::string> splitCsv(const std::string& line) {
 
 TEST(RunLatencyOutputs, CsvRowsMatchRunJsonSamples) {
   test::TempDir dir;
-  const auto scene = test::makeTwoRoomScene(96, 72);
-  const auto& labels = LabelSpace::psg();
   const fs::path seq = dir / "seq";
-  io::SequenceInfo info;
-  info.rig.camera = scene.intrinsics;
-  info.num_frames = scene.poses.size();
-  info.world = "two_rooms";
-  io::writeSequenceInfo(seq, info);
-  std::vector<io::StampedPose> poses;
-  for (std::size_t k = 0; k < scene.poses.size(); ++k) {
-    const auto f = test::renderFrame(scene, k, labels);
-    io::writeDepth(seq, k, f.depth, scene.intrinsics.depth_scale);
-    io::writePsgFrame(seq, k, f.psg, labels);
-    poses.push_back({k, 0.5 * static_cast<double>(k), scene.poses[k]});
-  }
-  io::writePoses(seq / "poses.txt", poses);
+  const auto poses = test::writeTwoRoomSequence(seq, 96, 72);
 
   const fs::path out = dir / "out";
   const auto r = test::runCli("run '" + seq.string() + "' --out '" + out.string() + "'");
@@ -83,7 +69,7 @@ TEST(RunLatencyOutputs, CsvRowsMatchRunJsonSamples) {
     last_voxels = voxels;
     ++rows;
   }
-  EXPECT_EQ(rows, scene.poses.size());
+  EXPECT_EQ(rows, poses.size());
   EXPECT_EQ(rows, run["latency_ms"]["total"]["count"].get<std::size_t>());
   EXPECT_NEAR(max_total, run["latency_ms"]["total"]["max"].get<double>(), 1e-3);
   // Region updates every region_interval (50) keyframes: none in a 38-keyframe run.

@@ -6,6 +6,7 @@
 
 #include "g2n/planning/heuristic_planner.hpp"
 #include "planning/graph_fixtures.hpp"
+#include "support/test_support.hpp"
 
 namespace {
 
@@ -354,14 +355,7 @@ TEST(HeuristicPlanner, GroupLookFractionMakesAGroupCheaper) {
 
 TEST(HeuristicPlanner, TourOptionsAreValidated) {
   auto expectBad = [](auto edit, const std::string& field) {
-    HeuristicPlannerConfig c;
-    edit(c);
-    try {
-      c.validate();
-      FAIL() << "accepted bad " << field;
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-    }
+    test::expectInvalidField<HeuristicPlannerConfig>(edit, field);
   };
   expectBad([](HeuristicPlannerConfig& c) { c.order = "random"; }, "order");
   expectBad([](HeuristicPlannerConfig& c) { c.tour_size = 0; }, "tour_size");

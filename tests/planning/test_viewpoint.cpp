@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "g2n/planning/viewpoint.hpp"
+#include "support/test_support.hpp"
 
 namespace g2n::planning {
 namespace {
@@ -124,14 +125,7 @@ TEST(RankViewpoints, BlockedCandidatesAreDroppedAndEmptyInputGivesNothing) {
 
 TEST(ViewpointConfig, RejectsBadFields) {
   auto expectBad = [](auto edit, const std::string& field) {
-    ViewpointConfig c;
-    edit(c);
-    try {
-      c.validate();
-      FAIL() << "accepted bad " << field;
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-    }
+    test::expectInvalidField<ViewpointConfig>(edit, field);
   };
   expectBad([](ViewpointConfig& c) { c.standoff_m = 0; }, "standoff_m");
   expectBad([](ViewpointConfig& c) { c.ring_extra_m.clear(); }, "ring_extra_m");

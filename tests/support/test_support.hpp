@@ -48,6 +48,15 @@ std::string errorOf(F&& f) {
   return "(no error)";
 }
 
+// Expects a default Config, changed by `edit`, to fail validate() with a message naming `field`.
+template <typename Config, typename Edit>
+void expectInvalidField(Edit&& edit, const std::string& field) {
+  Config c;
+  edit(c);
+  const std::string what = errorOf([&] { c.validate(); });
+  EXPECT_NE(what.find(field), std::string::npos) << "bad " << field << ": " << what;
+}
+
 }  // namespace g2n::test
 
 // Skips the current test with a clear message when ../shared/data (or a folder in it) is absent.
