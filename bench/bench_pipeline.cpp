@@ -60,10 +60,7 @@ void BM_PipelineRgbd640(benchmark::State& state) {
     state.counters["cpu_p50_ms"] = percentile(cpu, 0.5);
     state.counters["cpu_p95_ms"] = percentile(cpu, 0.95);
     state.counters["cpu_max_ms"] = *std::max_element(cpu.begin(), cpu.end());
-    if (cpu.size() >= 250) {
-      state.counters["cpu_growth"] =
-          median({cpu.end() - 100, cpu.end()}) / median({cpu.begin() + 50, cpu.begin() + 150});
-    }
+    if (const auto g = latencyGrowth(cpu)) state.counters["cpu_growth"] = *g;
     const auto& total = pipeline.latency().samples("total");
     const auto s = pipeline.latency().summary("total");
     state.counters["p50_ms"] = s.p50_ms;
@@ -77,7 +74,7 @@ void BM_PipelineRgbd640(benchmark::State& state) {
       const double late = median({total.end() - 100, total.end()});
       state.counters["median_kf50_150_ms"] = early;
       state.counters["median_last100_ms"] = late;
-      state.counters["growth"] = late / early;
+      if (const auto g = latencyGrowth(total)) state.counters["growth"] = *g;
     }
     state.counters["voxels"] = static_cast<double>(pipeline.map().numVoxels());
     state.counters["objects"] = static_cast<double>(pipeline.graph().objects().size());
