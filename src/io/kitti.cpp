@@ -217,6 +217,17 @@ bool sameCalibration(const Calibration& a, const Calibration& b) {
          (a.T_cam0_velo.matrix() - b.T_cam0_velo.matrix()).cwiseAbs().maxCoeff() < 1e-9;
 }
 
+// KITTI's odometry world is camera 0 at frame 0: x right, y down, z forward. The map, regions
+// and support relations need gravity along -z, so the world is turned to x forward, y left,
+// z up (the LiDAR's own axes); frame 0's LiDAR then sits at the origin, nearly unrotated.
+Isometry3 T_world_odom() {
+  Mat3 R;
+  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  Isometry3 T = Isometry3::Identity();
+  T.linear() = R;
+  return T;
+}
+
 struct KittiFrameFiles {
   KeyframeId id = 0;
   double stamp = 0.0;
@@ -350,9 +361,10 @@ std::unique_ptr<DatasetSource> open(const fs::path& dir, const DatasetOptions& o
                                  std::to_string(f.id) + " (file has " +
                                  std::to_string(poses.size()) + " poses)");
       }
-      f.T_world_velo = poses[f.id] * calib0.T_cam0_velo;
+      f.T_world_velo = T_world_odom() * poses[f.id] * calib0.T_cam0_velo;
     }
-    notes.push_back("poses: " + pose_file.string() + " (camera 0 poses, composed with Tr)");
+    notes.push_back("poses: " + pose_file.string() +
+                    " (camera 0 poses, composed with Tr; world turned z-up)");
   } else {
     notes.push_back(
         "no KITTI poses file (looked for poses.txt and ../../poses/<sequence>.txt): "

@@ -389,10 +389,13 @@ TEST(Kitti, OdometryLayoutWithPosesAndTimes) {
   ASSERT_EQ(src->size(), 3u);
   const Keyframe kf = src->keyframe(2);
   EXPECT_NEAR(kf.stamp, 0.2, 1e-12);
-  // Camera 0 moved 2 m along its z (forward) = the LiDAR's x; the LiDAR origin goes with it.
-  EXPECT_NEAR((kf.T_world_sensor * Vec3::Zero()).z(), 2.0, 1e-9);
-  // Cloud point 5 m ahead of the LiDAR lies 7 m down the camera-0 z axis in the world.
-  EXPECT_NEAR((kf.T_world_sensor * kf.points_L[0].cast<double>()).z(), 7.0, 1e-6);
+  // Camera 0 moved 2 m along its z (forward) = the LiDAR's x = the z-up world's x.
+  EXPECT_TRUE((kf.T_world_sensor * Vec3::Zero()).isApprox(Vec3(2, 0, 0), 1e-9));
+  // Cloud point 5 m ahead of the LiDAR lies 7 m ahead in the world.
+  EXPECT_TRUE((kf.T_world_sensor * kf.points_L[0].cast<double>()).isApprox(Vec3(7, 0, 0), 1e-6));
+  // Up and left stay up and left: with this Tr the LiDAR is not rotated in the world at all.
+  EXPECT_TRUE(kf.T_world_sensor.linear().isApprox(Mat3::Identity(), 1e-9));
+  EXPECT_NEAR((kf.T_world_sensor * Vec3(0, 0, 1.5)).z(), 1.5, 1e-9);
 }
 
 TEST(Kitti, BadCalibrationTruncatedScanAndChangingCalibration) {

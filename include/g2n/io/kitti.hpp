@@ -5,7 +5,9 @@
 //   odometry:  <dir>/velodyne/, image_2/, calib.txt (P2, Tr), times.txt, and poses from
 //              <dir>/poses.txt or <dir>/../../poses/<sequence>.txt (12 numbers per line: the
 //              3x4 pose of camera 0 in the world)
-// The sensor frame of a keyframe is the Velodyne (T_world_sensor = T_world_cam0 * Tr). Points go
+// The sensor frame of a keyframe is the Velodyne. With odometry poses, T_world_sensor =
+// T_world_odom * T_odom_cam0 * Tr, where T_world_odom turns KITTI's y-down camera-0 world into
+// a z-up one (x forward, y left, z up), which the map and the regions expect. Points go
 // to image_2 through p_C2 = T_cam2_velo * p_velo with T_cam2_velo = [I | K^-1 P2[:,3]] * R0_rect *
 // Tr_velo_to_cam, the exact factorisation of KITTI's x = P2 * R0_rect * Tr * p.
 
