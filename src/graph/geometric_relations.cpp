@@ -49,6 +49,10 @@ void GeometricRelationConfig::validate() const {
   requirePositive(contact_tolerance_m, "contact_tolerance_m");
   requireFraction(min_support_overlap, "min_support_overlap");
   requireFraction(in_min_containment, "in_min_containment");
+  if (!(in_min_container_ratio >= 1.0) || !std::isfinite(in_min_container_ratio)) {
+    throw std::invalid_argument(
+        "GeometricRelationConfig.in_min_container_ratio must be finite and >= 1");
+  }
   requirePositive(over_max_gap_m, "over_max_gap_m");
   requirePositive(beside_max_gap_m, "beside_max_gap_m");
   if (!(beside_max_extent_ratio >= 1.0)) {
@@ -116,6 +120,14 @@ GeometricVerdict GeometricRelations::evaluate(const GeometricBox& A, const Geome
   const double vol_a = volume(a);
   const double contained = vol_a > 0.0 ? intersectionVolume(a, b) / vol_a : 0.0;
   const bool a_smaller = vol_a < volume(b);
+  // A container's walls surround its content along both horizontal axes (header: `in`).
+  const Vec3 size_a = a.size().cwiseMax(1e-6);
+  const Vec3 size_b = b.size();
+  const double container_ratio = std::min(size_b.x() / size_a.x(), size_b.y() / size_a.y());
+  const bool same_class =
+      A.class_id && B.class_id && *A.class_id != kNoClass && *A.class_id == *B.class_id;
+  const bool can_contain = !same_class && container_ratio >= config_.in_min_container_ratio;
+  const bool cannot_contain = same_class || container_ratio < 1.0;
 
   bool on = false, in = false;
   if (on_) {
@@ -128,10 +140,10 @@ GeometricVerdict GeometricRelations::evaluate(const GeometricBox& A, const Geome
     }
   }
   if (in_) {
-    if (contained >= config_.in_min_containment && a_smaller) {
+    if (contained >= config_.in_min_containment && a_smaller && can_contain) {
       in = true;
       v.holds.emplace_back(*in_, contained);
-    } else if (contained < 0.3 || !a_smaller) {
+    } else if (contained < 0.3 || !a_smaller || cannot_contain) {
       v.impossible.push_back(*in_);
     }
   }

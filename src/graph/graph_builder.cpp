@@ -558,8 +558,8 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
     return out;
   }
 
-  GeometricBox a{boxOf(s), s.centroid, frontOf(s)};
-  GeometricBox b{boxOf(o), o.centroid, frontOf(o)};
+  GeometricBox a{boxOf(s), s.centroid, frontOf(s), s.class_id};
+  GeometricBox b{boxOf(o), o.centroid, frontOf(o), o.class_id};
   const GeometricVerdict verdict = geometry_.evaluate(a, b);
   // beside is symmetric: geometry states it once, with the smaller object as subject.
   const double vs = boxVolume(a.aabb), vo = boxVolume(b.aabb);

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "g2n/graph/geometric_relations.hpp"
 
 namespace g2n {
@@ -49,6 +51,68 @@ TEST_F(Geometry, InIsContainment) {
   EXPECT_TRUE(v.holdsPredicate(p("in")));
   v = geo.evaluate(shelf, book);  // the larger one is never in the smaller
   EXPECT_TRUE(v.rulesOut(p("in")));
+}
+
+GeometricBox ofClass(GeometricBox b, ClassId c) {
+  b.class_id = c;
+  return b;
+}
+
+TEST_F(Geometry, NoCarInACarWhenOneEstimateSpansTwoNeighbours) {
+  // Two cars parked side by side along x (0.6 m apart), reconstructed as one 4.5 m x 4.6 m
+  // estimate, and the second car's own estimate: 90 % inside the merged box, but the merged box is
+  // no longer than one car along y, so it cannot hold it.
+  const ClassId car = labels.requireClass("car");
+  const auto merged = box({0, 0, 0}, {4.4, 4.6, 1.5});
+  const auto second = box({2.5, 0.05, 0}, {4.3, 4.55, 1.45});
+  auto v = geo.evaluate(second, merged);
+  EXPECT_FALSE(v.holdsPredicate(p("in")));
+  EXPECT_FALSE(v.rulesOut(p("in"))) << "by size alone: not asserted, not vetoed";
+  EXPECT_FALSE(v.rulesOut(p("beside"))) << "the 2D graph's beside must survive";
+  // Same boxes with the class known: `in` is impossible, beside still possible.
+  v = geo.evaluate(ofClass(second, car), ofClass(merged, car));
+  EXPECT_FALSE(v.holdsPredicate(p("in")));
+  EXPECT_TRUE(v.rulesOut(p("in")));
+  EXPECT_FALSE(v.rulesOut(p("beside")));
+  // A box narrower than its content along an axis cannot hold it, whatever the classes.
+  EXPECT_TRUE(geo.evaluate(box({0.1, 0, 0}, {1.9, 4.5, 1.4}), box({0, 0.5, 0}, {4.4, 4.4, 1.5}))
+                  .rulesOut(p("in")));
+  // Four cars merged in a 2 x 2 block is larger along both axes, but a car still does not hold a
+  // car: same class rules `in` out, without the class the size alone would assert it.
+  const auto block = box({0, 0, 0}, {4.4, 9.6, 1.5});
+  const auto corner = box({0.1, 0.1, 0}, {1.9, 4.6, 1.45});
+  EXPECT_TRUE(geo.evaluate(corner, block).holdsPredicate(p("in")));
+  v = geo.evaluate(ofClass(corner, car), ofClass(block, car));
+  EXPECT_FALSE(v.holdsPredicate(p("in")));
+  EXPECT_TRUE(v.rulesOut(p("in")));
+  EXPECT_FALSE(v.rulesOut(p("beside")));
+  // Two benches overlapping end to end: no bench in a bench.
+  const ClassId bench = labels.requireClass("bench");
+  const auto long_bench = box({0, 0, 0}, {3.6, 0.6, 0.9});
+  const auto short_bench = box({1.9, 0.02, 0}, {3.5, 0.58, 0.85});
+  EXPECT_FALSE(geo.evaluate(short_bench, long_bench).holdsPredicate(p("in")));
+  EXPECT_FALSE(geo.evaluate(ofClass(short_bench, bench), ofClass(long_bench, bench))
+                   .holdsPredicate(p("in")));
+}
+
+TEST_F(Geometry, ContainersOfAnotherClassStillHoldTheirContent) {
+  // A book in a shelf (both classes known), a bottle in a cabinet, a cup in a bowl wider than it.
+  const auto shelf = ofClass(box({0, 0, 0}, {1, 0.4, 2}), labels.requireClass("shelf"));
+  const auto book = ofClass(box({0.2, 0.1, 1.0}, {0.4, 0.3, 1.25}), labels.requireClass("book"));
+  EXPECT_TRUE(geo.evaluate(book, shelf).holdsPredicate(p("in")));
+  const auto cabinet = ofClass(box({0, 0, 0}, {0.8, 0.5, 0.9}), labels.requireClass("cabinet"));
+  const auto bottle =
+      ofClass(box({0.3, 0.2, 0.1}, {0.38, 0.28, 0.4}), labels.requireClass("bottle"));
+  EXPECT_TRUE(geo.evaluate(bottle, cabinet).holdsPredicate(p("in")));
+  const auto bowl = ofClass(box({0, 0, 0.75}, {0.25, 0.25, 0.85}), labels.requireClass("bowl"));
+  const auto cup = ofClass(box({0.07, 0.07, 0.76}, {0.17, 0.17, 0.84}), labels.requireClass("cup"));
+  EXPECT_TRUE(geo.evaluate(cup, bowl).holdsPredicate(p("in")));
+  // A container barely wider than its content (1.1x along y): neither asserted nor vetoed.
+  const auto snug = box({0.1, 0.01, 1.0}, {0.3, 0.37, 1.25});
+  const auto narrow_shelf = box({0, -0.01, 0}, {1, 0.395, 2});
+  const auto w = geo.evaluate(snug, narrow_shelf);
+  EXPECT_FALSE(w.holdsPredicate(p("in")));
+  EXPECT_FALSE(w.rulesOut(p("in")));
 }
 
 TEST_F(Geometry, BesideNeedsSmallGapAndComparableExtent) {
@@ -120,6 +184,14 @@ TEST_F(Geometry, ConfigValidation) {
   c = {};
   c.min_support_overlap = 1.5;
   EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = {};
+  c.in_min_container_ratio = 0.9;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  try {
+    c.validate();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("in_min_container_ratio"), std::string::npos);
+  }
   EXPECT_NEAR(horizontalGap(box({0, 0, 0}, {1, 1, 1}).aabb, box({4, 5, 0}, {5, 6, 1}).aabb), 5.0,
               1e-12);
   EXPECT_NEAR(footprintOverlapArea(box({0, 0, 0}, {2, 2, 1}).aabb, box({1, 1, 5}, {3, 3, 6}).aabb),

@@ -5,7 +5,19 @@
 // Definitions (A = subject, B = object; footprint = the box's x/y rectangle):
 //   on         A's bottom within contact_tolerance of B's top, and at least min_support_overlap
 //              of A's footprint over B's footprint.
-//   in         at least in_min_containment of A's volume inside B's box, and A smaller than B.
+//   in         at least in_min_containment of A's volume inside B's box, A smaller than B, B
+//              at least in_min_container_ratio times A's extent along both horizontal axes, and
+//              A and B not of one class. Physical reason: a container holds its content within
+//              walls on every side, so its outer footprint exceeds the content's along x and
+//              along y; and a rigid object never contains another of its own class (a car is not
+//              in a car, a bench not in a bench: instances of a class share a size). What breaks
+//              this in practice is one reconstructed estimate spanning two neighbours of a
+//              class (two parked cars side by side): it is long along the row but no wider than
+//              one of them across it, and the other car's box lies inside it. When the classes
+//              are equal, or B is not larger than A along an axis at all, `in` is impossible
+//              (also vetoes a 2D `in`); between that and the ratio it is neither asserted nor
+//              vetoed. (Nested bowls or cups of one class would be lost; the PSG emulator's
+//              worlds have none, and a wrong `in` beating a 2D `beside` costs more.)
 //   over       A's bottom above B's top by more than contact_tolerance and at most over_max_gap,
 //              with footprint overlap.
 //   beside     footprints at most beside_max_gap apart and not stacked (little footprint
@@ -20,10 +32,10 @@
 // Vetoes (`impossible`) need certainty, because reconstructed boxes of neighbours overlap (a chair
 // pushed under a table, a few bled voxels): beside and in front of are ruled out only when A rests
 // on or in B or hangs over it (footprints overlapping at different heights), or when the gap
-// exceeds both twice the predicate's gap and the larger object's horizontal extent. Footprint overlap at the same height withholds them but does
-// not veto; being behind B's estimated front does not veto "in front of" either, since a 2D graph
-// says it from its own camera's side.
-// "under" is not a PSG predicate; it is the inverse of over and is not emitted.
+// exceeds both twice the predicate's gap and the larger object's horizontal extent. Footprint
+// overlap at the same height withholds them but does not veto; being behind B's estimated front
+// does not veto "in front of" either, since a 2D graph says it from its own camera's side. "under"
+// is not a PSG predicate; it is the inverse of over and is not emitted.
 
 #include <optional>
 #include <utility>
@@ -38,6 +50,7 @@ struct GeometricRelationConfig {
   double contact_tolerance_m = 0.12;
   double min_support_overlap = 0.3;
   double in_min_containment = 0.8;
+  double in_min_container_ratio = 1.2;  // B's extent over A's, per horizontal axis, for `in`
   double over_max_gap_m = 2.0;
   double beside_max_gap_m = 0.6;
   double beside_max_extent_ratio = 6.0;
@@ -49,7 +62,8 @@ struct GeometricRelationConfig {
 struct GeometricBox {
   Aabb aabb;
   Vec3 centroid = Vec3::Zero();
-  std::optional<Vec2> front;  // unit horizontal direction the object faces, when known
+  std::optional<Vec2> front;        // unit horizontal direction the object faces, when known
+  std::optional<ClassId> class_id;  // the object's class, when known (no `in` within one class)
 };
 
 struct GeometricVerdict {
