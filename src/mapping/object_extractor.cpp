@@ -286,6 +286,12 @@ void ObjectExtractorConfig::validate() const {
   }
   if (min_voxels < 1)
     throw std::invalid_argument("object extractor: field 'min_voxels' must be >= 1");
+  for (const auto& [name, n] : min_voxels_by_class) {
+    if (n < 1) {
+      throw std::invalid_argument("object extractor: field 'min_voxels_by_class': '" + name +
+                                  "' must be >= 1");
+    }
+  }
   if (!std::isfinite(min_probability) || min_probability < 0.0 || min_probability > 1.0) {
     throw std::invalid_argument("object extractor: field 'min_probability' must be in [0, 1]");
   }
@@ -340,6 +346,18 @@ ObjectExtractor::ObjectExtractor(const ObjectExtractorConfig& config, const Labe
                                   name + "'");
     }
     object_class_[static_cast<std::size_t>(*c)] = 0;
+  }
+  if (!config_.min_voxels_by_class.empty()) {
+    min_voxels_of_class_.assign(labels.numClasses(),
+                                static_cast<std::uint32_t>(config_.min_voxels));
+    for (const auto& [name, n] : config_.min_voxels_by_class) {
+      const auto c = labels.classId(name);
+      if (!c) {
+        throw std::invalid_argument(
+            "object extractor: field 'min_voxels_by_class': unknown class '" + name + "'");
+      }
+      min_voxels_of_class_[static_cast<std::size_t>(*c)] = static_cast<std::uint32_t>(n);
+    }
   }
 }
 
@@ -869,7 +887,16 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   // sums, box and overlaps with the old objects (fragments do not pass on ids).
   std::vector<std::uint32_t> comp_size(num_comp, 0);
   for (std::size_t i = 0; i < n; ++i) ++comp_size[comp_[i]];
-  auto compSize = [&](std::size_t c) { return comp_size[c]; };
+  // A component's size threshold (one class per component): min_voxels or its class's exception.
+  std::vector<std::uint32_t> comp_min;
+  if (!min_voxels_of_class_.empty()) {
+    comp_min.resize(num_comp);
+    for (std::size_t i = 0; i < n; ++i)
+      comp_min[comp_[i]] = min_voxels_of_class_[vox[i].class_id];
+  }
+  auto tooSmall = [&](std::size_t c) {
+    return comp_size[c] < (comp_min.empty() ? config_.min_voxels : comp_min[c]);
+  };
   struct Gathered {
     std::vector<VoxelKey> voxels;
     ObjectSums sums;
@@ -891,7 +918,7 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
     Gathered& g = gathered[c];
     const VoxelKey k = PackedVoxelKey::unpack(v.key);
     g.voxels.push_back(k);
-    if (comp_size[c] < config_.min_voxels) continue;
+    if (tooSmall(c)) continue;
     if (g.voxels.size() == 1) {
       g.lo = g.hi = k;
       g.class_id = v.class_id;
@@ -984,7 +1011,7 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   // in key order: the table writes are random, so they are prefetched well ahead.
   std::vector<ObjectId> cluster_id(num_comp);
   for (std::size_t c = 0; c < num_comp; ++c) {
-    if (compSize(c) < config_.min_voxels) {
+    if (tooSmall(c)) {
       cluster_id[c] = kFragmentBit | next_fragment_id_++;
     } else {
       cluster_id[c] = comp_id[c] != 0 ? comp_id[c] : next_id_++;
@@ -1032,7 +1059,7 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   for (std::size_t c = 0; c < num_comp; ++c) {
     Gathered& g = gathered[c];
     const std::size_t size = comp_size[c];
-    if (size < config_.min_voxels) {
+    if (tooSmall(c)) {
       fragments_[cluster_id[c]].voxels = std::move(g.voxels);
       continue;
     }

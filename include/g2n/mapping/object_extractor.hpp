@@ -51,6 +51,9 @@ namespace g2n {
 struct ObjectExtractorConfig {
   int tolerance_voxels = 1;    // link distance (Chebyshev, in voxels)
   std::size_t min_voxels = 8;  // smaller components form no object
+  // Per-class exceptions to min_voxels (PSG class names → minimum, >= 1): small things such as
+  // cups and mice are only a few voxels of a coarse map. Empty by default.
+  std::map<std::string, std::size_t> min_voxels_by_class;
   bool things_are_objects = true;
   // Stuff classes that form objects (exact or short names). Names of the default list that the
   // label space lacks are skipped; any other unknown name is an error.
@@ -226,6 +229,7 @@ class ObjectExtractor {
   ObjectExtractorConfig config_;
   const LabelSpace* labels_;
   std::vector<std::uint8_t> object_class_;
+  std::vector<std::uint32_t> min_voxels_of_class_;  // per class id; empty: min_voxels for all
   std::map<ObjectId, Object3D> objects_;
   std::map<ObjectId, ObjectSums> sums_;
   std::map<ObjectId, Fragment> fragments_;
