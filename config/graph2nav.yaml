@@ -63,6 +63,7 @@ graph:
     min_support_overlap: 0.3
     in_min_containment: 0.8
     in_min_container_ratio: 1.2  # container wider than its content along x and y (no car in a car)
+    in_stuff_containers: [shelf, cabinet-merged]  # stuff that holds things (not a fence's box)
     over_max_gap_m: 2
     beside_max_gap_m: 0.6
     beside_max_extent_ratio: 6

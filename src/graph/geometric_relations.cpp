@@ -92,6 +92,13 @@ GeometricRelations::GeometricRelations(const GeometricRelationConfig& config,
       beside_(labels.predicateId("beside")),
       front_(labels.predicateId("in front of")) {
   config_.validate();
+  can_hold_.assign(labels.numClasses(), false);
+  for (std::size_t c = 0; c < labels.numClasses(); ++c) {
+    can_hold_[c] = labels.isThing(static_cast<ClassId>(c));
+  }
+  for (const auto& name : config_.in_stuff_containers) {
+    if (const auto c = labels.classId(name)) can_hold_[static_cast<std::size_t>(*c)] = true;
+  }
 }
 
 bool GeometricRelations::isSpatial(PredicateId p) const {
@@ -126,7 +133,12 @@ GeometricVerdict GeometricRelations::evaluate(const GeometricBox& A, const Geome
   const double container_ratio = std::min(size_b.x() / size_a.x(), size_b.y() / size_a.y());
   const bool same_class =
       A.class_id && B.class_id && *A.class_id != kNoClass && *A.class_id == *B.class_id;
-  const bool can_contain = !same_class && container_ratio >= config_.in_min_container_ratio;
+  // Unknown class: judged by the box alone.
+  const bool holds_things = !B.class_id || *B.class_id < 0 ||
+                            static_cast<std::size_t>(*B.class_id) >= can_hold_.size() ||
+                            can_hold_[static_cast<std::size_t>(*B.class_id)];
+  const bool can_contain =
+      !same_class && holds_things && container_ratio >= config_.in_min_container_ratio;
   const bool cannot_contain = same_class || container_ratio < 1.0;
 
   bool on = false, in = false;

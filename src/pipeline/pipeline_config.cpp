@@ -88,6 +88,7 @@ void visitConfig(V& v, PipelineConfig& c) {
       v.field("min_support_overlap", q.min_support_overlap);
       v.field("in_min_containment", q.in_min_containment);
       v.field("in_min_container_ratio", q.in_min_container_ratio);
+      v.field("in_stuff_containers", q.in_stuff_containers);
       v.field("over_max_gap_m", q.over_max_gap_m);
       v.field("beside_max_gap_m", q.beside_max_gap_m);
       v.field("beside_max_extent_ratio", q.beside_max_extent_ratio);

@@ -115,6 +115,28 @@ TEST_F(Geometry, ContainersOfAnotherClassStillHoldTheirContent) {
   EXPECT_FALSE(w.rulesOut(p("in")));
 }
 
+TEST_F(Geometry, StuffHoldsThingsOnlyWhereItIsFurniture) {
+  // A fence around a 40 m x 20 m lot: its box spans the lot, so a car's box lies inside it, but
+  // the car is not in the fence. Neither asserted nor vetoed. Shelf is stuff too, and holds books.
+  const auto fence = ofClass(box({0, 0, 0}, {40, 20, 1.6}), labels.requireClass("fence-merged"));
+  const auto car = ofClass(box({10, 5, 0}, {14.5, 6.8, 1.5}), labels.requireClass("car"));
+  auto v = geo.evaluate(car, fence);
+  EXPECT_FALSE(v.holdsPredicate(p("in")));
+  EXPECT_FALSE(v.rulesOut(p("in")));
+  EXPECT_TRUE(geo.evaluate(box({10, 5, 0}, {14.5, 6.8, 1.5}), box({0, 0, 0}, {40, 20, 1.6}))
+                  .holdsPredicate(p("in")))
+      << "without classes the box decides";
+  const auto shelf = ofClass(box({0, 0, 0}, {1, 0.4, 2}), labels.requireClass("shelf"));
+  ASSERT_TRUE(labels.isStuff(*shelf.class_id));
+  const auto book = ofClass(box({0.2, 0.1, 1.0}, {0.4, 0.3, 1.25}), labels.requireClass("book"));
+  EXPECT_TRUE(geo.evaluate(book, shelf).holdsPredicate(p("in")));
+  // Without shelf in the list, the shelf no longer holds the book.
+  GeometricRelationConfig c;
+  c.in_stuff_containers = {"cabinet-merged", "no such class"};
+  const GeometricRelations strict(c, labels);
+  EXPECT_FALSE(strict.evaluate(book, shelf).holdsPredicate(p("in")));
+}
+
 TEST_F(Geometry, BesideNeedsSmallGapAndComparableExtent) {
   const auto a = box({0, 0, 0}, {0.5, 0.5, 0.9});
   EXPECT_TRUE(geo.evaluate(box({0.8, 0, 0}, {1.3, 0.5, 0.9}), a).holdsPredicate(p("beside")));

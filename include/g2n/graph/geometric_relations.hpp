@@ -18,6 +18,11 @@
 //              (also vetoes a 2D `in`); between that and the ratio it is neither asserted nor
 //              vetoed. (Nested bowls or cups of one class would be lost; the PSG emulator's
 //              worlds have none, and a wrong `in` beating a 2D `beside` costs more.)
+//              The container must also be a thing, or one of the stuff classes that are
+//              furniture holding things (in_stuff_containers: shelf, cabinet). Other stuff
+//              (fence, wall, floor, road, grass, tree) is a sheet or an amorphous region: its box
+//              is mostly empty (a fence around a parking lot has a box over the whole lot), so a
+//              box inside it is not inside the stuff. There `in` is neither asserted nor vetoed.
 //   over       A's bottom above B's top by more than contact_tolerance and at most over_max_gap,
 //              with footprint overlap.
 //   beside     footprints at most beside_max_gap apart and not stacked (little footprint
@@ -38,6 +43,7 @@
 // is not a PSG predicate; it is the inverse of over and is not emitted.
 
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -51,6 +57,8 @@ struct GeometricRelationConfig {
   double min_support_overlap = 0.3;
   double in_min_containment = 0.8;
   double in_min_container_ratio = 1.2;  // B's extent over A's, per horizontal axis, for `in`
+  // Stuff classes that can hold things (`in`); names not in the label space are ignored.
+  std::vector<std::string> in_stuff_containers{"shelf", "cabinet-merged"};
   double over_max_gap_m = 2.0;
   double beside_max_gap_m = 0.6;
   double beside_max_extent_ratio = 6.0;
@@ -90,6 +98,7 @@ class GeometricRelations {
  private:
   GeometricRelationConfig config_;
   std::optional<PredicateId> on_, in_, over_, beside_, front_;
+  std::vector<bool> can_hold_;  // per class: may be the container of `in`
 };
 
 // Horizontal (x/y) gap between two boxes, 0 when the footprints overlap.
