@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "cmd_search_options.hpp"
 #include "command.hpp"
 #include "g2n/experiments/search_bench.hpp"
 #include "g2n/experiments/search_episode.hpp"
@@ -29,6 +30,7 @@ struct SearchOptions {
   std::string cassette_mode = "auto";
   double max_time_s = 900.0;
   bool quiet = false;
+  g2n::cli::SearchEpisodeFlags episode;
 };
 
 int runSearch(const SearchOptions& o) {
@@ -38,12 +40,13 @@ int runSearch(const SearchOptions& o) {
   if (o.planner != "heuristic" && o.planner != "llm") {
     throw std::invalid_argument("--planner: must be heuristic or llm, got '" + o.planner + "'");
   }
+  o.episode.validate();
   experiments::ScenarioOptions so;
   so.world = o.world;
   so.seed = o.seed;
   so.target_class = o.target;
   const auto scenario = experiments::makeSearchScenario(so);
-  experiments::SearchEpisodeConfig cfg;
+  experiments::SearchEpisodeConfig cfg = o.episode.config;
   cfg.use_relations = o.relations == "on";
   cfg.max_time_s = o.max_time_s;
 
@@ -133,6 +136,7 @@ const bool registered = g2n::cli::registerCommand(
       sub.add_option("--llm-cassette-mode", o->cassette_mode, "replay | record | auto");
       sub.add_option("--max-time", o->max_time_s, "Give up after this much search time (s)");
       sub.add_flag("--quiet", o->quiet, "No scenario line on stderr");
+      o->episode.add(sub);
       return [o] { return runSearch(*o); };
     });
 

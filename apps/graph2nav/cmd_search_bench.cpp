@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "cmd_search_options.hpp"
 #include "command.hpp"
 #include "g2n/experiments/search_bench.hpp"
 #include "g2n/io/atomic_file.hpp"
@@ -26,6 +27,7 @@ struct BenchOptions {
   int threads = 0;
   double max_time_s = 900.0;
   std::size_t picture_episode = 0;  // 0: the episode with the median reduction
+  g2n::cli::SearchEpisodeFlags episode;
 };
 
 int runBench(const BenchOptions& o) {
@@ -35,6 +37,8 @@ int runBench(const BenchOptions& o) {
   bo.seed = o.seed;
   bo.target_class = o.target;
   bo.threads = o.threads;
+  o.episode.validate();
+  bo.episode = o.episode.config;
   bo.episode.max_time_s = o.max_time_s;
   bo.validate();
   if (o.picture_episode > o.episodes) {
@@ -98,6 +102,7 @@ const bool registered = g2n::cli::registerCommand(
       sub.add_option("--max-time", o->max_time_s, "Give up an episode after this search time (s)");
       sub.add_option("--picture", o->picture_episode,
                      "Episode drawn in paths.svg (default: median)");
+      o->episode.add(sub);
       return [o] { return runBench(*o); };
     });
 

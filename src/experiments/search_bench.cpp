@@ -37,6 +37,7 @@ SearchModeSummary summarizeMode(const std::vector<const SearchEpisodeResult*>& r
   SearchModeSummary m;
   if (rs.empty()) return m;
   std::vector<double> times;
+  double sighting_sum = 0.0;
   for (const auto* r : rs) {
     m.success_rate += r->success ? 1.0 : 0.0;
     times.push_back(r->time_s);
@@ -45,7 +46,17 @@ SearchModeSummary summarizeMode(const std::vector<const SearchEpisodeResult*>& r
     m.mean_keyframes += static_cast<double>(r->keyframes);
     m.mean_plans += static_cast<double>(r->plans);
     m.mean_llm_latency_s += r->llm_latency_s;
+    if (r->first_sighting_s >= 0) {
+      sighting_sum += r->first_sighting_s;
+      ++m.sightings;
+    }
+    m.context.plans += r->context.plans;
+    m.context.anchor_mapped += r->context.anchor_mapped;
+    m.context.context_nearby += r->context.context_nearby;
+    m.context.context_related += r->context.context_related;
+    m.context.anchor_first += r->context.anchor_first;
   }
+  m.mean_first_sighting_s = m.sightings ? sighting_sum / static_cast<double>(m.sightings) : -1.0;
   const double n = static_cast<double>(rs.size());
   m.success_rate /= n;
   m.mean_time_s /= n;
@@ -215,6 +226,12 @@ nlohmann::json toJson(const SearchEpisodeResult& r) {
                       {"relations_in_graph", r.relations_in_graph},
                       {"found_by", r.found_by},
                       {"first_sighting_s", r.first_sighting_s},
+                      {"context",
+                       {{"plans", r.context.plans},
+                        {"anchor_mapped", r.context.anchor_mapped},
+                        {"context_nearby", r.context.context_nearby},
+                        {"context_related", r.context.context_related},
+                        {"anchor_first", r.context.anchor_first}}},
                       {"sim_wall_s", r.sim_wall_s},
                       {"pipeline_wall_s", r.pipeline_wall_s}};
   return j;
@@ -222,13 +239,24 @@ nlohmann::json toJson(const SearchEpisodeResult& r) {
 
 namespace {
 nlohmann::json modeJson(const SearchModeSummary& m) {
+  auto share = [&](std::size_t n) {
+    return m.context.plans ? static_cast<double>(n) / static_cast<double>(m.context.plans) : 0.0;
+  };
   return {{"success_rate", m.success_rate},
           {"mean_time_s", m.mean_time_s},
           {"median_time_s", m.median_time_s},
           {"mean_path_m", m.mean_path_m},
           {"mean_keyframes", m.mean_keyframes},
           {"mean_plans", m.mean_plans},
-          {"mean_llm_latency_s", m.mean_llm_latency_s}};
+          {"mean_llm_latency_s", m.mean_llm_latency_s},
+          {"sightings", m.sightings},
+          {"mean_first_sighting_s", m.mean_first_sighting_s},
+          {"context",
+           {{"plans", m.context.plans},
+            {"anchor_mapped", share(m.context.anchor_mapped)},
+            {"context_nearby", share(m.context.context_nearby)},
+            {"context_related", share(m.context.context_related)},
+            {"anchor_first", share(m.context.anchor_first)}}}};
 }
 }  // namespace
 

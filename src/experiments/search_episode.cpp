@@ -35,6 +35,7 @@ void SearchEpisodeConfig::validate() const {
   if (!(view_range_m > 0)) bad("view_range_m", "must be > 0");
   if (!(voxel_size_m > 0)) bad("voxel_size_m", "must be > 0");
   if (pixel_stride < 1) bad("pixel_stride", "must be >= 1");
+  if (min_voxels < 1) bad("min_voxels", "must be >= 1");
   heuristic.validate();
 }
 
@@ -90,7 +91,8 @@ class Episode {
         T_base_camera_(sim::baseToCamera(c.camera_height_m, c.camera_pitch_deg)),
         target_class_id_(LabelSpace::psg().requireClass(s.target_class)),
         planner_(planner),
-        context_(contextPlanner(c)) {
+        context_(contextPlanner(c)),
+        truth_context_(contextPlanner(c, true)) {
     const auto& occ = *s.occupancy;
     nav_ = planning::NavGrid(occ.origin(), occ.resolution(), occ.width(), occ.height());
     obstacle_.assign(static_cast<std::size_t>(occ.width()) * occ.height(), 0);
@@ -173,9 +175,10 @@ class Episode {
   }
 
  private:
-  static planning::HeuristicPlanner contextPlanner(const SearchEpisodeConfig& c) {
+  static planning::HeuristicPlanner contextPlanner(const SearchEpisodeConfig& c,
+                                                   bool relations = false) {
     planning::HeuristicPlannerConfig hc = c.heuristic;
-    hc.use_relations = c.use_relations;
+    hc.use_relations = relations || c.use_relations;
     return planning::HeuristicPlanner(hc, planning::PriorTable::defaults());
   }
   static SensorRig makeRig(const PinholeIntrinsics& k) {
@@ -190,6 +193,12 @@ class Episode {
     p.projector.pixel_stride = c.pixel_stride;
     p.graph.min_observations = c.min_observations;
     p.objects.min_voxels = c.min_voxels;
+    if (c.context_min_voxels > 0) {
+      const auto& priors = planning::PriorTable::defaults();
+      for (const auto& target : priors.targets())
+        for (const auto& [cls, boost] : priors.context(target))
+          p.objects.min_voxels_by_class[cls] = c.context_min_voxels;
+    }
     p.region_interval = c.region_interval;
     p.graph.geometry_only_predicates = c.geometry_only_predicates;
     return p;
@@ -510,7 +519,73 @@ class Episode {
     log(buf);
     for (const auto& n : out.notes) log("  planner: " + n);
     logGraph();
+    noteContext(out.plan);
     return std::move(out.plan);
+  }
+
+  // The graph object over the true anchor's footprint (nearest its centre), for diagnostics.
+  const ObjectNode* anchorInGraph() const {
+    const auto* a = s_.world->find(s_.anchor_instance);
+    if (!a) return nullptr;
+    const ObjectNode* best = nullptr;
+    double best_d = 1e9;
+    for (const auto& [id, o] : g2n_.graph().objects()) {
+      if (!o.is_large || o.class_name != s_.anchor_class) continue;
+      if (footprintDistance(a->gt.aabb, o.centroid.head<2>()) > 0.3) continue;
+      const double d = (o.centroid.head<2>() - a->gt.centroid.head<2>()).norm();
+      if (d < best_d) best_d = d, best = &o;
+    }
+    return best;
+  }
+  static double footprintDistance(const Aabb& box, const Vec2& p) {
+    const double dx = std::max({box.min.x() - p.x(), 0.0, p.x() - box.max.x()});
+    const double dy = std::max({box.min.y() - p.y(), 0.0, p.y() - box.max.y()});
+    return std::hypot(dx, dy);
+  }
+
+  // Ground truth, for the log and the diagnostics only: does this plan know the true anchor and
+  // its context, and does it go there first?
+  void noteContext(const planning::Plan& plan) {
+    std::size_t first_nav = 0;
+    while (first_nav < plan.steps.size() &&
+           (plan.steps[first_nav].action != PlanAction::kNavigate || !plan.steps[first_nav].target))
+      ++first_nav;
+    const auto first = first_nav < plan.steps.size() ? stopObjects(plan, first_nav)
+                                                     : std::vector<const ObjectNode*>{};
+    if (found_ || (!first.empty() && first.front()->class_name == s_.target_class)) return;
+    const auto* truth = s_.world->find(s_.anchor_instance);
+    if (!truth) return;
+    auto boosts = [&](const std::string& cls) {
+      return planning::PriorTable::defaults().contextBoost(s_.target_class, cls) > 0 &&
+             std::binary_search(s_.anchor_context.begin(), s_.anchor_context.end(), cls);
+    };
+    auto& k = r_.context;
+    ++k.plans;
+    std::set<std::string> nearby, related;
+    for (const auto& [id, o] : g2n_.graph().objects())
+      if (!o.is_large && boosts(o.class_name) &&
+          footprintDistance(truth->gt.aabb, o.centroid.head<2>()) <= 1.5)
+        nearby.insert(o.class_name);
+    const ObjectNode* anchor = anchorInGraph();
+    bool is_first = false;
+    if (anchor) {
+      ++k.anchor_mapped;
+      for (const auto& c : truth_context_.contextClassesOf(g2n_.graph(), anchor->id))
+        if (boosts(c)) related.insert(c);
+      for (const ObjectNode* o : first)
+        is_first = is_first || o->id == anchor->id || truth_context_.sameObject(*o, *anchor);
+    }
+    k.context_nearby += nearby.empty() ? 0 : 1;
+    k.context_related += related.empty() ? 0 : 1;
+    k.anchor_first += is_first ? 1 : 0;
+    auto list = [](const std::set<std::string>& v) {
+      std::string out;
+      for (const auto& c : v) out += (out.empty() ? "" : ", ") + c;
+      return out.empty() ? std::string("none") : out;
+    };
+    log("  (truth) anchor " + (anchor ? anchor->name : std::string("not mapped")) +
+        "; its context in the graph nearby: " + list(nearby) + "; related to it: " + list(related) +
+        "; first stop " + (is_first ? "is" : "is not") + " the anchor");
   }
 
   // The graph the plan saw: small objects and relations (what the relations mode can use).
@@ -764,7 +839,8 @@ class Episode {
   std::set<ObjectId> inspected_;
   std::vector<std::pair<std::string, Vec2>> inspected_xy_;
   std::set<ObjectId> planned_large_;
-  planning::HeuristicPlanner context_;  // reads the relational context for the replan check
+  planning::HeuristicPlanner context_;        // reads the relational context for the replan check
+  planning::HeuristicPlanner truth_context_;  // relations on: the diagnostics' context reader
   std::map<ObjectId, double> planned_context_;
   SearchEpisodeResult r_;
 };

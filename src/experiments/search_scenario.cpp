@@ -212,6 +212,7 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
     const std::size_t k = pick(rng);
     // Copied: placeObject grows world->objects, which would leave a pointer into it dangling.
     const std::string anchor_class = world->find(anchors[k])->gt.class_name;
+    std::vector<std::string> context = contextClasses(*world, *world->find(anchors[k]));
     std::string place = "beside";
     for (const auto& e : priors.entries(s.target_class)) {
       if (e.anchor_class == anchor_class) place = e.place;
@@ -222,6 +223,7 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
       s.anchor_instance = anchors[k];
       s.anchor_class = anchor_class;
       s.placement = place;
+      s.anchor_context = std::move(context);
       placed = true;
     } catch (const std::runtime_error&) {
       weights[k] = 0.0;  // no room there: try another anchor

@@ -96,5 +96,39 @@ TEST(SearchCli, LlmPlannerWithoutServerSaysHowToConfigure) {
   EXPECT_NE(c.stderr_text.find("c.jsonl"), std::string::npos) << c.stderr_text;
 }
 
+TEST(SearchCli, EpisodeFlagsNameTheFlagOnBadValues) {
+  // Both commands share the flags (cmd_search_options.hpp); each start of the CLI costs ~1 s here.
+  const std::pair<const char*, const char*> cases[] = {
+      {"search --voxel-size 0", "--voxel-size"},
+      {"search-bench --episodes 1 --pixel-stride 0", "--pixel-stride"},
+      {"search --min-voxels 0", "--min-voxels"},
+      {"search-bench --episodes 1 --order zigzag", "--order"},
+      {"search --tour-size 20", "--tour-size"},
+      {"search --group-look-fraction 1.5", "--group-look-fraction"},
+      {"search-bench --episodes 1 --group-inspect-range -1", "--group-inspect-range"},
+  };
+  for (const auto& [args, flag] : cases) {
+    const auto r = test::runCli(args);
+    EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_NE(r.stderr_text.find(flag), std::string::npos) << args << ": " << r.stderr_text;
+  }
+  const auto r = test::runCli("search --context-min-voxels many");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.stderr_text.find("--context-min-voxels"), std::string::npos) << r.stderr_text;
+}
+
+// The flags reach the episode: a coarser map and a tour order change what the episode does.
+TEST(SearchCli, EpisodeFlagsChangeTheEpisode) {
+  test::TempDir a, b;
+  auto r = test::runCli("search --world lab --seed 5 --quiet --out " + a.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  r = test::runCli(
+      "search --world lab --seed 5 --quiet --voxel-size 0.2 --order tour "
+      "--context-min-voxels 2 --out " +
+      b.path().string());
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.stderr_text;
+  EXPECT_NE(slurp(a / "log.txt"), slurp(b / "log.txt"));
+}
+
 }  // namespace
 }  // namespace g2n

@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
+#include <sstream>
 
 #include "g2n/experiments/search_episode.hpp"
 #include "g2n/experiments/search_scenario.hpp"
+#include "g2n/planning/prior_table.hpp"
 #include "g2n/sim/simulate.hpp"
 
 namespace {
@@ -223,6 +226,91 @@ TEST(SearchEpisode, GroupInspectRangeIsValidated) {
     FAIL() << "accepted a negative group_inspect_range_m";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("group_inspect_range_m"), std::string::npos) << e.what();
+  }
+}
+
+std::size_t linesWith(const std::vector<std::string>& log, const std::string& text) {
+  std::size_t n = 0;
+  for (const auto& line : log) n += line.find(text) != std::string::npos ? 1 : 0;
+  return n;
+}
+
+// The context diagnostics count what each plan knew, one "(truth) anchor" line per counted plan;
+// the counts agree with those lines, and what is related to the anchor needs the anchor mapped.
+TEST(SearchEpisode, ContextDiagnosticsAgreeWithTheLog) {
+  std::size_t related = 0;
+  for (const std::uint64_t seed : {5001u, 5003u}) {
+    ScenarioOptions o;
+    o.world = "lab";
+    o.seed = seed;
+    const auto s = makeSearchScenario(o);
+    for (const bool relations : {false, true}) {
+      SearchEpisodeConfig c;
+      c.use_relations = relations;
+      const auto r = runSearchEpisode(s, c);
+      const auto& k = r.context;
+      const std::string where = "seed " + std::to_string(seed) + (relations ? " on" : " off");
+      EXPECT_EQ(linesWith(r.log, "(truth) anchor "), k.plans) << where;
+      EXPECT_EQ(linesWith(r.log, "(truth) anchor not mapped"), k.plans - k.anchor_mapped) << where;
+      EXPECT_EQ(linesWith(r.log, "related to it: none"), k.plans - k.context_related) << where;
+      EXPECT_EQ(linesWith(r.log, "nearby: none"), k.plans - k.context_nearby) << where;
+      EXPECT_EQ(linesWith(r.log, "first stop is the anchor"), k.anchor_first) << where;
+      EXPECT_LE(k.context_related, k.anchor_mapped) << where;
+      EXPECT_LE(k.anchor_first, k.anchor_mapped) << where;
+      EXPECT_LE(k.plans, r.plans) << where;
+      related += k.context_related;
+    }
+  }
+  EXPECT_GE(related, 1u);
+}
+
+// Names of the small objects of the prior table's context classes that any plan's graph held
+// (graph names are the class with '_' for ' ', then '_' and a number).
+std::set<std::string> contextObjectsInLog(const std::vector<std::string>& log) {
+  std::vector<std::string> prefixes;
+  const auto& priors = planning::PriorTable::defaults();
+  for (const auto& target : priors.targets()) {
+    for (const auto& [cls, boost] : priors.context(target)) {
+      std::string p = cls + "_";
+      std::replace(p.begin(), p.end(), ' ', '_');
+      prefixes.push_back(p);
+    }
+  }
+  std::set<std::string> out;
+  const std::string key = "graph: small objects: ";
+  for (const auto& line : log) {
+    const auto at = line.find(key);
+    if (at == std::string::npos) continue;
+    std::stringstream names(line.substr(at + key.size()));
+    for (std::string name; std::getline(names, name, ',');) {
+      if (!name.empty() && name.front() == ' ') name.erase(0, 1);
+      for (const auto& p : prefixes)
+        if (name.rfind(p, 0) == 0 &&
+            name.find_first_not_of("0123456789", p.size()) == std::string::npos)
+          out.insert(name);
+    }
+  }
+  return out;
+}
+
+// context_min_voxels lets small context objects (a keyboard, a cup: a few voxels of the 0.1 m
+// map) into the episode's graph; the default leaves the graph as it was.
+TEST(SearchEpisode, ContextMinVoxelsMapsSmallContextObjects) {
+  ScenarioOptions o;
+  o.world = "lab";
+  o.seed = 5015;
+  const auto s = makeSearchScenario(o);
+  SearchEpisodeConfig c;
+  const auto plain = contextObjectsInLog(runSearchEpisode(s, c).log);
+  c.context_min_voxels = 2;
+  const auto small = contextObjectsInLog(runSearchEpisode(s, c).log);
+  EXPECT_GT(small.size(), plain.size());
+  c.min_voxels = 0;
+  try {
+    c.validate();
+    FAIL() << "accepted min_voxels 0";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("min_voxels"), std::string::npos) << e.what();
   }
 }
 

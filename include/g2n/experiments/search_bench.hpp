@@ -43,6 +43,10 @@ struct SearchModeSummary {
   double mean_keyframes = 0.0;
   double mean_plans = 0.0;
   double mean_llm_latency_s = 0.0;
+  double mean_first_sighting_s = -1.0;  // over the episodes with a sighting (-1: none)
+  std::size_t sightings = 0;            // episodes in which the target was mapped
+  // SearchEpisodeResult::ContextStats summed over the episodes (shares = field / plans).
+  SearchEpisodeResult::ContextStats context;
 };
 
 struct SearchBenchReport {

@@ -58,6 +58,10 @@ struct SearchEpisodeConfig {
   int pixel_stride = 2;
   std::uint32_t min_observations = 3;
   std::size_t min_voxels = 10;
+  // Objects of the prior table's context classes (cups, laptops, keyboards …: what the relations
+  // planner's context reads) need only this many voxels (0: min_voxels like every class). A cup is
+  // 1–5 voxels of the 0.1 m map.
+  std::size_t context_min_voxels = 0;
   std::size_t region_interval = 0;  // pipeline regions only when the planner needs them
   // Predicates the pipeline also takes from the 3D map's geometry when no 2D vote names the pair
   // (GraphBuilderConfig::geometry_only_predicates; its default is on, in). The search episodes
@@ -99,6 +103,20 @@ struct SearchEpisodeResult {
   // Search time when an object of the target class first entered the graph (-1: never); from
   // then on the robot drives to it.
   double first_sighting_s = -1.0;
+  // Ground-truth diagnostics of what the plans knew (they decide nothing). Counted over the plans
+  // made while the target was neither found nor mapped: the graph holds the true anchor (an object
+  // of its class over its footprint); small objects of the anchor's true context classes that
+  // boost this target are in the graph near it (within 1.5 m of its footprint); such a class is
+  // related to it (what the relations planner's context reads, measured in both modes); the
+  // plan's first stop covers it.
+  struct ContextStats {
+    std::size_t plans = 0;
+    std::size_t anchor_mapped = 0;
+    std::size_t context_nearby = 0;
+    std::size_t context_related = 0;
+    std::size_t anchor_first = 0;
+  };
+  ContextStats context;
   std::vector<TrajectoryPoint> trajectory;
   std::vector<std::string> log;  // one line per decision
 };

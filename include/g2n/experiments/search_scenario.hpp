@@ -37,6 +37,9 @@ struct SearchScenario {
   std::uint64_t anchor_instance = 0;  // the large object it was placed next to
   std::string anchor_class;
   std::string placement;  // on | beside | in front of
+  // The anchor's relational context in the world's ground truth (small classes related to it or
+  // its relation group, sorted): what the placement's context factor used. For diagnostics only.
+  std::vector<std::string> anchor_context;
   Vec2 start_xy = Vec2::Zero();
   double start_yaw = 0.0;
   std::size_t large_objects = 0;
