@@ -55,8 +55,11 @@ SearchModeSummary summarizeMode(const std::vector<const SearchEpisodeResult*>& r
     m.context.context_nearby += r->context.context_nearby;
     m.context.context_related += r->context.context_related;
     m.context.anchor_first += r->context.anchor_first;
+    m.context_objects += r->context_objects;
+    m.context_objects_true += r->context_objects_true;
   }
   m.mean_first_sighting_s = m.sightings ? sighting_sum / static_cast<double>(m.sightings) : -1.0;
+  m.n = rs.size();
   const double n = static_cast<double>(rs.size());
   m.success_rate /= n;
   m.mean_time_s /= n;
@@ -232,6 +235,8 @@ nlohmann::json toJson(const SearchEpisodeResult& r) {
                         {"context_nearby", r.context.context_nearby},
                         {"context_related", r.context.context_related},
                         {"anchor_first", r.context.anchor_first}}},
+                      {"context_objects", r.context_objects},
+                      {"context_objects_true", r.context_objects_true},
                       {"sim_wall_s", r.sim_wall_s},
                       {"pipeline_wall_s", r.pipeline_wall_s}};
   return j;
@@ -242,21 +247,27 @@ nlohmann::json modeJson(const SearchModeSummary& m) {
   auto share = [&](std::size_t n) {
     return m.context.plans ? static_cast<double>(n) / static_cast<double>(m.context.plans) : 0.0;
   };
-  return {{"success_rate", m.success_rate},
-          {"mean_time_s", m.mean_time_s},
-          {"median_time_s", m.median_time_s},
-          {"mean_path_m", m.mean_path_m},
-          {"mean_keyframes", m.mean_keyframes},
-          {"mean_plans", m.mean_plans},
-          {"mean_llm_latency_s", m.mean_llm_latency_s},
-          {"sightings", m.sightings},
-          {"mean_first_sighting_s", m.mean_first_sighting_s},
-          {"context",
-           {{"plans", m.context.plans},
-            {"anchor_mapped", share(m.context.anchor_mapped)},
-            {"context_nearby", share(m.context.context_nearby)},
-            {"context_related", share(m.context.context_related)},
-            {"anchor_first", share(m.context.anchor_first)}}}};
+  return {
+      {"success_rate", m.success_rate},
+      {"mean_time_s", m.mean_time_s},
+      {"median_time_s", m.median_time_s},
+      {"mean_path_m", m.mean_path_m},
+      {"mean_keyframes", m.mean_keyframes},
+      {"mean_plans", m.mean_plans},
+      {"mean_llm_latency_s", m.mean_llm_latency_s},
+      {"sightings", m.sightings},
+      {"mean_first_sighting_s", m.mean_first_sighting_s},
+      {"context",
+       {{"plans", m.context.plans},
+        {"anchor_mapped", share(m.context.anchor_mapped)},
+        {"context_nearby", share(m.context.context_nearby)},
+        {"context_related", share(m.context.context_related)},
+        {"anchor_first", share(m.context.anchor_first)}}},
+      {"context_objects_per_episode",
+       static_cast<double>(m.context_objects) / static_cast<double>(std::max<std::size_t>(1, m.n))},
+      {"context_object_precision", m.context_objects ? static_cast<double>(m.context_objects_true) /
+                                                           static_cast<double>(m.context_objects)
+                                                     : 0.0}};
 }
 }  // namespace
 

@@ -165,6 +165,7 @@ class Episode {
     for (const auto& [id, o] : g2n_.graph().objects())
       r_.large_objects_in_graph += o.is_large ? 1 : 0;
     r_.relations_in_graph = g2n_.graph().relations().size();
+    countContextObjects();
     point(found_ ? "found" : "end");
     std::snprintf(buf, sizeof buf,
                   "%s after %.1f s (motion %.1f, look %.1f, planning %.1f), %zu keyframes",
@@ -521,6 +522,23 @@ class Episode {
     logGraph();
     noteContext(out.plan);
     return std::move(out.plan);
+  }
+
+  void countContextObjects() {
+    const auto& priors = planning::PriorTable::defaults();
+    std::set<std::string> classes;
+    for (const auto& target : priors.targets())
+      for (const auto& [cls, boost] : priors.context(target)) classes.insert(cls);
+    for (const auto& [id, o] : g2n_.graph().objects()) {
+      if (o.is_large || !classes.count(o.class_name)) continue;
+      ++r_.context_objects;
+      for (const auto& w : s_.world->objects) {
+        if (w.gt.class_name == o.class_name && (w.gt.centroid - o.centroid).norm() <= 0.5) {
+          ++r_.context_objects_true;
+          break;
+        }
+      }
+    }
   }
 
   // The graph object over the true anchor's footprint (nearest its centre), for diagnostics.

@@ -258,6 +258,7 @@ TEST(SearchEpisode, ContextDiagnosticsAgreeWithTheLog) {
       EXPECT_LE(k.context_related, k.anchor_mapped) << where;
       EXPECT_LE(k.anchor_first, k.anchor_mapped) << where;
       EXPECT_LE(k.plans, r.plans) << where;
+      EXPECT_LE(r.context_objects_true, r.context_objects) << where;
       related += k.context_related;
     }
   }
@@ -303,8 +304,12 @@ TEST(SearchEpisode, ContextMinVoxelsMapsSmallContextObjects) {
   SearchEpisodeConfig c;
   const auto plain = contextObjectsInLog(runSearchEpisode(s, c).log);
   c.context_min_voxels = 2;
-  const auto small = contextObjectsInLog(runSearchEpisode(s, c).log);
+  const auto r = runSearchEpisode(s, c);
+  const auto small = contextObjectsInLog(r.log);
   EXPECT_GT(small.size(), plain.size());
+  // The final graph's context objects are counted, and most have a true object beside them.
+  EXPECT_GE(r.context_objects, 1u);
+  EXPECT_GE(2 * r.context_objects_true, r.context_objects);
   c.min_voxels = 0;
   try {
     c.validate();

@@ -47,6 +47,8 @@ struct SearchModeSummary {
   std::size_t sightings = 0;            // episodes in which the target was mapped
   // SearchEpisodeResult::ContextStats summed over the episodes (shares = field / plans).
   SearchEpisodeResult::ContextStats context;
+  std::size_t context_objects = 0, context_objects_true = 0;  // summed over the episodes
+  std::size_t n = 0;                                          // episodes
 };
 
 struct SearchBenchReport {

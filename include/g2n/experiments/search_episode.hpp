@@ -117,6 +117,10 @@ struct SearchEpisodeResult {
     std::size_t anchor_first = 0;
   };
   ContextStats context;
+  // Small objects of the prior table's context classes in the final graph, and those with a true
+  // object of their class within 0.5 m (their precision; ground truth, diagnostics only).
+  std::size_t context_objects = 0;
+  std::size_t context_objects_true = 0;
   std::vector<TrajectoryPoint> trajectory;
   std::vector<std::string> log;  // one line per decision
 };
