@@ -257,14 +257,37 @@ std::set<KeyframeId> GraphBuilder::keyframesOf(const std::vector<ObjectId>& obje
 
 void GraphBuilder::reassociate(const std::set<KeyframeId>& ids, const ObjectIndex& index,
                                std::set<ObjectId>* touched) {
+  std::vector<std::optional<ObjectId>> old_objects, new_objects;
+  std::vector<ObjectId> old_visible;
   for (const auto id : ids) {
     auto it = records_.find(id);
     if (it == records_.end()) continue;
-    if (touched) touched->insert(it->second.visible.begin(), it->second.visible.end());
-    contribute(it->second, -1);
-    associate(it->second, index);
-    contribute(it->second, +1);
-    if (touched) touched->insert(it->second.visible.begin(), it->second.visible.end());
+    KeyframeRecord& r = it->second;
+    if (touched) touched->insert(r.visible.begin(), r.visible.end());
+    // The evidence a record contributes depends only on its segments' objects (and its fixed
+    // relations): when re-association leaves them as they were, taking the evidence out and
+    // putting it back is a no-op, so it is skipped (most re-associations of a long run).
+    old_objects.resize(r.segments.size());
+    for (std::size_t i = 0; i < r.segments.size(); ++i) old_objects[i] = r.segments[i].object;
+    old_visible = r.visible;
+    associate(r, index);
+    bool same = r.visible == old_visible;
+    for (std::size_t i = 0; same && i < r.segments.size(); ++i) {
+      same = r.segments[i].object == old_objects[i];
+    }
+    if (!same) {
+      new_objects.resize(r.segments.size());
+      for (std::size_t i = 0; i < r.segments.size(); ++i) {
+        new_objects[i] = r.segments[i].object;
+        r.segments[i].object = old_objects[i];
+      }
+      r.visible.swap(old_visible);
+      contribute(r, -1);
+      for (std::size_t i = 0; i < r.segments.size(); ++i) r.segments[i].object = new_objects[i];
+      r.visible.swap(old_visible);
+      contribute(r, +1);
+    }
+    if (touched) touched->insert(r.visible.begin(), r.visible.end());
     ++stats_.reassociated_keyframes;
   }
 }

@@ -208,6 +208,16 @@ std::size_t clusterSorted(const std::vector<R>& vox, int tol, bool split,
 // Sorted union of two sorted id lists.
 void mergeInto(std::vector<KeyframeId>& into, const std::vector<KeyframeId>& more) {
   if (more.empty()) return;
+  // Appending newer keyframes (the usual case) needs no copy of a list that grows with the run.
+  if (into.empty() || more.front() > into.back()) {
+    into.insert(into.end(), more.begin(), more.end());
+    return;
+  }
+  if (more.size() == 1) {
+    const auto at = std::lower_bound(into.begin(), into.end(), more.front());
+    if (at == into.end() || *at != more.front()) into.insert(at, more.front());
+    return;
+  }
   std::vector<KeyframeId> out;
   out.reserve(into.size() + more.size());
   std::set_union(into.begin(), into.end(), more.begin(), more.end(), std::back_inserter(out));
@@ -688,14 +698,17 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // 2. Cut flags. An edge's state depends on its split count and on both ends (class, keyframe
   // count), all of which change only at dirty voxels; so only ends of edges with a dirty end can
   // change their flag. Their new flag is the OR over all their edges.
+  // The edges are found from their ends (the map indexes the voxels that end an edge), not by a
+  // walk over every edge of the map: that walk grew with the map.
   resetScratch(cut_candidates_, 64);
   if (config_.split_instances && map.numSplitEdges() > 0) {
-    map.forEachSplitEdge([&](const VoxelKey& a, const VoxelKey& b, std::uint32_t) {
-      const std::uint64_t pa = PackedVoxelKey::pack(a), pb = PackedVoxelKey::pack(b);
-      if (dirty_index_.find(pa) == nullptr && dirty_index_.find(pb) == nullptr) return;
-      cut_candidates_.findOrInsert(pa);
-      cut_candidates_.findOrInsert(pb);
-    });
+    for (const DirtyRecord& r : dirty_) {
+      map.forEachSplitEdgeOf(PackedVoxelKey::unpack(r.rec.key),
+                             [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t) {
+                               cut_candidates_.findOrInsert(PackedVoxelKey::pack(a));
+                               cut_candidates_.findOrInsert(PackedVoxelKey::pack(b));
+                             });
+    }
     if (!cut_candidates_.empty()) {
       // Class and keyframe count of a voxel now; false when it takes no part.
       auto current = [&](std::uint64_t k, std::uint16_t& cls, std::uint32_t& kf) {
@@ -712,7 +725,8 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
         kf = st->keyframes;
         return true;
       };
-      map.forEachSplitEdge([&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
+      // Every edge with a candidate end (visited once from each such end: the flags are ORs).
+      auto edge = [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
         if (count < config_.min_split_keyframes) return;
         const std::uint64_t pa = PackedVoxelKey::pack(a), pb = PackedVoxelKey::pack(b);
         std::uint8_t* ca = cut_candidates_.find(pa);
@@ -724,7 +738,12 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
         if (static_cast<double>(count) < config_.split_fraction * std::min(kf_a, kf_b)) return;
         if (ca) *ca = 1;
         if (cb) *cb = 1;
-      });
+      };
+      std::vector<std::uint64_t> candidates;
+      candidates.reserve(cut_candidates_.size());
+      cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t) { candidates.push_back(k); });
+      for (const std::uint64_t k : candidates)
+        map.forEachSplitEdgeOf(PackedVoxelKey::unpack(k), edge);
     }
   }
   auto newCut = [&](std::uint64_t k, bool is_dirty, std::uint8_t cached) -> std::uint8_t {
@@ -845,8 +864,13 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   const double s = map.voxelSize();
   for (auto& [id, grew] : touched) {
     Object3D& obj = objects_.at(id);
-    const Object3D before = obj;
+    // What decides "updated" (the voxels do not change here: no copy of them).
+    const double confidence_before = obj.confidence;
+    const Vec3 centroid_before = obj.centroid;
+    std::vector<KeyframeId> keyframes_before;
+    const std::size_t num_keyframes_before = obj.keyframes.size();
     if (exact_keyframes) {
+      keyframes_before.swap(obj.keyframes);
       obj.keyframes = map.keyframesObserving(obj.voxels);
     } else if (!grew.empty()) {
       // Only keyframes added since the last update can have raised a count.
@@ -858,8 +882,11 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
       }
     }
     finishObject(obj, sums_.at(id), s);
-    if (obj.confidence != before.confidence || obj.centroid != before.centroid ||
-        obj.keyframes != before.keyframes) {
+    // Without exact_keyframes the list only gains keyframes: changed iff it grew.
+    const bool keyframes_changed = exact_keyframes ? obj.keyframes != keyframes_before
+                                                   : obj.keyframes.size() != num_keyframes_before;
+    if (obj.confidence != confidence_before || obj.centroid != centroid_before ||
+        keyframes_changed) {
       result.updated.push_back(id);
     }
   }
@@ -891,8 +918,7 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   std::vector<std::uint32_t> comp_min;
   if (!min_voxels_of_class_.empty()) {
     comp_min.resize(num_comp);
-    for (std::size_t i = 0; i < n; ++i)
-      comp_min[comp_[i]] = min_voxels_of_class_[vox[i].class_id];
+    for (std::size_t i = 0; i < n; ++i) comp_min[comp_[i]] = min_voxels_of_class_[vox[i].class_id];
   }
   auto tooSmall = [&](std::size_t c) {
     return comp_size[c] < (comp_min.empty() ? config_.min_voxels : comp_min[c]);

@@ -53,46 +53,6 @@ std::string kfName(KeyframeId id) { return "keyframe " + std::to_string(id); }
                               ": score must be in [0, 1]");
 }
 
-// Sorts distinct packed keys inside the box [lo, hi] ascending, as std::sort would: LSD radix
-// sort (11-bit digits) of the keys repacked relative to lo, usually 2-3 passes instead of a
-// comparison sort (a keyframe footprint is tens of thousands of keys).
-template <typename Keys>
-void sortPackedKeys(Keys& keys, const VoxelKey& lo, const VoxelKey& hi, Keys& tmp) {
-  if (keys.size() < 64) {
-    std::sort(keys.begin(), keys.end());
-    return;
-  }
-  auto bitsFor = [](std::int32_t span) {
-    return static_cast<int>(std::bit_width(static_cast<std::uint32_t>(span)));
-  };
-  const int by = bitsFor(hi.y - lo.y), bz = bitsFor(hi.z - lo.z);
-  const int bits = bitsFor(hi.x - lo.x) + by + bz;
-  const std::uint64_t base = PackedVoxelKey::pack(lo);
-  constexpr std::uint64_t kField = (1ULL << 21) - 1;
-  // Every key is >= lo per axis, so the fields subtract without borrows.
-  auto compact = [&](std::uint64_t k) {
-    const std::uint64_t d = k - base;
-    return ((d >> 42) << (by + bz)) | (((d >> 21) & kField) << bz) | (d & kField);
-  };
-  for (auto& k : keys) k = compact(k);
-  constexpr int kDigitBits = 11;
-  constexpr std::size_t kBuckets = std::size_t{1} << kDigitBits;
-  std::array<std::uint32_t, kBuckets> offset{};
-  tmp.resize(keys.size());
-  for (int shift = 0; shift < bits; shift += kDigitBits) {
-    offset.fill(0);
-    for (const auto k : keys) ++offset[(k >> shift) & (kBuckets - 1)];
-    std::uint32_t sum = 0;
-    for (auto& o : offset) sum += std::exchange(o, sum);
-    for (const auto k : keys) tmp[offset[(k >> shift) & (kBuckets - 1)]++] = k;
-    keys.swap(tmp);
-  }
-  const std::uint64_t mz = (1ULL << bz) - 1, my = (1ULL << by) - 1;
-  for (auto& k : keys) {
-    k = base + (((k >> (by + bz)) << 42) | (((k >> bz) & my) << 21) | (k & mz));
-  }
-}
-
 // The 13 "forward" 26-neighbour offsets (lexicographically > 0): each unordered pair once.
 constexpr std::array<std::array<int, 3>, 13> kForwardOffsets = {{{0, 0, 1},
                                                                  {0, 1, -1},
@@ -220,6 +180,8 @@ std::uint32_t& SemanticVoxelMap::localSlot(std::uint64_t packed) const {
       *b = static_cast<std::uint32_t>(local_blocks_.size());
       local_blocks_.emplace_back();
       std::fill_n(local_blocks_.back().voxel, Table::kVoxelsPerBlock, kNone);
+      local_blocks_.back().key = block_key;
+      local_blocks_.back().mask = 0;
     }
     last_block_key_ = block_key;
     last_block_ = *b;
@@ -239,6 +201,9 @@ void SemanticVoxelMap::addToAggregate(AggregateCursor& cur, std::uint64_t key, s
   } else {
     std::uint32_t& slot = localSlot(key);
     if (slot == kNone) {
+      // localSlot() left last_block_ at the key's block.
+      local_blocks_[last_block_].mask |= std::uint64_t{1}
+                                         << VoxelBlockTable<VoxelData>::localOf(key);
       slot = static_cast<std::uint32_t>(local_voxels_.size());
       local_voxels_.push_back(
           LocalVoxel{key, static_cast<std::uint32_t>(local_contribs_.size()), 1});
@@ -553,7 +518,6 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
                                                         IntegrationStats& stats) const {
   KeyframeLog log;
   log.points = decltype(log.points)(ArenaAllocator<StoredPoint>(log_arena_));
-  log.voxels = decltype(log.voxels)(ArenaAllocator<std::uint64_t>(log_arena_));
   log.T_world_sensor = T_world_sensor;
   log.points.resize(cloud.points.size());
   const QuantaToVoxels qv = quantaToVoxels(T_world_sensor);
@@ -836,11 +800,21 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
       if (sj.class_id != si.class_id || sj.id == si.id) continue;
       const EdgeKey e{local_voxels_[i].key, np};  // key(i) < np: forward offsets
       if (sign > 0) {
-        ++split_edges_[e];
+        if (++split_edges_[e] == 1) {
+          ++*split_degree_.findOrInsert(e.a).first;
+          ++*split_degree_.findOrInsert(e.b).first;
+        }
       } else {
         auto it = split_edges_.find(e);
         if (it == split_edges_.end()) throw std::logic_error("voxel map: missing split edge");
-        if (--it->second == 0) split_edges_.erase(it);
+        if (--it->second == 0) {
+          split_edges_.erase(it);
+          for (const std::uint64_t end : {e.a, e.b}) {
+            std::uint32_t* degree = split_degree_.find(end);
+            if (degree == nullptr) throw std::logic_error("voxel map: split edge end not indexed");
+            if (--*degree == 0) split_degree_.erase(end);
+          }
+        }
       }
     }
   }
@@ -852,24 +826,7 @@ void SemanticVoxelMap::integrateLog(KeyframeLog& log, bool aggregated, std::size
     throw std::overflow_error("voxel map: a voxel's class weight would overflow 32 bits");
   }
   applySplitEvidence(log, +1);
-  // Re-integrations (loop closures) reuse the buffer; one that must grow gets a little slack,
-  // since a freed arena buffer is not reused until its whole chunk is free.
-  const std::size_t footprint = local_voxels_.size();
-  if (log.voxels.capacity() != 0 && footprint > log.voxels.capacity()) {
-    log.voxels.reserve(footprint + footprint / 16);
-  }
-  log.voxels.resize(footprint);
-  VoxelKey lo{PackedVoxelKey::kMax, PackedVoxelKey::kMax, PackedVoxelKey::kMax};
-  VoxelKey hi{PackedVoxelKey::kMin, PackedVoxelKey::kMin, PackedVoxelKey::kMin};
-  for (std::size_t i = 0; i < local_voxels_.size(); ++i) {
-    log.voxels[i] = local_voxels_[i].key;
-    const VoxelKey k = PackedVoxelKey::unpack(local_voxels_[i].key);
-    lo = VoxelKey{std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
-    hi = VoxelKey{std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
-  }
-  log.voxels_sorted = false;
-  log.voxel_min = lo;
-  log.voxel_max = hi;
+  addObservers(log);
   last_stats_.points_out_of_range += dropped;
   last_stats_.voxels_touched = local_voxels_.size();
 }
@@ -878,6 +835,58 @@ void SemanticVoxelMap::deintegrateLog(KeyframeLog& log) {
   aggregate(log, nullptr);
   applyAggregate(log, -1, local_voxels_.size());
   applySplitEvidence(log, -1);
+  removeObservers(log);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Observer index
+
+std::uint32_t SemanticVoxelMap::acquireObserverSlot(KeyframeId id) {
+  if (!free_slots_.empty()) {
+    const std::uint32_t slot = free_slots_.back();
+    free_slots_.pop_back();
+    slot_keyframe_[slot] = id;
+    return slot;
+  }
+  slot_generation_.push_back(0);
+  slot_keyframe_.push_back(id);
+  return static_cast<std::uint32_t>(slot_keyframe_.size() - 1);
+}
+
+void SemanticVoxelMap::releaseObserverSlot(std::uint32_t slot) {
+  ++slot_generation_[slot];  // any entry still listed under the slot is dead
+  free_slots_.push_back(slot);
+}
+
+void SemanticVoxelMap::addObservers(KeyframeLog& log) {
+  const std::uint32_t slot = log.observer_slot;
+  const std::uint32_t generation = slot_generation_[slot];
+  log.observer_blocks.clear();
+  log.observer_blocks.reserve(local_blocks_.size());
+  for (const LocalBlock& lb : local_blocks_) {
+    if (lb.mask == 0) continue;
+    auto [index, inserted] = observer_index_.findOrInsert(lb.key);
+    if (inserted) {
+      *index = static_cast<std::uint32_t>(observer_blocks_.size());
+      observer_blocks_.emplace_back();
+    }
+    BlockObservers& b = observer_blocks_[*index];
+    b.entries.push_back(ObserverEntry{slot, generation, lb.mask});
+    ++b.live;
+    log.observer_blocks.push_back(*index);
+  }
+}
+
+void SemanticVoxelMap::removeObservers(KeyframeLog& log) {
+  ++slot_generation_[log.observer_slot];
+  for (const std::uint32_t index : log.observer_blocks) {
+    BlockObservers& b = observer_blocks_[index];
+    --b.live;
+    if (b.entries.size() <= 2 * static_cast<std::size_t>(b.live) + 4) continue;
+    std::erase_if(b.entries,
+                  [&](const ObserverEntry& e) { return slot_generation_[e.slot] != e.generation; });
+  }
+  log.observer_blocks.clear();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -892,7 +901,13 @@ void SemanticVoxelMap::integrate(KeyframeId id, const Isometry3& T_world_sensor,
   stats.points_in = cloud.points.size();
   KeyframeLog log = makeLog(T_world_sensor, cloud, stats);  // also aggregates
   last_stats_ = stats;
-  integrateLog(log, /*aggregated=*/true, 0);
+  log.observer_slot = acquireObserverSlot(id);
+  try {
+    integrateLog(log, /*aggregated=*/true, 0);
+  } catch (...) {
+    releaseObserverSlot(log.observer_slot);
+    throw;
+  }
   keyframes_.emplace(id, std::move(log));
 }
 
@@ -902,6 +917,7 @@ void SemanticVoxelMap::deintegrate(KeyframeId id) {
     throw std::invalid_argument("voxel map: cannot de-integrate unknown " + kfName(id));
   }
   deintegrateLog(it->second);
+  releaseObserverSlot(it->second.observer_slot);
   keyframes_.erase(it);
 }
 
@@ -1014,31 +1030,56 @@ std::uint32_t SemanticVoxelMap::splitEvidence(const VoxelKey& a, const VoxelKey&
 
 std::vector<KeyframeId> SemanticVoxelMap::keyframesObserving(
     std::span<const VoxelKey> voxels) const {
+  using Table = VoxelBlockTable<VoxelData>;
   std::vector<KeyframeId> out;
-  if (voxels.empty()) return out;
-  VoxelKey lo = voxels.front(), hi = voxels.front();
+  // The query's blocks with the mask of its voxels in each (runs of one block are common).
+  query_blocks_.clear();
   for (const VoxelKey& k : voxels) {
-    lo = VoxelKey{std::min(lo.x, k.x), std::min(lo.y, k.y), std::min(lo.z, k.z)};
-    hi = VoxelKey{std::max(hi.x, k.x), std::max(hi.y, k.y), std::max(hi.z, k.z)};
+    if (!PackedVoxelKey::representable(k)) continue;
+    const std::uint64_t p = PackedVoxelKey::pack(k);
+    const std::uint64_t block = Table::blockOf(p);
+    const std::uint64_t bit = std::uint64_t{1} << Table::localOf(p);
+    if (!query_blocks_.empty() && query_blocks_.back().first == block) {
+      query_blocks_.back().second |= bit;
+    } else {
+      query_blocks_.emplace_back(block, bit);
+    }
   }
+  if (query_blocks_.empty()) return out;
+  std::sort(query_blocks_.begin(), query_blocks_.end());
+  if (query_stamp_.size() < slot_keyframe_.size()) query_stamp_.resize(slot_keyframe_.size(), 0);
+  if (++query_epoch_ == 0) {  // wrapped: no stamp may equal a new epoch
+    std::fill(query_stamp_.begin(), query_stamp_.end(), 0);
+    query_epoch_ = 1;
+  }
+  for (std::size_t i = 0; i < query_blocks_.size();) {
+    const std::uint64_t block = query_blocks_[i].first;
+    std::uint64_t mask = 0;
+    for (; i < query_blocks_.size() && query_blocks_[i].first == block; ++i) {
+      mask |= query_blocks_[i].second;
+    }
+    const std::uint32_t* index = observer_index_.find(block);
+    if (index == nullptr) continue;
+    for (const ObserverEntry& e : observer_blocks_[*index].entries) {
+      if ((e.mask & mask) == 0 || query_stamp_[e.slot] == query_epoch_ ||
+          slot_generation_[e.slot] != e.generation) {
+        continue;
+      }
+      query_stamp_[e.slot] = query_epoch_;
+      out.push_back(slot_keyframe_[e.slot]);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<KeyframeId> SemanticVoxelMap::keyframesObservingBruteForce(
+    std::span<const VoxelKey> voxels) const {
+  std::vector<KeyframeId> out;
   for (const auto& [id, log] : keyframes_) {
-    if (log.voxels.empty() || log.voxel_max.x < lo.x || log.voxel_min.x > hi.x ||
-        log.voxel_max.y < lo.y || log.voxel_min.y > hi.y || log.voxel_max.z < lo.z ||
-        log.voxel_min.z > hi.z) {
-      continue;
-    }
-    if (!log.voxels_sorted) {
-      sortPackedKeys(log.voxels, log.voxel_min, log.voxel_max, sort_scratch_);
-      log.voxels_sorted = true;
-    }
-    // Both sorted: advance through the keyframe's footprint with a moving lower bound.
-    auto pos = log.voxels.begin();
+    aggregate(log, nullptr);  // the footprint at the current pose, from the stored points
     for (const VoxelKey& k : voxels) {
-      if (!PackedVoxelKey::representable(k)) continue;
-      const std::uint64_t p = PackedVoxelKey::pack(k);
-      pos = std::lower_bound(pos, log.voxels.end(), p);
-      if (pos == log.voxels.end()) break;
-      if (*pos == p) {
+      if (PackedVoxelKey::representable(k) && findLocal(PackedVoxelKey::pack(k)) != kNone) {
         out.push_back(id);
         break;
       }
@@ -1087,15 +1128,22 @@ std::size_t SemanticVoxelMap::keyframeMemoryBytes() const {
     bytes += sizeof(KeyframeLog) + 4 * sizeof(void*);  // map node
     bytes += log.points.capacity() * sizeof(StoredPoint);
     bytes += log.segments.capacity() * sizeof(StoredSegment);
-    bytes += log.voxels.capacity() * sizeof(std::uint64_t);
+    bytes += log.observer_blocks.capacity() * sizeof(std::uint32_t);
   }
+  // The observer index (per keyframe in proportion to its footprint's blocks).
+  bytes += observer_index_.memoryBytes() + observer_blocks_.capacity() * sizeof(BlockObservers);
+  for (const BlockObservers& b : observer_blocks_) {
+    bytes += b.entries.capacity() * sizeof(ObserverEntry);
+  }
+  bytes += (slot_generation_.capacity() + free_slots_.capacity()) * sizeof(std::uint32_t) +
+           slot_keyframe_.capacity() * sizeof(KeyframeId);
   return bytes;
 }
 
 std::size_t SemanticVoxelMap::memoryBytes() const {
   std::size_t bytes = sizeof(*this) + voxelMemoryBytes() + keyframeMemoryBytes();
   bytes += split_edges_.size() * (sizeof(EdgeKey) + sizeof(std::uint32_t) + 2 * sizeof(void*));
-  bytes += split_edges_.bucket_count() * sizeof(void*);
+  bytes += split_edges_.bucket_count() * sizeof(void*) + split_degree_.memoryBytes();
   bytes += dirty_.keys_.capacity() * sizeof(VoxelKey);
   bytes += dirty_.removed_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));
   bytes += point_keys_.capacity() * sizeof(std::uint64_t) +

@@ -188,6 +188,28 @@ class SemanticVoxelMap {
     }
   }
   std::size_t numSplitEdges() const { return split_edges_.size(); }
+  // f(a, b, count) as forEachSplitEdge, for the recorded pairs that have `v` as an end: a probe of
+  // v's 26 neighbours, only for voxels that end some pair (the map counts each voxel's pairs), so
+  // the cost does not grow with the number of pairs in the map.
+  template <typename F>
+  void forEachSplitEdgeOf(const VoxelKey& v, F&& f) const {
+    if (split_degree_.empty() || !PackedVoxelKey::representable(v)) return;
+    const std::uint64_t p = PackedVoxelKey::pack(v);
+    if (split_degree_.find(p) == nullptr) return;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const VoxelKey n{v.x + dx, v.y + dy, v.z + dz};
+          if ((dx == 0 && dy == 0 && dz == 0) || !PackedVoxelKey::representable(n)) continue;
+          const std::uint64_t q = PackedVoxelKey::pack(n);
+          const EdgeKey e = p < q ? EdgeKey{p, q} : EdgeKey{q, p};
+          if (const auto it = split_edges_.find(e); it != split_edges_.end()) {
+            f(PackedVoxelKey::unpack(e.a), PackedVoxelKey::unpack(e.b), it->second);
+          }
+        }
+      }
+    }
+  }
 
   // For the extractor's segment split (object_split.hpp): the thing segments of keyframe `id`
   // whose class has at least two segments in it, each with the voxels (current pose) of up to
@@ -201,9 +223,12 @@ class SemanticVoxelMap {
   std::vector<SegmentSample> sameClassSegmentSamples(KeyframeId id,
                                                      std::size_t max_per_segment) const;
 
-  // Keyframes that contributed to at least one of `voxels` (sorted ascending by VoxelKey order),
-  // ascending by id. Uses each keyframe's voxel footprint (AABB filter, then exact lookups).
+  // Keyframes that contributed to at least one of `voxels` (any order), ascending by id. From the
+  // observer index (below): the cost is the query's blocks times the keyframes that saw each
+  // block, not the number of keyframes in the map.
   std::vector<KeyframeId> keyframesObserving(std::span<const VoxelKey> voxels) const;
+  // The same answer by testing every keyframe's footprint (kept for tests and benchmarks).
+  std::vector<KeyframeId> keyframesObservingBruteForce(std::span<const VoxelKey> voxels) const;
 
   const DirtyVoxelSet& dirtyVoxels() const {
     dirty_.map_ = this;  // refreshed here so copies / moves of the map stay consistent
@@ -242,11 +267,33 @@ class SemanticVoxelMap {
     std::vector<StoredSegment> segments;
     // In the map's log arena (huge pages): a keyframe's log is new memory, written once in full.
     std::vector<StoredPoint, ArenaAllocator<StoredPoint>> points;
-    // Voxels touched at the current pose (packed), sorted lazily for keyframesObserving().
-    mutable std::vector<std::uint64_t, ArenaAllocator<std::uint64_t>> voxels;
-    mutable bool voxels_sorted = false;
-    VoxelKey voxel_min, voxel_max;
+    // The observer index's blocks this keyframe has an entry in (at its current pose), and its
+    // observer slot (kNoObserverSlot until first integrated).
+    std::vector<std::uint32_t> observer_blocks;
+    std::uint32_t observer_slot = kNoObserverSlot;
   };
+  static constexpr std::uint32_t kNoObserverSlot = 0xFFFFFFFFu;
+
+  // Observer index: for each 4x4x4 block of the map, the keyframes whose footprint (voxels they
+  // contributed to at their current pose) meets it, each with the mask of the block's voxels it
+  // touched, so queries are exact per voxel. A keyframe holds a dense slot; de-integrating it
+  // bumps the slot's generation, which kills its entries at once (a pose update re-adds them
+  // under the new generation). Dead entries are dropped when a block holds more than twice its
+  // live entries, so each block's list stays within 2x the keyframes that see it now.
+  struct ObserverEntry {
+    std::uint32_t slot;
+    std::uint32_t generation;
+    std::uint64_t mask;
+  };
+  struct BlockObservers {
+    std::vector<ObserverEntry> entries;
+    std::uint32_t live = 0;
+  };
+  std::uint32_t acquireObserverSlot(KeyframeId id);
+  void releaseObserverSlot(std::uint32_t slot);
+  // Entries for the frame's footprint (local_blocks_ after applying it) / kills them.
+  void addObservers(KeyframeLog& log);
+  void removeObservers(KeyframeLog& log);
   struct EdgeKey {
     std::uint64_t a, b;
     friend bool operator==(const EdgeKey&, const EdgeKey&) = default;
@@ -335,6 +382,7 @@ class SemanticVoxelMap {
   VoxelBlockTable<VoxelData> voxels_;
   std::unordered_map<std::uint64_t, std::vector<ClassWeight>> overflow_;  // classes 4.. by id
   std::unordered_map<EdgeKey, std::uint32_t, EdgeKeyHash> split_edges_;
+  FlatKeyMap<std::uint32_t> split_degree_;  // packed key -> number of split_edges_ it ends
   // Where the keyframe logs' buffers live (shared with their allocators).
   std::shared_ptr<HugePageArena> log_arena_ = std::make_shared<HugePageArena>();
   std::map<KeyframeId, KeyframeLog> keyframes_;
@@ -348,6 +396,8 @@ class SemanticVoxelMap {
   // a per-voxel hash index of the whole frame (~200k slots) missed the cache on most lookups.
   struct LocalBlock {
     std::uint32_t voxel[64];
+    std::uint64_t key;   // block key
+    std::uint64_t mask;  // voxels of the block with a slot
   };
   mutable FlatKeyMap<std::uint32_t> local_block_index_{0.4};
   mutable std::vector<LocalBlock> local_blocks_;
@@ -363,9 +413,16 @@ class SemanticVoxelMap {
   mutable std::vector<std::uint64_t> point_keys_;       // per point, integrate's fast path
   mutable std::vector<std::uint16_t> point_segments_;   // per point, integrate's fast path
   mutable std::vector<std::uint32_t> segment_weights_;  // per stored segment
-  // keyframesObserving's footprint sort (swapped with the logs' footprints: same allocator)
-  mutable std::vector<std::uint64_t, ArenaAllocator<std::uint64_t>> sort_scratch_{
-      ArenaAllocator<std::uint64_t>(log_arena_)};
+
+  FlatKeyMap<std::uint32_t> observer_index_;  // block key -> index into observer_blocks_
+  std::vector<BlockObservers> observer_blocks_;
+  std::vector<std::uint32_t> slot_generation_;  // per observer slot
+  std::vector<KeyframeId> slot_keyframe_;       // per observer slot (while in use)
+  std::vector<std::uint32_t> free_slots_;
+  // keyframesObserving's scratch: the query's (block, mask) pairs and a per-slot stamp.
+  mutable std::vector<std::pair<std::uint64_t, std::uint64_t>> query_blocks_;
+  mutable std::vector<std::uint32_t> query_stamp_;
+  mutable std::uint32_t query_epoch_ = 0;
 };
 
 }  // namespace g2n
