@@ -524,6 +524,8 @@ class Episode {
     return std::move(out.plan);
   }
 
+  // Ground truth, diagnostics only: the final graph's small context objects and how many of them
+  // have a true object of their class beside them.
   void countContextObjects() {
     const auto& priors = planning::PriorTable::defaults();
     std::set<std::string> classes;
