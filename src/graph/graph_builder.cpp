@@ -454,6 +454,12 @@ std::optional<Vec2> GraphBuilder::frontOf(const Object3D& o) const {
   return Vec2(sum / sum.norm());
 }
 
+std::optional<Vec2> GraphBuilder::memoFrontOf(const Object3D& o) const {
+  const auto [it, inserted] = front_memo_.try_emplace(o.id);
+  if (inserted) it->second = frontOf(o);
+  return it->second;
+}
+
 const Aabb& GraphBuilder::boxOf(const Object3D& o) const {
   CachedBox& c = boxes_[o.id];
   const bool same = c.voxels == o.voxels.size() && c.hull.min == o.aabb.min &&
@@ -581,8 +587,8 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
     return out;
   }
 
-  GeometricBox a{boxOf(s), s.centroid, frontOf(s), s.class_id};
-  GeometricBox b{boxOf(o), o.centroid, frontOf(o), o.class_id};
+  GeometricBox a{boxOf(s), s.centroid, memoFrontOf(s), s.class_id};
+  GeometricBox b{boxOf(o), o.centroid, memoFrontOf(o), o.class_id};
   const GeometricVerdict verdict = geometry_.evaluate(a, b);
   // beside is symmetric: geometry states it once, with the smaller object as subject.
   const double vs = boxVolume(a.aabb), vo = boxVolume(b.aabb);
@@ -642,6 +648,7 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
 
 void GraphBuilder::refreshGraph(const ObjectIndex& index, const std::set<ObjectId>& dirty,
                                 bool all) {
+  front_memo_.clear();
   const auto& objects = index.objects();
   auto inGraph = [&](const Object3D& o) {
     return o.observation_count >= config_.min_observations && views(o.id) >= config_.min_views;

@@ -799,20 +799,24 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
       const StoredSegment& sj = log.segments[dominant[jj]];
       if (sj.class_id != si.class_id || sj.id == si.id) continue;
       const EdgeKey e{local_voxels_[i].key, np};  // key(i) < np: forward offsets
+      // Direction bits of the edge at each end (see split_ends_): b is a + o, a is b - o.
+      const std::uint32_t bit_a = 1u << ((o[0] + 1) * 9 + (o[1] + 1) * 3 + (o[2] + 1));
+      const std::uint32_t bit_b = 1u << ((1 - o[0]) * 9 + (1 - o[1]) * 3 + (1 - o[2]));
       if (sign > 0) {
         if (++split_edges_[e] == 1) {
-          ++*split_degree_.findOrInsert(e.a).first;
-          ++*split_degree_.findOrInsert(e.b).first;
+          *split_ends_.findOrInsert(e.a).first |= bit_a;
+          *split_ends_.findOrInsert(e.b).first |= bit_b;
         }
       } else {
         auto it = split_edges_.find(e);
         if (it == split_edges_.end()) throw std::logic_error("voxel map: missing split edge");
         if (--it->second == 0) {
           split_edges_.erase(it);
-          for (const std::uint64_t end : {e.a, e.b}) {
-            std::uint32_t* degree = split_degree_.find(end);
-            if (degree == nullptr) throw std::logic_error("voxel map: split edge end not indexed");
-            if (--*degree == 0) split_degree_.erase(end);
+          for (const auto& [end, bit] : {std::pair{e.a, bit_a}, std::pair{e.b, bit_b}}) {
+            std::uint32_t* directions = split_ends_.find(end);
+            if (directions == nullptr || (*directions & bit) == 0)
+              throw std::logic_error("voxel map: split edge end not indexed");
+            if ((*directions &= ~bit) == 0) split_ends_.erase(end);
           }
         }
       }
@@ -1143,7 +1147,7 @@ std::size_t SemanticVoxelMap::keyframeMemoryBytes() const {
 std::size_t SemanticVoxelMap::memoryBytes() const {
   std::size_t bytes = sizeof(*this) + voxelMemoryBytes() + keyframeMemoryBytes();
   bytes += split_edges_.size() * (sizeof(EdgeKey) + sizeof(std::uint32_t) + 2 * sizeof(void*));
-  bytes += split_edges_.bucket_count() * sizeof(void*) + split_degree_.memoryBytes();
+  bytes += split_edges_.bucket_count() * sizeof(void*) + split_ends_.memoryBytes();
   bytes += dirty_.keys_.capacity() * sizeof(VoxelKey);
   bytes += dirty_.removed_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));
   bytes += point_keys_.capacity() * sizeof(std::uint64_t) +

@@ -39,6 +39,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "g2n/core/panoptic_graph.hpp"
@@ -237,6 +238,10 @@ class GraphBuilder {
     Aabb box;
   };
   mutable std::map<ObjectId, CachedBox> boxes_;
+  // frontOf() of the objects met during one refreshGraph() (nothing it reads changes there;
+  // each object is in many pairs, and its views grow with the run). Cleared at each refresh.
+  mutable std::unordered_map<ObjectId, std::optional<Vec2>> front_memo_;
+  std::optional<Vec2> memoFrontOf(const Object3D& o) const;
   RegionSegmentation last_regions_;
   bool have_regions_ = false;
   SceneGraph graph_;

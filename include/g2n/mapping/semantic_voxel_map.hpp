@@ -24,6 +24,7 @@
 // entries only along instance boundaries, add and subtract like everything else, and the
 // ObjectExtractor cuts the edge u-v when enough keyframes say so (object_extractor.hpp).
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -193,21 +194,17 @@ class SemanticVoxelMap {
   // the cost does not grow with the number of pairs in the map.
   template <typename F>
   void forEachSplitEdgeOf(const VoxelKey& v, F&& f) const {
-    if (split_degree_.empty() || !PackedVoxelKey::representable(v)) return;
+    if (split_ends_.empty() || !PackedVoxelKey::representable(v)) return;
     const std::uint64_t p = PackedVoxelKey::pack(v);
-    if (split_degree_.find(p) == nullptr) return;
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const VoxelKey n{v.x + dx, v.y + dy, v.z + dz};
-          if ((dx == 0 && dy == 0 && dz == 0) || !PackedVoxelKey::representable(n)) continue;
-          const std::uint64_t q = PackedVoxelKey::pack(n);
-          const EdgeKey e = p < q ? EdgeKey{p, q} : EdgeKey{q, p};
-          if (const auto it = split_edges_.find(e); it != split_edges_.end()) {
-            f(PackedVoxelKey::unpack(e.a), PackedVoxelKey::unpack(e.b), it->second);
-          }
-        }
-      }
+    const std::uint32_t* directions = split_ends_.find(p);
+    if (directions == nullptr) return;
+    for (std::uint32_t m = *directions; m != 0; m &= m - 1) {
+      const int d = std::countr_zero(m);  // (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1)
+      const VoxelKey n{v.x + d / 9 - 1, v.y + (d / 3) % 3 - 1, v.z + d % 3 - 1};
+      const std::uint64_t q = PackedVoxelKey::pack(n);
+      const EdgeKey e = p < q ? EdgeKey{p, q} : EdgeKey{q, p};
+      const auto it = split_edges_.find(e);
+      f(PackedVoxelKey::unpack(e.a), PackedVoxelKey::unpack(e.b), it->second);
     }
   }
 
@@ -382,7 +379,9 @@ class SemanticVoxelMap {
   VoxelBlockTable<VoxelData> voxels_;
   std::unordered_map<std::uint64_t, std::vector<ClassWeight>> overflow_;  // classes 4.. by id
   std::unordered_map<EdgeKey, std::uint32_t, EdgeKeyHash> split_edges_;
-  FlatKeyMap<std::uint32_t> split_degree_;  // packed key -> number of split_edges_ it ends
+  // Packed key -> bit (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1) set for each neighbour it shares a
+  // split_edges_ entry with; absent when it ends none.
+  FlatKeyMap<std::uint32_t> split_ends_;
   // Where the keyframe logs' buffers live (shared with their allocators).
   std::shared_ptr<HugePageArena> log_arena_ = std::make_shared<HugePageArena>();
   std::map<KeyframeId, KeyframeLog> keyframes_;
