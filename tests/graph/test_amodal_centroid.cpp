@@ -232,25 +232,7 @@ TEST(AmodalCentroid, VoxelCentresReadTheVoxelSizeOffTheHull) {
 
 // The builder's hook: a car seen from behind in three keyframes. Off: the node centroid is the
 // box centre of the rear shell; on: it moves back by about half the car's length.
-class VoxelIndex final : public ObjectIndex {
- public:
-  explicit VoxelIndex(double voxel) : voxel_(voxel) {}
-  void add(const Object3D& o) {
-    objects_[o.id] = o;
-    for (const auto& k : o.voxels) owner_[k] = o.id;
-  }
-  const std::map<ObjectId, Object3D>& objects() const override { return objects_; }
-  std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
-    const auto it = owner_.find(voxelKeyOf(p_W, 1.0 / voxel_));
-    if (it == owner_.end()) return std::nullopt;
-    return it->second;
-  }
-
- private:
-  double voxel_;
-  std::map<ObjectId, Object3D> objects_;
-  std::map<VoxelKey, ObjectId> owner_;
-};
+using VoxelIndex = test::VoxelObjectIndex;
 
 TEST(AmodalCentroid, GraphBuilderOptionMovesOnlyPriorClassNodes) {
   const auto& labels = LabelSpace::psg();

@@ -13,26 +13,7 @@ using test::objectOfVoxels;
 using test::voxelBlock;
 constexpr double kVoxel = test::kTestVoxel;
 
-class VoxelIndex final : public ObjectIndex {
- public:
-  void add(const Object3D& o) {
-    objects_[o.id] = o;
-    for (const auto& k : o.voxels) owner_[k] = o.id;
-  }
-  const std::map<ObjectId, Object3D>& objects() const override { return objects_; }
-  std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
-    const VoxelKey k{static_cast<std::int32_t>(std::floor(p_W.x() / kVoxel)),
-                     static_cast<std::int32_t>(std::floor(p_W.y() / kVoxel)),
-                     static_cast<std::int32_t>(std::floor(p_W.z() / kVoxel))};
-    const auto it = owner_.find(k);
-    if (it == owner_.end()) return std::nullopt;
-    return it->second;
-  }
-
- private:
-  std::map<ObjectId, Object3D> objects_;
-  std::map<VoxelKey, ObjectId> owner_;
-};
+using VoxelIndex = test::VoxelObjectIndex;
 
 std::vector<Vec3> centres(const Object3D& o, std::size_t every) {
   std::vector<Vec3> out;

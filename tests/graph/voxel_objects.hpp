@@ -3,9 +3,13 @@
 // centroid = mean voxel centre), for the graph tests that need real voxels.
 
 #include <algorithm>
+#include <map>
+#include <optional>
 #include <vector>
 
+#include "g2n/graph/graph_builder.hpp"
 #include "g2n/mapping/object3d.hpp"
+#include "g2n/mapping/voxel_key.hpp"
 
 namespace g2n::test {
 
@@ -40,5 +44,27 @@ inline Object3D objectOfVoxels(ObjectId id, ClassId class_id, std::vector<VoxelK
   o.observation_count = 5;
   return o;
 }
+
+// The ObjectIndex the graph builder asks: objects by id, and which object owns the voxel of a
+// point.
+class VoxelObjectIndex final : public ObjectIndex {
+ public:
+  explicit VoxelObjectIndex(double voxel = kTestVoxel) : voxel_(voxel) {}
+  void add(const Object3D& o) {
+    objects_[o.id] = o;
+    for (const auto& k : o.voxels) owner_[k] = o.id;
+  }
+  const std::map<ObjectId, Object3D>& objects() const override { return objects_; }
+  std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
+    const auto it = owner_.find(voxelKeyOf(p_W, 1.0 / voxel_));
+    if (it == owner_.end()) return std::nullopt;
+    return it->second;
+  }
+
+ private:
+  double voxel_;
+  std::map<ObjectId, Object3D> objects_;
+  std::map<VoxelKey, ObjectId> owner_;
+};
 
 }  // namespace g2n::test
