@@ -97,7 +97,12 @@ GeometricRelations::GeometricRelations(const GeometricRelationConfig& config,
     can_hold_[c] = labels.isThing(static_cast<ClassId>(c));
   }
   for (const auto& name : config_.in_stuff_containers) {
-    if (const auto c = labels.classId(name)) can_hold_[static_cast<std::size_t>(*c)] = true;
+    const auto c = labels.classId(name);
+    if (!c) {
+      throw std::invalid_argument("GeometricRelationConfig.in_stuff_containers: '" + name +
+                                  "' is not a class of the label space");
+    }
+    can_hold_[static_cast<std::size_t>(*c)] = true;
   }
 }
 

@@ -132,9 +132,18 @@ TEST_F(Geometry, StuffHoldsThingsOnlyWhereItIsFurniture) {
   EXPECT_TRUE(geo.evaluate(book, shelf).holdsPredicate(p("in")));
   // Without shelf in the list, the shelf no longer holds the book.
   GeometricRelationConfig c;
-  c.in_stuff_containers = {"cabinet-merged", "no such class"};
+  c.in_stuff_containers = {"cabinet-merged"};
   const GeometricRelations strict(c, labels);
   EXPECT_FALSE(strict.evaluate(book, shelf).holdsPredicate(p("in")));
+  // A misspelt class is an error naming the field, not a silently shorter list.
+  c.in_stuff_containers = {"cabinet-merged", "shelve"};
+  try {
+    const GeometricRelations bad(c, labels);
+    ADD_FAILURE() << "an unknown class was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("in_stuff_containers"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("shelve"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(Geometry, BesideNeedsSmallGapAndComparableExtent) {

@@ -57,7 +57,7 @@ struct GeometricRelationConfig {
   double min_support_overlap = 0.3;
   double in_min_containment = 0.8;
   double in_min_container_ratio = 1.2;  // B's extent over A's, per horizontal axis, for `in`
-  // Stuff classes that can hold things (`in`); names not in the label space are ignored.
+  // Stuff classes that can hold things (`in`); a name not in the label space is an error.
   std::vector<std::string> in_stuff_containers{"shelf", "cabinet-merged"};
   double over_max_gap_m = 2.0;
   double beside_max_gap_m = 0.6;
