@@ -4,9 +4,6 @@
 // not physically possible (geometric_relations.hpp, `in`).
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <map>
-
 #include "g2n/graph/graph_builder.hpp"
 #include "graph/voxel_objects.hpp"
 
@@ -14,8 +11,6 @@ namespace g2n {
 namespace {
 
 using test::objectOfVoxels;
-constexpr double kVoxel = test::kTestVoxel;
-
 using VoxelIndex = test::VoxelObjectIndex;
 
 // A sparse lattice of voxels (every `step`-th key from `offset`) filling [lo, lo + n) per axis:
@@ -25,13 +20,6 @@ std::vector<VoxelKey> lattice(VoxelKey lo, VoxelKey n, int step, int offset) {
   for (int x = offset; x < n.x; x += step)
     for (int y = offset; y < n.y; y += step)
       for (int z = offset; z < n.z; z += step) out.push_back({lo.x + x, lo.y + y, lo.z + z});
-  return out;
-}
-
-std::vector<Vec3> centres(const Object3D& o) {
-  std::vector<Vec3> out;
-  for (const auto& k : o.voxels)
-    out.push_back((Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * kVoxel);
   return out;
 }
 
@@ -45,24 +33,7 @@ SceneGraph runCars(const LabelSpace& labels, ClassId second_class, PredicateId p
   index.add(objectOfVoxels(1, second_class, lattice({50, 2, 0}, {36, 88, 28}, 4, 2)));
   GraphBuilderConfig cfg;
   cfg.relations = source;
-  GraphBuilder b(cfg, labels);
-  for (KeyframeId k = 1; k <= 3; ++k) {
-    PanopticGraph2D psg;
-    psg.segments.push_back(Segment{1, second_class, 0.9f, true});
-    psg.segments.push_back(Segment{2, car, 0.9f, true});
-    psg.relations.push_back(Relation2D{0, 1, predicate_2d, 0.8f});
-    LabeledCloud cloud;
-    for (const auto& p : centres(index.objects().at(1))) {
-      cloud.points.push_back({p.cast<float>(), 1, second_class, 0.9f});
-    }
-    for (const auto& p : centres(index.objects().at(2))) {
-      cloud.points.push_back({p.cast<float>(), 2, car, 0.9f});
-    }
-    b.addKeyframe(b.makeRecord(k, 0.1 * k, Isometry3::Identity(), cloud, psg), index,
-                  k == 1 ? std::vector<ObjectId>{1, 2} : std::vector<ObjectId>{}, {}, {});
-  }
-  b.finalize(index);
-  return b.graph();
+  return test::pairGraph(cfg, labels, index, predicate_2d);
 }
 
 TEST(GeometricInFusion, MergedCarEstimateDoesNotHoldItsNeighbour) {

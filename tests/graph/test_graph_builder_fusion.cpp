@@ -11,18 +11,7 @@ namespace {
 
 using test::objectOfVoxels;
 using test::voxelBlock;
-constexpr double kVoxel = test::kTestVoxel;
-
 using VoxelIndex = test::VoxelObjectIndex;
-
-std::vector<Vec3> centres(const Object3D& o, std::size_t every) {
-  std::vector<Vec3> out;
-  for (std::size_t i = 0; i < o.voxels.size(); i += every) {
-    const auto& k = o.voxels[i];
-    out.push_back((Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * kVoxel);
-  }
-  return out;
-}
 
 TEST(GraphBuilderFusion, BledTableHullDoesNotSwallowTheChairInFrontOfIt) {
   const auto& labels = LabelSpace::psg();
@@ -50,24 +39,7 @@ TEST(GraphBuilderFusion, BledTableHullDoesNotSwallowTheChairInFrontOfIt) {
   auto run = [&](double trim) {
     GraphBuilderConfig cfg;
     cfg.box_trim_fraction = trim;
-    GraphBuilder b(cfg, labels);
-    for (KeyframeId k = 1; k <= 3; ++k) {
-      PanopticGraph2D psg;
-      psg.segments.push_back(Segment{1, chair_c, 0.9f, true});
-      psg.segments.push_back(Segment{2, table_c, 0.9f, true});
-      psg.relations.push_back(Relation2D{0, 1, front, 0.8f});
-      LabeledCloud cloud;
-      for (const auto& p : centres(index.objects().at(1), 7)) {
-        cloud.points.push_back({p.cast<float>(), 1, chair_c, 0.9f});
-      }
-      for (const auto& p : centres(index.objects().at(2), 7)) {
-        cloud.points.push_back({p.cast<float>(), 2, table_c, 0.9f});
-      }
-      b.addKeyframe(b.makeRecord(k, 0.1 * k, Isometry3::Identity(), cloud, psg), index,
-                    k == 1 ? std::vector<ObjectId>{1, 2} : std::vector<ObjectId>{}, {}, {});
-    }
-    b.finalize(index);
-    return b.graph();
+    return test::pairGraph(cfg, labels, index, front, 7);
   };
 
   const SceneGraph trimmed = run(0.04);

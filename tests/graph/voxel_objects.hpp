@@ -7,7 +7,10 @@
 #include <optional>
 #include <vector>
 
+#include "g2n/core/label_space.hpp"
+#include "g2n/core/panoptic_graph.hpp"
 #include "g2n/graph/graph_builder.hpp"
+#include "g2n/graph/scene_graph.hpp"
 #include "g2n/mapping/object3d.hpp"
 #include "g2n/mapping/voxel_key.hpp"
 
@@ -66,5 +69,43 @@ class VoxelObjectIndex final : public ObjectIndex {
   std::map<ObjectId, Object3D> objects_;
   std::map<VoxelKey, ObjectId> owner_;
 };
+
+// Every `every`-th voxel centre of `o`: the labeled points a keyframe would project onto it.
+inline std::vector<Vec3> voxelCentres(const Object3D& o, std::size_t every = 1) {
+  std::vector<Vec3> out;
+  for (std::size_t i = 0; i < o.voxels.size(); i += every) {
+    const auto& k = o.voxels[i];
+    out.push_back((Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * kTestVoxel);
+  }
+  return out;
+}
+
+// The graph after `keyframes` identical keyframes that each see objects 1 and 2 of `index` as
+// segments 1 and 2 (points: every `every`-th voxel centre) and whose 2D graph says
+// "segment 1 <predicate> segment 2", then finalize().
+inline SceneGraph pairGraph(const GraphBuilderConfig& config, const LabelSpace& labels,
+                            const VoxelObjectIndex& index, PredicateId predicate_2d,
+                            std::size_t every = 1, KeyframeId keyframes = 3) {
+  const Object3D& subject = index.objects().at(1);
+  const Object3D& object = index.objects().at(2);
+  GraphBuilder builder(config, labels);
+  for (KeyframeId k = 1; k <= keyframes; ++k) {
+    PanopticGraph2D psg;
+    psg.segments.push_back(Segment{1, subject.class_id, 0.9f, true});
+    psg.segments.push_back(Segment{2, object.class_id, 0.9f, true});
+    psg.relations.push_back(Relation2D{0, 1, predicate_2d, 0.8f});
+    LabeledCloud cloud;
+    for (const auto& p : voxelCentres(subject, every)) {
+      cloud.points.push_back({p.cast<float>(), 1, subject.class_id, 0.9f});
+    }
+    for (const auto& p : voxelCentres(object, every)) {
+      cloud.points.push_back({p.cast<float>(), 2, object.class_id, 0.9f});
+    }
+    builder.addKeyframe(builder.makeRecord(k, 0.1 * k, Isometry3::Identity(), cloud, psg), index,
+                        k == 1 ? std::vector<ObjectId>{1, 2} : std::vector<ObjectId>{}, {}, {});
+  }
+  builder.finalize(index);
+  return builder.graph();
+}
 
 }  // namespace g2n::test
