@@ -35,9 +35,12 @@ namespace fs = std::filesystem;
 fs::path tourSequence(const std::string& world, double length_m, std::size_t max_keyframes) {
   const char* tmp = std::getenv("TMPDIR");
   const fs::path root = fs::path(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") / "g2n_bench_tours";
-  const std::string name =
-      world + "_seed1" +
-      (length_m > 0.0 ? "_" + std::to_string(static_cast<int>(length_m)) + "m" : "");
+  std::string name = world + "_seed1";
+  if (length_m > 0.0) {
+    name += "_";
+    name += std::to_string(static_cast<int>(length_m));
+    name += "m";
+  }
   const fs::path dir = root / name;
   if (fs::exists(dir / "complete")) return dir;
   std::fprintf(stderr, "simulating the %s tour into %s (once) ...\n", name.c_str(),

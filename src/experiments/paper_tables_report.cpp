@@ -277,7 +277,11 @@ std::string paperTablesMarkdown(const PaperTablesResult& r) {
     s += "| ";
     s += name;
     s += " |";
-    for (const auto& e : r.environments) s += " " + f(e) + " |";
+    for (const auto& e : r.environments) {
+      s += " ";
+      s += f(e);
+      s += " |";
+    }
     s += "\n";
   };
   row("Single image (paper)",

@@ -127,7 +127,9 @@ void SvgDocument::text(double x, double y, std::string_view content, const SvgTe
   if (style.rotate_deg != 0.0) {
     e += attr("transform", "rotate(" + num(style.rotate_deg) + " " + num(x) + " " + num(y) + ")");
   }
-  e += ">" + svgEscape(content) + "</text>";
+  e += ">";
+  e += svgEscape(content);
+  e += "</text>";
   elements_.push_back(std::move(e));
 }
 

@@ -41,7 +41,12 @@ class RunCommand : public ::testing::Test {
 };
 test::TempDir* RunCommand::dir_ = nullptr;
 
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string quoted(const fs::path& p) {
+  std::string q = "'";
+  q += p.string();
+  q += "'";
+  return q;
+}
 
 TEST_F(RunCommand, WritesAllOutputs) {
   test::TempDir out;

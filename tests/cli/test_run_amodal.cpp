@@ -16,7 +16,12 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string quoted(const fs::path& p) {
+  std::string q = "'";
+  q += p.string();
+  q += "'";
+  return q;
+}
 
 // A short two-room sequence (first 6 frames).
 fs::path writeSequence(const test::TempDir& dir) {
