@@ -76,13 +76,36 @@ std::vector<SequenceRun> runPipelines(
   }
   const std::size_t n = reader.size();
   std::vector<SequenceRun> runs(configs.size());
+  // Configs that differ only in their graph section share one pipeline (one map, extractor and
+  // object index, a graph builder per config): the mapping side never reads the graph config, so
+  // each builder sees what a pipeline of its own would (tests/experiments check it).
+  struct Group {
+    PipelineConfig config;
+    std::vector<GraphBuilderConfig> graphs;
+    std::vector<std::size_t> members;  // indices into configs
+  };
+  std::vector<Group> groups;
+  std::vector<std::string> group_keys;
+  for (std::size_t c = 0; c < configs.size(); ++c) {
+    PipelineConfig mapping = configs[c];
+    mapping.graph = GraphBuilderConfig{};
+    const std::string key = pipelineConfigToYaml(mapping);
+    const auto g = static_cast<std::size_t>(std::find(group_keys.begin(), group_keys.end(), key) -
+                                            group_keys.begin());
+    if (g == groups.size()) {
+      group_keys.push_back(key);
+      groups.push_back(Group{configs[c], {}, {}});
+    }
+    groups[g].graphs.push_back(configs[c].graph);
+    groups[g].members.push_back(c);
+  }
   // One pass: each keyframe is read once and given to every pipeline. The pipelines share no
-  // mutable state (each owns its map, extractor and builder), so one keyframe's calls run as
+  // mutable state (each owns its map, extractor and builders), so one keyframe's calls run as
   // parallel tasks; a pipeline is only touched by one task at a time.
   std::vector<std::unique_ptr<Graph2Nav>> pipelines;
-  std::vector<double> seconds(configs.size(), 0.0);
-  for (const auto& c : configs)
-    pipelines.push_back(std::make_unique<Graph2Nav>(c, reader.info().rig));
+  std::vector<double> seconds(groups.size(), 0.0);
+  for (const auto& g : groups)
+    pipelines.push_back(std::make_unique<Graph2Nav>(g.config, reader.info().rig, g.graphs));
   std::multimap<KeyframeId, const io::PoseUpdateBatch*> pending;
   for (const auto& b : reader.poseUpdates()) pending.emplace(b.after_frame, &b);
   for (std::size_t i = 0; i < n; ++i) {
@@ -111,13 +134,17 @@ std::vector<SequenceRun> runPipelines(
   tbb::parallel_for(std::size_t{0}, pipelines.size(), [&](std::size_t v) {
     const auto t0 = std::chrono::steady_clock::now();
     pipelines[v]->finalize();
-    runs[v].graph = pipelines[v]->graph();
-    runs[v].observations =
-        eval::parseObservations(io::observationsJsonl(pipelines[v]->builder()), "observations");
-    runs[v].keyframes = n;
-    runs[v].seconds =
+    const double s =
         seconds[v] + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    pipelines[v].reset();  // free the map as soon as its graph is out
+    for (std::size_t b = 0; b < groups[v].members.size(); ++b) {
+      SequenceRun& run = runs[groups[v].members[b]];
+      run.graph = pipelines[v]->graph(b);
+      run.observations =
+          eval::parseObservations(io::observationsJsonl(pipelines[v]->builder(b)), "observations");
+      run.keyframes = n;
+      run.seconds = s;  // the shared pipeline's time, map and all builders
+    }
+    pipelines[v].reset();  // free the map as soon as its graphs are out
   });
   return runs;
 }

@@ -94,15 +94,37 @@ void PipelineConfig::validate() const {
   graph.validate();
 }
 
+namespace {
+const std::vector<GraphBuilderConfig>& validVariants(const std::vector<GraphBuilderConfig>& v) {
+  if (v.empty()) throw std::invalid_argument("Graph2Nav: graph_variants must not be empty");
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    try {
+      v[i].validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("Graph2Nav: graph_variants[" + std::to_string(i) +
+                                  "]: " + e.what());
+    }
+  }
+  return v;
+}
+}  // namespace
+
 Graph2Nav::Graph2Nav(const PipelineConfig& config, const SensorRig& rig, const LabelSpace& labels)
+    : Graph2Nav(config, rig, std::vector<GraphBuilderConfig>{config.graph}, labels) {}
+
+Graph2Nav::Graph2Nav(const PipelineConfig& config, const SensorRig& rig,
+                     const std::vector<GraphBuilderConfig>& graph_variants,
+                     const LabelSpace& labels)
     : config_(config),
       rig_(rig),
       labels_(labels),
-      projector_((config.validate(), config.projector)),
+      projector_((config.validate(), validVariants(graph_variants), config.projector)),
       map_(config.map, labels),
       extractor_(config.objects, labels),
-      builder_(config.graph, labels),
       index_(std::make_unique<MapObjectIndex>(map_, extractor_)) {
+  for (const auto& g : graph_variants)
+    builders_.push_back(std::make_unique<GraphBuilder>(g, labels));
+  config_.graph = graph_variants.front();
   rig_.camera.validate();
   // Size the per-frame buffers for the rig's frames now rather than in the first keyframes.
   if (rig_.kind == SensorKind::kRgbd) {
@@ -140,8 +162,12 @@ KeyframeResult Graph2Nav::addKeyframe(const Keyframe& keyframe, const PanopticGr
                             rig_.lidar_max_range_m);
     projector_.fromLidar(lidar, keyframe.points_L, psg, labels_, cloud);
   }
-  KeyframeRecord record =
-      builder_.makeRecord(keyframe.id, keyframe.stamp, keyframe.T_world_sensor, cloud, psg);
+  std::vector<KeyframeRecord> records;
+  records.reserve(builders_.size());
+  for (const auto& b : builders_) {
+    records.push_back(
+        b->makeRecord(keyframe.id, keyframe.stamp, keyframe.T_world_sensor, cloud, psg));
+  }
   const Elapsed projection = since(t);
   result.projection = cloud.stats;
 
@@ -154,10 +180,12 @@ KeyframeResult Graph2Nav::addKeyframe(const Keyframe& keyframe, const PanopticGr
   const Elapsed extraction = since(t);
 
   t = now();
-  result.segments = record.segments.size();
-  builder_.addKeyframe(std::move(record), *index_, result.objects.added, result.objects.updated,
-                       result.objects.removed);
-  for (const auto& s : builder_.keyframes().at(keyframe.id).segments) {
+  result.segments = records.front().segments.size();
+  for (std::size_t v = 0; v < builders_.size(); ++v) {
+    builders_[v]->addKeyframe(std::move(records[v]), *index_, result.objects.added,
+                              result.objects.updated, result.objects.removed);
+  }
+  for (const auto& s : builders_.front()->keyframes().at(keyframe.id).segments) {
     if (s.object) ++result.segments_associated;
   }
   if (config_.region_interval > 0 && ++since_regions_ >= config_.region_interval) {
@@ -188,10 +216,21 @@ void Graph2Nav::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_world_
   if (T_world_sensor_new.empty()) return;
   const Stamp t0 = now();
   map_.applyPoseUpdates(T_world_sensor_new);  // validates everything first
+  const Elapsed fusion = since(t0);
+  Stamp t = now();
   const ObjectUpdate upd = extractor_.update(map_);
-  builder_.applyPoseUpdates(T_world_sensor_new, *index_, upd.added, upd.updated, upd.removed);
+  const Elapsed extraction = since(t);
+  t = now();
+  for (const auto& b : builders_) {
+    b->applyPoseUpdates(T_world_sensor_new, *index_, upd.added, upd.updated, upd.removed);
+  }
+  const Elapsed graph = since(t);
   const Elapsed e = since(t0);
   addLatency("pose_update", e.wall_ms, e.cpu_ms);
+  // Where a batch goes: moving the keyframes in the map, re-extraction, the builders.
+  addLatency("pose_update_fusion", fusion.wall_ms, fusion.cpu_ms);
+  addLatency("pose_update_extraction", extraction.wall_ms, extraction.cpu_ms);
+  addLatency("pose_update_graph", graph.wall_ms, graph.cpu_ms);
 }
 
 std::vector<RegionVoxel> Graph2Nav::fusedVoxels(int stride) const {
@@ -226,12 +265,12 @@ void Graph2Nav::collectFusedVoxels(int stride, std::vector<RegionVoxel>& out,
 void Graph2Nav::updateRegions() {
   since_regions_ = 0;
   collectFusedVoxels(1, region_voxels_, sort_scratch_);
-  builder_.updateRegions(region_voxels_, map_.voxelSize());
+  for (const auto& b : builders_) b->updateRegions(region_voxels_, map_.voxelSize());
 }
 
 void Graph2Nav::finalize() {
   const Stamp t0 = now();
-  builder_.finalize(*index_);
+  for (const auto& b : builders_) b->finalize(*index_);
   updateRegions();
   const Elapsed e = since(t0);
   addLatency("finalize", e.wall_ms, e.cpu_ms);

@@ -60,6 +60,52 @@ TEST(PaperTables, ParallelPipelinesEqualASequentialRun) {
   }
 }
 
+// A short lab sequence with frequent loop closures (each batch corrects every keyframe so far).
+const fs::path& labSequenceWithClosures() {
+  static test::TempDir dir;
+  static const fs::path seq = [] {
+    sim::SimulateOptions o;
+    o.world = "lab";
+    o.seed = 3;
+    o.length_m = 4.0;
+    o.max_keyframes = 14;
+    o.slam.loop_radius_m = 100.0;
+    o.slam.loop_max_yaw_deg = 180.0;
+    o.slam.loop_min_separation = 4;
+    o.slam.loop_min_gap = 4;
+    const auto summary = sim::simulate(o, dir / "lab", nullptr);
+    EXPECT_GE(summary.loop_closures, 2u);
+    return dir / "lab";
+  }();
+  return seq;
+}
+
+// The three relation variants share one map in runPipelines; each equals a pipeline of its own.
+TEST(PaperTables, VariantsOnOneMapEqualSeparatePipelines) {
+  const auto configs = variantConfigs();
+  const auto shared = runPipelines(labSequenceWithClosures(), configs, nullptr);
+  ASSERT_EQ(shared.size(), configs.size());
+  for (std::size_t v = 0; v < configs.size(); ++v) {
+    const auto alone = runPipelines(labSequenceWithClosures(), {configs[v]}, nullptr);
+    ASSERT_EQ(alone.size(), 1u);
+    EXPECT_GT(alone[0].graph.objects().size(), 0u);
+    EXPECT_EQ(io::graphToJson(shared[v].graph, LabelSpace::psg()).dump(),
+              io::graphToJson(alone[0].graph, LabelSpace::psg()).dump())
+        << "variant " << v;
+    EXPECT_EQ(eval::formatObservations(shared[v].observations),
+              eval::formatObservations(alone[0].observations));
+  }
+  // A config that differs on the mapping side gets a pipeline of its own.
+  auto mixed = configs;
+  mixed[1].map.voxel_size_m = 0.08;
+  const auto runs = runPipelines(labSequenceWithClosures(), mixed, nullptr);
+  const auto coarse = runPipelines(labSequenceWithClosures(), {mixed[1]}, nullptr);
+  EXPECT_EQ(io::graphToJson(runs[1].graph, LabelSpace::psg()).dump(),
+            io::graphToJson(coarse[0].graph, LabelSpace::psg()).dump());
+  EXPECT_EQ(io::graphToJson(runs[2].graph, LabelSpace::psg()).dump(),
+            io::graphToJson(shared[2].graph, LabelSpace::psg()).dump());
+}
+
 TEST(PaperTables, FrameTruthMatchesThePsgFrames) {
   const auto k = eval::loadKeyframeRelations2D(labSequence());
   ASSERT_TRUE(k);

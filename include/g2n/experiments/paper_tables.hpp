@@ -83,8 +83,11 @@ struct SequenceRun {
 };
 // Runs one pipeline per entry of `configs` over the g2n-seq/1 directory in a single pass
 // (keyframes are read once), applying pose_updates.jsonl as the batches arrive, then finalizes.
-// The pipelines of one keyframe run as parallel TBB tasks (each instance is used by one task at a
-// time); the result equals a sequential run. progress(done, total) per keyframe (all pipelines).
+// Configs that differ only in `graph` (e.g. the relation variants) share one Graph2Nav with a
+// builder each (one map, extractor and object index); each run equals that of a pipeline of its
+// own, and its `seconds` is the shared pipeline's. The pipelines of one keyframe run as parallel
+// TBB tasks (each instance is used by one task at a time); the result equals a sequential run.
+// progress(done, total) per keyframe (all pipelines).
 std::vector<SequenceRun> runPipelines(
     const std::filesystem::path& sequence_dir, const std::vector<PipelineConfig>& configs,
     const std::function<void(std::size_t, std::size_t)>& progress);

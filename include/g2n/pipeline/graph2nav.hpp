@@ -3,9 +3,15 @@
 // scene graph out. Owns the label projector, the semantic voxel map, the object extractor and the
 // graph builder; keeps per-stage latency (projection, fusion, extraction, graph, and their total
 // per keyframe under "total"; "regions" inside "graph" every region_interval keyframes;
-// "pose_update", "finalize") twice: wall clock (latency()) and this thread's CPU time
+// "pose_update" with its parts "pose_update_fusion", "pose_update_extraction" and
+// "pose_update_graph", "finalize") twice: wall clock (latency()) and this thread's CPU time
 // (cpuLatency(), which on a shared machine leaves out the time other processes had the core).
 // No I/O.
+//
+// Graph variants: a Graph2Nav may carry several graph builders (e.g. one per relation source,
+// which paper-tables compares) over one projector, map, extractor and object index. The mapping
+// side does not read the builder's config, so each builder sees exactly the objects a pipeline of
+// its own would; builder(v) / graph(v) are variant v, builder() / graph() variant 0.
 //
 //   Graph2Nav g2n(PipelineConfig{}, rig);
 //   for (...) g2n.addKeyframe(keyframe, psg);   // and g2n.applyPoseUpdates(batch) on loop closure
@@ -54,6 +60,11 @@ class Graph2Nav {
  public:
   Graph2Nav(const PipelineConfig& config, const SensorRig& rig,
             const LabelSpace& labels = LabelSpace::psg());
+  // One builder per entry of `graph_variants` (config.graph is not used). Throws
+  // std::invalid_argument when the list is empty or an entry is invalid (naming its index).
+  Graph2Nav(const PipelineConfig& config, const SensorRig& rig,
+            const std::vector<GraphBuilderConfig>& graph_variants,
+            const LabelSpace& labels = LabelSpace::psg());
   ~Graph2Nav();
   Graph2Nav(const Graph2Nav&) = delete;
   Graph2Nav& operator=(const Graph2Nav&) = delete;
@@ -69,8 +80,11 @@ class Graph2Nav {
   void finalize();
   void updateRegions();
 
-  const SceneGraph& graph() const { return builder_.graph(); }
-  const GraphBuilder& builder() const { return builder_; }
+  const SceneGraph& graph() const { return builders_.front()->graph(); }
+  const GraphBuilder& builder() const { return *builders_.front(); }
+  std::size_t numGraphs() const { return builders_.size(); }
+  const SceneGraph& graph(std::size_t variant) const { return builders_.at(variant)->graph(); }
+  const GraphBuilder& builder(std::size_t variant) const { return *builders_.at(variant); }
   const SemanticVoxelMap& map() const { return map_; }
   const ObjectExtractor& extractor() const { return extractor_; }
   const LatencyStats& latency() const { return latency_; }         // wall clock, ms
@@ -88,7 +102,7 @@ class Graph2Nav {
   LabelProjector projector_;
   SemanticVoxelMap map_;
   ObjectExtractor extractor_;
-  GraphBuilder builder_;
+  std::vector<std::unique_ptr<GraphBuilder>> builders_;  // at least one
   std::unique_ptr<MapObjectIndex> index_;
   LatencyStats latency_;
   LatencyStats cpu_latency_;
