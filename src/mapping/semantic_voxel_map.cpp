@@ -930,10 +930,60 @@ void SemanticVoxelMap::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T
     if (!contains(id)) throw std::invalid_argument("pose update: unknown " + kfName(id));
     requireValidPose(T, "pose update: " + kfName(id) + " T_world_sensor");
   }
+  // A pose that is bitwise unchanged moves nothing: taking the keyframe out and putting it back
+  // at the same pose is the identity on every sum.
+  std::size_t changed = 0;
+  for (const auto& [id, T] : T_world_sensor_new) {
+    if (!(keyframes_.at(id).T_world_sensor.matrix() == T.matrix())) ++changed;
+  }
+  if (changed == 0) return;
+  // Moving a keyframe costs two passes over its points (out at the old pose, in at the new);
+  // rebuilding costs one pass per keyframe of the map. A loop closure that corrects most of the
+  // map (the SLAM emulator's correct every keyframe so far) is cheaper rebuilt: empty the map
+  // and integrate every keyframe at its current pose. All state is integer sums, so the result
+  // is the state the moves would give, whatever the order.
+  auto rebuildFromLogs = [this] {
+    // Every voxel held now is dirty and, until some keyframe puts it back, removed.
+    dirty_.removed_.reserve(dirty_.removed_.size() + voxels_.size());
+    voxels_.forEach([&](std::uint64_t packed, VoxelData& d) { markRemoved(packed, d); });
+    voxels_.clearKeepCapacity();
+    overflow_.clear();
+    split_edges_.clear();
+    split_ends_.clearKeepCapacity();
+    // Every observer entry dies; the integrations below list each footprint again.
+    for (auto& [id, log] : keyframes_) {
+      ++slot_generation_[log.observer_slot];
+      log.observer_blocks.clear();
+    }
+    observer_index_.clearKeepCapacity();
+    observer_blocks_.clear();
+    const IntegrationStats stats = last_stats_;  // they describe the last integrate() call
+    for (auto& [id, log] : keyframes_) integrateLog(log);
+    last_stats_ = stats;
+  };
+  if (2 * changed > keyframes_.size()) {
+    std::vector<std::pair<KeyframeLog*, Isometry3>> old_poses;
+    old_poses.reserve(T_world_sensor_new.size());
+    for (const auto& [id, T] : T_world_sensor_new) {
+      KeyframeLog& log = keyframes_.at(id);
+      old_poses.emplace_back(&log, log.T_world_sensor);
+      log.T_world_sensor = T;
+    }
+    try {
+      rebuildFromLogs();
+    } catch (const std::overflow_error&) {
+      // Back to the old poses: a state the map held before, so this rebuild cannot overflow.
+      for (const auto& [log, T] : old_poses) log->T_world_sensor = T;
+      rebuildFromLogs();
+      throw;
+    }
+    return;
+  }
   std::vector<std::pair<KeyframeLog*, Isometry3>> moved;  // (log, old pose)
   for (const auto& [id, T] : T_world_sensor_new) {
     KeyframeLog& log = keyframes_.at(id);
     const Isometry3 old = log.T_world_sensor;
+    if (old.matrix() == T.matrix()) continue;
     deintegrateLog(log);
     log.T_world_sensor = T;
     try {

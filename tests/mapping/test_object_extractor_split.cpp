@@ -99,6 +99,27 @@ TEST(ObjectExtractorSplit, LoopClosureGivesTheSameSplitAsAFreshBuild) {
   test::expectSameObjects(full.objects(), fresh.objects(), 1e-6);
 }
 
+// One batch correcting every keyframe: the map is rebuilt from its logs (split evidence
+// included), and the incremental extractor still ends with the fresh build's objects.
+TEST(ObjectExtractorSplit, RebuildingLoopClosureGivesTheSameSplitAsAFreshBuild) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto frames = test::renderFrames(bridgedChairs(labels, 11, 12), views(), labels, 200, 150);
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  ObjectExtractor ex(ObjectExtractorConfig{}, labels);
+  const auto corrections = test::integrateDrifted(map, ex, frames, 0.04, 5);
+  ASSERT_GT(map.numSplitEdges(), 0u);
+  map.applyPoseUpdates(corrections);
+  ex.update(map);
+
+  SemanticVoxelMap fresh_map(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) fresh_map.integrate(f.id, f.T_world_camera, f.cloud);
+  ObjectExtractor fresh(ObjectExtractorConfig{}, labels);
+  fresh.update(fresh_map);
+  EXPECT_TRUE(test::snapshot(map) == test::snapshot(fresh_map));
+  test::expectSameObjects(ex.objects(), fresh.objects(), 1e-6);
+  EXPECT_EQ(objectsOf(ex, labels.requireClass("chair")).size(), 2u);
+}
+
 TEST(ObjectExtractorSplit, OneObjectSeenAsTwoTouchingSegmentsStaysOne) {
   // One chair whose mask every keyframe cuts in two (segments 11 | 12 at x = 0): the two
   // segments touch in 3D, so they are one object's pieces, not two objects.

@@ -7,6 +7,8 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <set>
+#include <span>
 
 #include "g2n/mapping/semantic_voxel_map.hpp"
 #include "mapping/map_test_support.hpp"
@@ -243,6 +245,61 @@ TEST(SemanticVoxelMap, LoopClosureEqualsFreshBuildWithCorrectedPoses) {
   EXPECT_TRUE(snapshot(drifted_map) == snapshot(fresh));
   EXPECT_EQ(drifted_map.numVoxels(), fresh.numVoxels());
   for (const auto& [id, T] : corrections) EXPECT_TRUE(drifted_map.pose(id)->isApprox(T, 0.0));
+}
+
+// A batch that moves most of the map is applied by rebuilding it from the keyframe logs: the
+// result is the state of moving each keyframe (and of a fresh build), the dirty set lists every
+// voxel held before or after, bitwise unchanged poses are no-ops, and the map goes on working
+// (de-integration, further moves, the observer index).
+TEST(SemanticVoxelMap, RebuildingBatchEqualsKeyframeMovesAndFreshBuild) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const auto frames = test::renderFrames(test::roomBoxes(labels), test::roomPoses(10), labels);
+  std::map<KeyframeId, Isometry3> drifted, truth;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    drifted[frames[i].id] =
+        i < 2 ? frames[i].T_world_camera
+              : test::drifted(frames[i].T_world_camera, 0.04 * i, static_cast<int>(i));
+    truth[frames[i].id] = frames[i].T_world_camera;
+  }
+  SemanticVoxelMap rebuilt(SemanticVoxelMapConfig{}, labels),
+      moved(SemanticVoxelMapConfig{}, labels), fresh(SemanticVoxelMapConfig{}, labels);
+  for (const auto& f : frames) {
+    rebuilt.integrate(f.id, drifted.at(f.id), f.cloud);
+    moved.integrate(f.id, drifted.at(f.id), f.cloud);
+    fresh.integrate(f.id, f.T_world_camera, f.cloud);
+  }
+  const MapSnapshot before = snapshot(rebuilt);
+  ASSERT_FALSE(before == snapshot(fresh));
+  rebuilt.clearDirty();
+  rebuilt.applyPoseUpdates(truth);  // all ten, the first two bitwise unchanged: a rebuild
+  for (const auto& [id, T] : truth) moved.applyPoseUpdates({{id, T}});  // one by one: moves
+  EXPECT_TRUE(snapshot(rebuilt) == snapshot(fresh));
+  EXPECT_TRUE(snapshot(moved) == snapshot(fresh));
+  for (const auto& [k, w, n] : before.voxels) EXPECT_TRUE(rebuilt.dirtyVoxels().contains(k));
+  std::vector<VoxelKey> now;
+  rebuilt.forEachVoxel([&](const VoxelKey& k, const VoxelLabel&) { now.push_back(k); });
+  for (const auto& k : now) EXPECT_TRUE(rebuilt.dirtyVoxels().contains(k));
+  EXPECT_EQ(std::set<VoxelKey>(rebuilt.dirtyVoxels().begin(), rebuilt.dirtyVoxels().end()).size(),
+            rebuilt.dirtyVoxels().size());  // each key once
+  // The observer index was rebuilt too.
+  for (std::size_t i = 0; i < now.size(); i += 97) {
+    const std::span<const VoxelKey> probe(&now[i], std::min<std::size_t>(5, now.size() - i));
+    EXPECT_EQ(rebuilt.keyframesObserving(probe), rebuilt.keyframesObservingBruteForce(probe));
+  }
+  // Unchanged poses only: nothing happens, nothing is dirty.
+  rebuilt.clearDirty();
+  rebuilt.applyPoseUpdates(truth);
+  EXPECT_TRUE(rebuilt.dirtyVoxels().empty());
+  // Back to the drifted poses (another rebuild), then take keyframes out.
+  rebuilt.applyPoseUpdates(drifted);
+  EXPECT_TRUE(snapshot(rebuilt) == before);
+  for (const auto& f : frames) {
+    rebuilt.deintegrate(f.id);
+    if (f.id % 2 == 0) fresh.deintegrate(f.id);
+  }
+  EXPECT_EQ(rebuilt.numVoxels(), 0u);
+  EXPECT_EQ(rebuilt.numSplitEdges(), 0u);
+  EXPECT_GT(fresh.numVoxels(), 0u);
 }
 
 TEST(SemanticVoxelMap, DirtySetTracksTouchedAndRemovedVoxels) {
