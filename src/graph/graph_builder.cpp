@@ -142,26 +142,106 @@ KeyframeRecord GraphBuilder::makeRecord(KeyframeId id, double stamp,
   return r;
 }
 
+namespace {
+void addVote(std::vector<std::pair<ObjectId, std::size_t>>& votes, ObjectId id) {
+  auto it = std::find_if(votes.begin(), votes.end(), [&](const auto& v) { return v.first == id; });
+  if (it == votes.end()) {
+    votes.emplace_back(id, 1);
+  } else {
+    ++it->second;
+  }
+}
+}  // namespace
+
+void GraphBuilder::syncVoxelChanges(const ObjectIndex& index) {
+  const auto changes = index.voxelChanges();
+  if (!changes) {
+    if (tracking_) invalidateAllVotes();
+    tracking_ = false;
+    return;
+  }
+  tracking_ = true;
+  if (seen_serial_ && *seen_serial_ == changes->serial) return;  // no step since the last sync
+  if (!seen_serial_ || changes->serial != *seen_serial_ + 1 || changes->all ||
+      changes->voxels == nullptr) {
+    invalidateAllVotes();  // a missed step or a full re-clustering: anything may have changed
+  } else {
+    for (const std::uint64_t v : *changes->voxels) {
+      const auto it = voxel_keyframes_.find(v);
+      if (it == voxel_keyframes_.end()) continue;
+      for (const KeyframeId k : it->second) vote_cache_.at(k).valid = false;
+    }
+  }
+  seen_serial_ = changes->serial;
+}
+
+void GraphBuilder::invalidateAllVotes() {
+  for (auto& [id, c] : vote_cache_) c.valid = false;
+}
+
+const std::vector<GraphBuilder::SegmentVotes>& GraphBuilder::votesOf(const KeyframeRecord& r,
+                                                                     const ObjectIndex& index) {
+  if (!tracking_) {
+    scratch_votes_.resize(r.segments.size());
+    for (std::size_t i = 0; i < r.segments.size(); ++i) {
+      auto& votes = scratch_votes_[i];
+      votes.clear();
+      for (const auto& q : r.segments[i].samples_S) {
+        if (const auto id = index.objectAt(r.T_world_sensor * q.cast<double>()))
+          addVote(votes, *id);
+      }
+    }
+    return scratch_votes_;
+  }
+  VoteCache& c = vote_cache_[r.id];
+  const bool moved = !c.registered || c.T_world_sensor.matrix() != r.T_world_sensor.matrix();
+  if (c.valid && !moved) {
+    ++stats_.associations_from_cache;
+    return c.votes;
+  }
+  // Count again, by voxel (the same lookups objectAt() makes).
+  c.votes.resize(r.segments.size());
+  scratch_voxels_.clear();
+  for (std::size_t i = 0; i < r.segments.size(); ++i) {
+    auto& votes = c.votes[i];
+    votes.clear();
+    for (const auto& q : r.segments[i].samples_S) {
+      const auto voxel = index.voxelAt(r.T_world_sensor * q.cast<double>());
+      if (!voxel) continue;  // can never hold an object
+      if (moved) scratch_voxels_.push_back(*voxel);
+      if (const auto id = index.objectOfVoxel(*voxel)) addVote(votes, *id);
+    }
+  }
+  if (moved) {
+    // The samples sit in other voxels now: list the keyframe under those.
+    for (const std::uint64_t v : c.voxels) {
+      auto& ks = voxel_keyframes_.at(v);
+      ks.erase(std::find(ks.begin(), ks.end(), r.id));
+      if (ks.empty()) voxel_keyframes_.erase(v);
+    }
+    std::sort(scratch_voxels_.begin(), scratch_voxels_.end());
+    scratch_voxels_.erase(std::unique(scratch_voxels_.begin(), scratch_voxels_.end()),
+                          scratch_voxels_.end());
+    c.voxels.assign(scratch_voxels_.begin(), scratch_voxels_.end());
+    for (const std::uint64_t v : c.voxels) voxel_keyframes_[v].push_back(r.id);
+    c.T_world_sensor = r.T_world_sensor;
+    c.registered = true;
+  }
+  c.valid = true;
+  return c.votes;
+}
+
 void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
+  syncVoxelChanges(index);  // cheap when the index made no step since the last call
   const auto& objects = index.objects();
   r.visible.clear();
-  std::vector<std::pair<ObjectId, std::size_t>> votes;
-  for (auto& s : r.segments) {
+  const std::vector<SegmentVotes>& segment_votes = votesOf(r, index);
+  for (std::size_t si = 0; si < r.segments.size(); ++si) {
+    auto& s = r.segments[si];
+    const SegmentVotes& votes = segment_votes[si];
     s.object.reset();
     s.class_id = s.class_2d;
     s.corrected = false;
-    votes.clear();
-    for (const auto& q : s.samples_S) {
-      const auto id = index.objectAt(r.T_world_sensor * q.cast<double>());
-      if (!id) continue;
-      auto it =
-          std::find_if(votes.begin(), votes.end(), [&](const auto& v) { return v.first == *id; });
-      if (it == votes.end()) {
-        votes.emplace_back(*id, 1);
-      } else {
-        ++it->second;
-      }
-    }
     const auto enough = [&](std::size_t n) {
       return n >= config_.min_overlap_points &&
              static_cast<double>(n) >=
@@ -263,10 +343,11 @@ void GraphBuilder::reassociate(const std::set<KeyframeId>& ids, const ObjectInde
     auto it = records_.find(id);
     if (it == records_.end()) continue;
     KeyframeRecord& r = it->second;
-    if (touched) touched->insert(r.visible.begin(), r.visible.end());
     // The evidence a record contributes depends only on its segments' objects (and its fixed
     // relations): when re-association leaves them as they were, taking the evidence out and
-    // putting it back is a no-op, so it is skipped (most re-associations of a long run).
+    // putting it back is a no-op, so it is skipped (most re-associations of a long run). Nor are
+    // its objects touched then: no evidence of theirs changed, and whatever else changed them
+    // (their voxels, class, confidence) puts them among the step's updated objects anyway.
     old_objects.resize(r.segments.size());
     for (std::size_t i = 0; i < r.segments.size(); ++i) old_objects[i] = r.segments[i].object;
     old_visible = r.visible;
@@ -276,6 +357,10 @@ void GraphBuilder::reassociate(const std::set<KeyframeId>& ids, const ObjectInde
       same = r.segments[i].object == old_objects[i];
     }
     if (!same) {
+      if (touched) {
+        touched->insert(old_visible.begin(), old_visible.end());
+        touched->insert(r.visible.begin(), r.visible.end());
+      }
       new_objects.resize(r.segments.size());
       for (std::size_t i = 0; i < r.segments.size(); ++i) {
         new_objects[i] = r.segments[i].object;
@@ -287,7 +372,6 @@ void GraphBuilder::reassociate(const std::set<KeyframeId>& ids, const ObjectInde
       r.visible.swap(old_visible);
       contribute(r, +1);
     }
-    if (touched) touched->insert(r.visible.begin(), r.visible.end());
     ++stats_.reassociated_keyframes;
   }
 }
@@ -391,6 +475,9 @@ void GraphBuilder::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_wor
 }
 
 void GraphBuilder::finalize(const ObjectIndex& index) {
+  // Everything from the map again: no vote is taken from a cache.
+  syncVoxelChanges(index);
+  invalidateAllVotes();
   votes_.clear();
   covis_.clear();
   partners_.clear();

@@ -373,9 +373,19 @@ ObjectExtractor::ObjectExtractor(const ObjectExtractorConfig& config, const Labe
 
 std::optional<ObjectId> ObjectExtractor::objectAt(const VoxelKey& key) const {
   if (!PackedVoxelKey::representable(key)) return std::nullopt;
-  const VoxelState* st = voxel_state_.find(PackedVoxelKey::pack(key));
+  return objectAtPacked(PackedVoxelKey::pack(key));
+}
+
+std::optional<ObjectId> ObjectExtractor::objectAtPacked(std::uint64_t packed_key) const {
+  const VoxelState* st = voxel_state_.find(packed_key);
   if (st == nullptr || (st->id & kFragmentBit)) return std::nullopt;
   return st->id;
+}
+
+void ObjectExtractor::beginStep() {
+  ++step_serial_;
+  changed_voxels_.clear();
+  changed_all_ = false;
 }
 
 const Object3D* ObjectExtractor::object(ObjectId id) const {
@@ -632,6 +642,7 @@ std::uint32_t ObjectExtractor::scannedIndex(std::uint64_t key) const {
 }
 
 ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
+  beginStep();
   const KeyframeDelta delta = syncKeyframes(map);
   syncWitnesses(map, nullptr);
   scanFull(map);
@@ -662,6 +673,7 @@ ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
 }
 
 ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
+  beginStep();
   ObjectUpdate result;
   const KeyframeDelta delta = syncKeyframes(map);
   std::vector<ObjectId> forced;  // clusters whose segment-split evidence changed
@@ -761,6 +773,10 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
     if (!r.takes_part || st == nullptr || st->class_id != r.rec.class_id || st->cut != r.rec.cut) {
       is_seed[i] = 1;
       seeds.push_back(r.rec);  // (a voxel that left is a seed that takes no part)
+      // One that left an object: its objectAt() answer changes (recluster() logs the rest).
+      if (!r.takes_part && r.rec.old_id != 0 && !(r.rec.old_id & kFragmentBit)) {
+        changed_voxels_.push_back(r.rec.key);
+      }
     }
   }
   std::vector<std::uint8_t> seed_takes_part;
@@ -1049,6 +1065,17 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
     for (const std::uint32_t c : parts) {
       members.push_back(cluster_id[c]);
       group_of_[cluster_id[c]] = g;
+    }
+  }
+  // The change log: every voxel of vox whose objectAt() answer differs from before.
+  if (full) {
+    changed_all_ = true;
+  } else {
+    auto asObject = [](ObjectId id) { return (id & kFragmentBit) ? ObjectId{0} : id; };
+    for (std::size_t i = 0; i < n; ++i) {
+      if (asObject(vox[i].old_id) != asObject(cluster_id[comp_[i]])) {
+        changed_voxels_.push_back(vox[i].key);
+      }
     }
   }
   auto stateOf = [&](std::size_t i) {

@@ -60,6 +60,24 @@ class ObjectIndex {
   virtual ~ObjectIndex() = default;
   virtual const std::map<ObjectId, Object3D>& objects() const = 0;
   virtual std::optional<ObjectId> objectAt(const Vec3& p_W) const = 0;
+
+  // Optional change tracking, so the builder can keep a keyframe's association votes while none
+  // of its samples' voxels changed object (a long run re-associates the same keyframes over and
+  // over; looking every sample up again grew with the run). An index that tracks returns the
+  // changes of its last step from voxelChanges() and implements the two lookups below so that
+  // objectAt(p) == (voxelAt(p) ? objectOfVoxel(*voxelAt(p)) : nullopt), where nullopt from
+  // voxelAt() means the point can never hold an object. One that does not (the default) is
+  // asked objectAt() for every sample of every association.
+  struct VoxelChanges {
+    std::uint64_t serial = 0;  // steps so far; each step replaces `voxels`
+    bool all = false;          // the last step may have changed any voxel's object
+    const std::vector<std::uint64_t>* voxels = nullptr;  // voxels whose object the step changed
+  };
+  virtual std::optional<VoxelChanges> voxelChanges() const { return std::nullopt; }
+  virtual std::optional<std::uint64_t> voxelAt(const Vec3& /*p_W*/) const { return std::nullopt; }
+  virtual std::optional<ObjectId> objectOfVoxel(std::uint64_t /*voxel*/) const {
+    return std::nullopt;
+  }
 };
 
 struct GraphBuilderConfig {
@@ -148,6 +166,9 @@ struct GraphBuilderStats {
   std::size_t relations_2d = 0;            // 2D relations seen
   std::size_t relations_2d_used = 0;       // whose both segments were associated (distinct objects)
   std::size_t reassociated_keyframes = 0;  // keyframe re-associations after object/pose changes
+  // Associations whose votes came from the keyframe's vote cache (none of its samples' voxels
+  // had changed object). Diagnostics only: not exported, since it depends on the index kind.
+  std::size_t associations_from_cache = 0;
 };
 
 class GraphBuilder {
@@ -197,7 +218,24 @@ class GraphBuilder {
     std::set<KeyframeId> keyframes;
   };
 
+  // Per segment: (object, samples in it), objects in first-seen order.
+  using SegmentVotes = std::vector<std::pair<ObjectId, std::size_t>>;
+  // What association counted for a keyframe, kept while it stays true (tracking indexes only).
+  struct VoteCache {
+    Isometry3 T_world_sensor = Isometry3::Identity();  // the pose the voxels were taken at
+    std::vector<std::uint64_t> voxels;  // its samples' voxels, unique, listed in voxel_keyframes_
+    std::vector<SegmentVotes> votes;    // per segment
+    bool registered = false;            // voxels are listed in voxel_keyframes_
+    bool valid = false;                 // no voxel of `voxels` changed object since counted
+  };
+
   void associate(KeyframeRecord& r, const ObjectIndex& index);
+  // The votes of r's segments: from the cache when still valid, else counted (and cached).
+  const std::vector<SegmentVotes>& votesOf(const KeyframeRecord& r, const ObjectIndex& index);
+  // Takes the index's last step of voxel changes: invalidates the caches of the keyframes with a
+  // sample in a changed voxel (all of them when a step was missed or changed everything).
+  void syncVoxelChanges(const ObjectIndex& index);
+  void invalidateAllVotes();
   void contribute(const KeyframeRecord& r, int sign);
   // Objects whose visibility changed (visible before or after) go into `touched`.
   void reassociate(const std::set<KeyframeId>& ids, const ObjectIndex& index,
@@ -242,6 +280,13 @@ class GraphBuilder {
   // each object is in many pairs, and its views grow with the run). Cleared at each refresh.
   mutable std::unordered_map<ObjectId, std::optional<Vec2>> front_memo_;
   std::optional<Vec2> memoFrontOf(const Object3D& o) const;
+  // Vote caches (see VoteCache); used only with an index that tracks voxel changes.
+  bool tracking_ = false;
+  std::optional<std::uint64_t> seen_serial_;
+  std::unordered_map<KeyframeId, VoteCache> vote_cache_;
+  std::unordered_map<std::uint64_t, std::vector<KeyframeId>> voxel_keyframes_;
+  std::vector<SegmentVotes> scratch_votes_;
+  std::vector<std::uint64_t> scratch_voxels_;
   RegionSegmentation last_regions_;
   bool have_regions_ = false;
   SceneGraph graph_;

@@ -21,6 +21,19 @@ class MapObjectIndex final : public ObjectIndex {
   std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
     return extractor_.objectAt(map_.keyOf(p_W));
   }
+  // The extractor's change log; voxels are packed keys (no object outside the packable range).
+  std::optional<VoxelChanges> voxelChanges() const override {
+    return VoxelChanges{extractor_.stepSerial(), extractor_.changedAll(),
+                        &extractor_.changedVoxels()};
+  }
+  std::optional<std::uint64_t> voxelAt(const Vec3& p_W) const override {
+    const VoxelKey k = map_.keyOf(p_W);
+    if (!PackedVoxelKey::representable(k)) return std::nullopt;
+    return PackedVoxelKey::pack(k);
+  }
+  std::optional<ObjectId> objectOfVoxel(std::uint64_t voxel) const override {
+    return extractor_.objectAtPacked(voxel);
+  }
 
  private:
   const SemanticVoxelMap& map_;

@@ -104,6 +104,17 @@ class ObjectExtractor {
 
   const std::map<ObjectId, Object3D>& objects() const { return objects_; }
   std::optional<ObjectId> objectAt(const VoxelKey& key) const;
+  // objectAt() of a packed key (PackedVoxelKey).
+  std::optional<ObjectId> objectAtPacked(std::uint64_t packed_key) const;
+
+  // Change log of objectAt(), for callers that cache what it answered (the graph builder's
+  // association votes). Every update() / rebuild() call is one step; changedVoxels() lists the
+  // packed keys whose objectAt() answer the last step changed (joined, left or moved between
+  // objects; fragments count as no object), unless changedAll() says the step was a full
+  // re-clustering, after which any answer may have changed.
+  std::uint64_t stepSerial() const { return step_serial_; }
+  const std::vector<std::uint64_t>& changedVoxels() const { return changed_voxels_; }
+  bool changedAll() const { return changed_all_; }
   const Object3D* object(ObjectId id) const;
 
  private:
@@ -238,6 +249,10 @@ class ObjectExtractor {
   VoxelBlockTable<VoxelState> voxel_state_;
   std::vector<KnownKeyframe> known_keyframes_;
   ObjectId next_id_ = 1;
+  std::uint64_t step_serial_ = 0;
+  std::vector<std::uint64_t> changed_voxels_;
+  bool changed_all_ = false;
+  void beginStep();
   std::uint64_t next_fragment_id_ = 1;
   // Scratch reused across updates (a fresh table per keyframe cost page faults + zeroing).
   FlatKeyMap<std::uint32_t> dirty_index_;  // packed key -> index into dirty_
