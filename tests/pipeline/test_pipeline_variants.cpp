@@ -42,22 +42,20 @@ Isometry3 drift(std::size_t k) {
 }
 
 // Drifted poses from keyframe 6 on; after keyframe 14 a batch corrects everything so far (the
-// first six poses are sent unchanged), after the last a batch corrects the rest.
-void runDrifted(Graph2Nav& g, const SyntheticScene& s) {
-  const auto& labels = LabelSpace::psg();
+// first six poses are sent unchanged), after the last a batch corrects the rest. feedStep adds
+// keyframe k and the batch that follows it, if any.
+void feedStep(Graph2Nav& g, const SyntheticScene& s, std::size_t k) {
   const std::size_t n = s.poses.size();
-  ASSERT_GT(n, 16u);
-  std::map<KeyframeId, Isometry3> first, second;
-  for (std::size_t k = 0; k < n; ++k) {
-    const Isometry3 T = k < 6 ? s.poses[k] : drift(k - 5) * s.poses[k];
-    const auto f = renderFrame(s, k, labels);
-    const Keyframe kf = test::makeKeyframe(s, k, f, T);
-    g.addKeyframe(kf, f.psg);
-    (k <= 14 ? first : second)[kf.id] = s.poses[k];
-    if (k == 14) g.applyPoseUpdates(first);
+  const auto f = renderFrame(s, k, LabelSpace::psg());
+  const Isometry3 T = k < 6 ? s.poses[k] : drift(k - 5) * s.poses[k];
+  g.addKeyframe(test::makeKeyframe(s, k, f, T), f.psg);
+  std::map<KeyframeId, Isometry3> batch;
+  if (k == 14) {
+    for (std::size_t j = 0; j <= 14; ++j) batch[j] = s.poses[j];
+  } else if (k + 1 == n) {
+    for (std::size_t j = 15; j < n; ++j) batch[j] = s.poses[j];
   }
-  g.applyPoseUpdates(second);
-  g.finalize();
+  g.applyPoseUpdates(batch);
 }
 
 std::vector<GraphBuilderConfig> relationVariants() {
@@ -73,27 +71,40 @@ std::vector<GraphBuilderConfig> relationVariants() {
 
 TEST(PipelineVariants, SharedMapGivesEachVariantItsOwnPipelinesGraph) {
   const auto scene = makeTwoRoomScene();
+  const std::size_t n = scene.poses.size();
+  ASSERT_GT(n, 16u);
   const auto variants = relationVariants();
   Graph2Nav shared(testConfig(), rigOf(scene), variants);
-  runDrifted(shared, scene);
   ASSERT_EQ(shared.numGraphs(), variants.size());
-  for (std::size_t v = 0; v < variants.size(); ++v) {
+  std::vector<std::unique_ptr<Graph2Nav>> alone;
+  for (const auto& v : variants) {
     PipelineConfig c = testConfig();
-    c.graph = variants[v];
-    Graph2Nav alone(c, rigOf(scene));
-    runDrifted(alone, scene);
-    ASSERT_GT(alone.graph().objects().size(), 2u);
-    EXPECT_EQ(io::graphToJson(shared.graph(v), LabelSpace::psg()).dump(),
-              io::graphToJson(alone.graph(), LabelSpace::psg()).dump())
-        << "variant " << v;
-    EXPECT_EQ(io::observationsJsonl(shared.builder(v)), io::observationsJsonl(alone.builder()))
+    c.graph = v;
+    alone.push_back(std::make_unique<Graph2Nav>(c, rigOf(scene)));
+  }
+  auto json = [](const SceneGraph& g) { return io::graphToJson(g, LabelSpace::psg()).dump(); };
+  // In lockstep: the builders' incremental state (what a live consumer reads between keyframes)
+  // must match too, not only what finalize() re-derives.
+  for (std::size_t k = 0; k < n; ++k) {
+    feedStep(shared, scene, k);
+    for (std::size_t v = 0; v < variants.size(); ++v) {
+      feedStep(*alone[v], scene, k);
+      ASSERT_EQ(json(shared.graph(v)), json(alone[v]->graph()))
+          << "variant " << v << " after keyframe " << k;
+    }
+  }
+  shared.finalize();
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    alone[v]->finalize();
+    ASSERT_GT(alone[v]->graph().objects().size(), 2u);
+    EXPECT_EQ(json(shared.graph(v)), json(alone[v]->graph())) << "variant " << v;
+    EXPECT_EQ(io::observationsJsonl(shared.builder(v)), io::observationsJsonl(alone[v]->builder()))
         << "variant " << v;
     EXPECT_EQ(shared.builder(v).stats().segments_associated,
-              alone.builder().stats().segments_associated);
+              alone[v]->builder().stats().segments_associated);
   }
   // The variants differ where they should (2D votes vs geometry only).
-  EXPECT_NE(io::graphToJson(shared.graph(0), LabelSpace::psg()).dump(),
-            io::graphToJson(shared.graph(1), LabelSpace::psg()).dump());
+  EXPECT_NE(json(shared.graph(0)), json(shared.graph(1)));
   EXPECT_EQ(&shared.graph(), &shared.graph(0));
 }
 
