@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <unordered_map>
 
 namespace g2n {
@@ -31,6 +33,7 @@ void GraphBuilderConfig::validate() const {
   if (!(front_min_concentration >= 0.0 && front_min_concentration <= 1.0)) {
     fail("front_min_concentration", "must be in [0, 1]");
   }
+  if (small_evidence_min_support == 0) fail("small_evidence_min_support", "must be >= 1");
   geometry.validate();
   regions.validate();
   amodal.validate();
@@ -243,6 +246,54 @@ void GraphBuilder::contribute(const KeyframeRecord& r, int sign) {
       if (it->second.empty()) votes_.erase(it);
     }
   }
+  if (config_.small_object_evidence) contributeSmallObjects(r, sign);
+}
+
+void GraphBuilder::contributeSmallObjects(const KeyframeRecord& r, int sign) {
+  // Reads only what re-association restores before taking a record out (the segments' objects,
+  // their 2D classes and the fixed relations), so -1 removes exactly what +1 added.
+  auto small = [&](ClassId c) {
+    return labels_.validClass(c) && labels_.isThing(c) && !labels_.isLarge(c);
+  };
+  std::map<SmallKey, float> best;
+  for (const auto& rel : r.relations) {
+    const auto& s = r.segments[rel.subject];
+    const auto& o = r.segments[rel.object];
+    // "cup on table": a small subject and a support that is not itself small (a cup beside a
+    // laptop says nothing about the table the laptop's samples fell on).
+    if (!small(s.class_2d) || !o.object || small(o.class_2d)) continue;
+    auto& b = best[SmallKey{*o.object, s.class_2d, rel.predicate}];
+    b = std::max(b, rel.score);
+  }
+  for (const auto& [key, score] : best) {
+    if (sign > 0) {
+      small_votes_[key][r.id] = score;
+    } else if (auto it = small_votes_.find(key); it != small_votes_.end()) {
+      it->second.erase(r.id);
+      if (it->second.empty()) small_votes_.erase(it);
+    }
+  }
+}
+
+std::vector<SmallObjectEvidence> GraphBuilder::smallObjectsOf(ObjectId id) const {
+  std::vector<SmallObjectEvidence> out;
+  for (auto it = small_votes_.lower_bound(SmallKey{id, std::numeric_limits<ClassId>::min(),
+                                                   std::numeric_limits<PredicateId>::min()});
+       it != small_votes_.end() && it->first.object == id; ++it) {
+    const auto support = static_cast<std::uint32_t>(it->second.size());
+    if (support < config_.small_evidence_min_support) continue;
+    SmallObjectEvidence e;
+    e.class_id = it->first.small_class;
+    e.class_name = labels_.className(e.class_id);
+    e.predicate = it->first.predicate;
+    e.predicate_name = labels_.predicateName(e.predicate);
+    e.support = support;
+    out.push_back(std::move(e));
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return std::tie(a.class_name, a.predicate_name) < std::tie(b.class_name, b.predicate_name);
+  });
+  return out;
 }
 
 std::set<KeyframeId> GraphBuilder::keyframesOf(const std::vector<ObjectId>& objects) const {
@@ -392,6 +443,7 @@ void GraphBuilder::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_wor
 
 void GraphBuilder::finalize(const ObjectIndex& index) {
   votes_.clear();
+  small_votes_.clear();
   covis_.clear();
   partners_.clear();
   views_.clear();
@@ -433,6 +485,12 @@ std::uint32_t GraphBuilder::covisibility(ObjectId a, ObjectId b) const {
 std::uint32_t GraphBuilder::support(ObjectId subject, PredicateId p, ObjectId object) const {
   const auto it = votes_.find(Triplet{subject, object, p});
   return it == votes_.end() ? 0 : static_cast<std::uint32_t>(it->second.size());
+}
+
+std::uint32_t GraphBuilder::smallObjectSupport(ObjectId object, ClassId small_class,
+                                               PredicateId p) const {
+  const auto it = small_votes_.find(SmallKey{object, small_class, p});
+  return it == small_votes_.end() ? 0 : static_cast<std::uint32_t>(it->second.size());
 }
 
 std::optional<Vec2> GraphBuilder::frontOf(const Object3D& o) const {
@@ -517,6 +575,7 @@ ObjectNode GraphBuilder::makeNode(const Object3D& o) const {
   const Vec3 s = box.size();
   n.is_large = labels_.isLarge(o.class_id) ||
                (n.is_thing && std::max(s.x(), s.y()) >= config_.large_min_extent_m);
+  if (config_.small_object_evidence && n.is_large) n.small_objects = smallObjectsOf(o.id);
   if (have_regions_) {
     if (const auto it = last_regions_.object_region.find(o.id);
         it != last_regions_.object_region.end()) {

@@ -30,6 +30,14 @@
 //          (confidence within tie_margin) go to the predicate geometry confirms; confirmed ones get
 //          source "fused" and confidence 1-(1-c2d)(1-cgeo); pairs with no surviving vote get the
 //          geometric predicates listed in geometry_only_predicates (source "3d").
+// Small-object evidence (small_object_evidence, off by default): a 2D relation whose subject is a
+// segment of a small thing class (not a large class) and whose object segment is associated with
+// an object is kept as (object, small class, predicate) votes, keyed by keyframe like the relation
+// votes, so it follows merges, splits and loop closures the same way. It does not need the small
+// segment to have a 3D object of its own: a cup of 1–3 voxels stays below the extractor's
+// min_voxels (or its samples fall on the table it stands on), yet "cup on table" is what SayNav's
+// per-object lines say. Large nodes list their (class, predicate) pairs with at least
+// small_evidence_min_support keyframes in ObjectNode::small_objects.
 // no_fusion (the single-keyframe baseline): no label check, and each pair's relation comes from
 // the latest keyframe in which both objects were visible (confidence = that keyframe's score).
 
@@ -112,6 +120,9 @@ struct GraphBuilderConfig {
   // Class-size priors for amodal_centroids; null = ClassSizeTable::defaults(). Class names must be
   // in the label space (checked at construction).
   std::shared_ptr<const ClassSizeTable> class_sizes;
+  // Small-object evidence on large objects (see above); off: the graph is as without it.
+  bool small_object_evidence = false;
+  std::uint32_t small_evidence_min_support = 2;  // keyframes; >= 1
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -186,12 +197,21 @@ class GraphBuilder {
   // Keyframes in which a segment was associated with the object.
   std::uint32_t viewCount(ObjectId id) const { return views(id); }
   std::uint32_t support(ObjectId subject, PredicateId p, ObjectId object) const;
+  // Keyframes whose 2D graph put a segment of `small_class` in relation `p` to the object
+  // (small_object_evidence; 0 when off).
+  std::uint32_t smallObjectSupport(ObjectId object, ClassId small_class, PredicateId p) const;
 
  private:
   struct Triplet {
     ObjectId subject, object;
     PredicateId predicate;
     friend auto operator<=>(const Triplet&, const Triplet&) = default;
+  };
+  struct SmallKey {
+    ObjectId object;
+    ClassId small_class;
+    PredicateId predicate;
+    friend auto operator<=>(const SmallKey&, const SmallKey&) = default;
   };
   struct ObjectViews {
     std::set<KeyframeId> keyframes;
@@ -210,6 +230,9 @@ class GraphBuilder {
   void refreshGraph(const ObjectIndex& index, const std::set<ObjectId>& dirty, bool all);
   ObjectNode makeNode(const Object3D& o) const;
   std::vector<RelationEdge> pairRelations(const Object3D& s, const Object3D& o) const;
+  // The small-object votes of one keyframe (small_object_evidence), added (+1) or taken out (-1).
+  void contributeSmallObjects(const KeyframeRecord& r, int sign);
+  std::vector<SmallObjectEvidence> smallObjectsOf(ObjectId id) const;
   std::optional<Vec2> frontOf(const Object3D& o) const;
   // trimmedBox(o), cached per object until its voxels change.
   const Aabb& boxOf(const Object3D& o) const;
@@ -227,6 +250,7 @@ class GraphBuilder {
   std::map<KeyframeId, KeyframeRecord> records_;
   std::map<Triplet, std::map<KeyframeId, float>> votes_;
   std::map<std::pair<ObjectId, ObjectId>, std::set<KeyframeId>> covis_;  // a < b
+  std::map<SmallKey, std::map<KeyframeId, float>> small_votes_;          // small_object_evidence
   std::map<ObjectId, std::set<ObjectId>> partners_;  // co-visible objects, both directions
   std::map<ObjectId, ObjectViews> views_;
   std::map<ObjectId, std::size_t> last_voxel_count_;

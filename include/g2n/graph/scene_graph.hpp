@@ -21,6 +21,20 @@ using RegionId = std::uint64_t;
 enum class RelationSource { k2d, k3d, kFused };
 std::string_view toString(RelationSource s);  // "2d" | "3d" | "fused"
 
+// A small class that the keyframes' 2D scene graphs relate to a large object ("cup on
+// dining_table_4"), kept on the large object whether or not the small one became a 3D object of its
+// own: a 2D graph names a cup on a table from the first glimpse of the table, long before a
+// 1–3-voxel cup is an object (GraphBuilderConfig::small_object_evidence). One entry per (class,
+// predicate); support = keyframes whose 2D graph voted for it.
+struct SmallObjectEvidence {
+  ClassId class_id = kNoClass;
+  std::string class_name;  // PSG name, e.g. "cup"
+  PredicateId predicate = 0;
+  std::string predicate_name;  // the small object's relation to the large one: "on", "beside", …
+  std::uint32_t support = 0;
+  friend bool operator==(const SmallObjectEvidence&, const SmallObjectEvidence&) = default;
+};
+
 struct ObjectNode {
   ObjectId id = 0;
   ClassId class_id = kNoClass;
@@ -38,6 +52,9 @@ struct ObjectNode {
   std::optional<RegionId> region;
   bool is_large = false;
   bool is_thing = true;  // PSG thing (countable object) vs stuff (wall, floor, door, ...)
+  // Large objects only, and only with GraphBuilderConfig::small_object_evidence (else empty):
+  // sorted by class name, then predicate name.
+  std::vector<SmallObjectEvidence> small_objects;
 };
 
 struct RelationEdge {
