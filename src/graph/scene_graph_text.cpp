@@ -38,6 +38,23 @@ std::vector<std::string> relationLines(const SceneGraph& graph, const std::set<O
     if (!s || !o) continue;
     lines.push_back(fmt::format("{} {} {}", s->name, r.predicate_name, o->name));
   }
+  // 2D small-object evidence (ObjectNode::small_objects): SayNav's "cup on table" for a cup that is
+  // no object of the graph (yet); a class already named by a line above is not repeated.
+  for (const ObjectId id : members) {
+    const auto* o = graph.findObject(id);
+    if (!o) continue;
+    std::set<std::string> named;
+    for (const auto& r : graph.relations()) {
+      if (r.object != id || !members.count(r.subject)) continue;
+      if (r.confidence < opt.min_relation_confidence) continue;
+      if (const auto* s = graph.findObject(r.subject)) named.insert(s->class_name);
+    }
+    for (const auto& e : o->small_objects) {
+      if (named.insert(e.class_name).second) {
+        lines.push_back(fmt::format("{} {} {}", e.class_name, e.predicate_name, o->name));
+      }
+    }
+  }
   return lines;
 }
 

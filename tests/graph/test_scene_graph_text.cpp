@@ -75,6 +75,32 @@ TEST(SceneGraphText, OptionsSwitchSectionsOff) {
   EXPECT_EQ(describeRegion(g, 1, opt).find("Doors:"), std::string::npos);
 }
 
+// 2D small-object evidence on a large object (a cup the 2D graphs put on the table, no 3D object)
+// is a relation line, in the Relations section only; a class an edge already names is not repeated.
+TEST(SceneGraphText, SmallObjectEvidenceIsARelationLine) {
+  auto g = twoRooms();
+  ObjectNode table = *g.findObject(1);
+  table.small_objects.push_back(SmallObjectEvidence{41, "cup", 0, "on", 3});
+  table.small_objects.push_back(SmallObjectEvidence{63, "laptop", 0, "on", 2});
+  g.upsertObject(table);
+  ObjectNode cup = *g.findObject(5);
+  cup.class_name = "cup";
+  g.upsertObject(cup);
+  SceneGraphTextOptions opt;
+  opt.include_small_objects = false;  // SayNav's large-object lines
+  const std::string text = describeRegion(g, 1, opt);
+  EXPECT_NE(text.find("Relations:\nchair_3 beside dining_table_1\ncup on dining_table_1\n"
+                      "laptop on dining_table_1"),
+            std::string::npos)
+      << text;
+  opt.include_small_objects = true;  // cup_5 is listed and related: no second "cup on" line
+  const std::string all = describeRegion(g, 1, opt);
+  EXPECT_NE(all.find("cup_5 on dining_table_1"), std::string::npos) << all;
+  EXPECT_EQ(all.find("\ncup on dining_table_1"), std::string::npos) << all;
+  opt.include_relations = false;
+  EXPECT_EQ(describeRegion(g, 1, opt).find("laptop"), std::string::npos);
+}
+
 TEST(SceneGraphText, WholeGraphHasEveryRegionAndUnassigned) {
   const auto g = twoRooms();
   const std::string text = describeSceneGraph(g);

@@ -21,7 +21,9 @@
 namespace g2n {
 
 struct SceneGraphTextOptions {
-  bool include_relations = true;         // the "Relations:" section (off: SayNav's original text)
+  // The "Relations:" section (off: SayNav's original text); it also lists the large objects' 2D
+  // small-object evidence ("cup on dining_table_4", ObjectNode::small_objects).
+  bool include_relations = true;
   bool include_doors = true;             // "door to <region> (x, y)" lines
   bool include_small_objects = true;     // SayNav lists only large objects; we default to all
   double min_relation_confidence = 0.0;  // relations below this are left out
