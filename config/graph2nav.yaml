@@ -51,6 +51,8 @@ graph:
   box_trim_fraction: 0.04    # voxels left out at each end per axis for the object box (object_box.hpp)
   large_min_extent_m: 1
   amodal_centroids: false    # complete one-sided objects with class sizes (docs/amodal_centroids.md)
+  small_object_evidence: false   # keep 2D "cup on table" on the large object (graph_builder.hpp)
+  small_evidence_min_support: 2  # keyframes a small-object relation needs to be listed
   amodal:
     min_view_concentration: 0.7  # views must come from one side (mean unit view vector length)
     min_axis_alignment: 0.25     # footprint axes facing the view this much are completed

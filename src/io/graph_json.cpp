@@ -54,6 +54,19 @@ json graphToJson(const SceneGraph& graph, const LabelSpace& labels, const GraphJ
                        {"region", o.region ? json(*o.region) : json(nullptr)},
                        {"layer", o.is_large ? "large" : "small"},
                        {"thing", o.is_thing}});
+    // Written only when there is some (GraphBuilderConfig::small_object_evidence), so graphs
+    // without it are unchanged.
+    if (!o.small_objects.empty()) {
+      json small = json::array();
+      for (const auto& e : o.small_objects) {
+        small.push_back({{"class", e.class_name},
+                         {"class_id", e.class_id},
+                         {"predicate", e.predicate_name},
+                         {"predicate_id", e.predicate},
+                         {"support", e.support}});
+      }
+      objects.back()["small_objects"] = small;
+    }
   }
   doc["objects"] = objects;
   json relations = json::array();
@@ -216,6 +229,33 @@ SceneGraph graphFromJson(const json& doc, const LabelSpace& labels, const std::s
       n.is_thing = it->get<bool>();
     } else {
       n.is_thing = labels.isThing(n.class_id);
+    }
+    if (const auto it = o.find("small_objects"); it != o.end()) {
+      if (!it->is_array()) rd.fail(p + ".small_objects", "expected an array");
+      for (std::size_t k = 0; k < it->size(); ++k) {
+        const json& e = (*it)[k];
+        const std::string q = p + "." + Reader::at("small_objects", k);
+        SmallObjectEvidence ev;
+        ev.class_name = rd.str(e, "class", q);
+        const json& ec = rd.member(e, "class_id", q);
+        if (!ec.is_number_integer()) rd.fail(q + ".class_id", "expected an integer");
+        ev.class_id = ec.get<ClassId>();
+        if (!labels.validClass(ev.class_id) || labels.className(ev.class_id) != ev.class_name) {
+          rd.fail(q + ".class", "\"" + ev.class_name + "\" does not match class_id " +
+                                    std::to_string(ev.class_id));
+        }
+        ev.predicate_name = rd.str(e, "predicate", q);
+        const json& ep = rd.member(e, "predicate_id", q);
+        if (!ep.is_number_integer()) rd.fail(q + ".predicate_id", "expected an integer");
+        ev.predicate = ep.get<PredicateId>();
+        if (!labels.validPredicate(ev.predicate) ||
+            labels.predicateName(ev.predicate) != ev.predicate_name) {
+          rd.fail(q + ".predicate", "\"" + ev.predicate_name + "\" does not match predicate_id " +
+                                        std::to_string(ev.predicate));
+        }
+        ev.support = static_cast<std::uint32_t>(rd.uint(e, "support", q));
+        n.small_objects.push_back(std::move(ev));
+      }
     }
     g.upsertObject(n);
   }

@@ -73,6 +73,8 @@ void visitConfig(V& v, PipelineConfig& c) {
     v.field("box_trim_fraction", g.box_trim_fraction);
     v.field("large_min_extent_m", g.large_min_extent_m);
     v.field("amodal_centroids", g.amodal_centroids);
+    v.field("small_object_evidence", g.small_object_evidence);
+    v.field("small_evidence_min_support", g.small_evidence_min_support);
     v.section("amodal", [&] {
       auto& a = g.amodal;
       v.field("min_view_concentration", a.min_view_concentration);

@@ -142,6 +142,17 @@ SceneGraph sampleGraph() {
   obj(3, "chair", {1.2, 0.8, 0.45}, 1);
   obj(4, "dining table", {1.6, 1.0, 0.4}, 1);
   obj(9, "door-stuff", {6.0, 2.4, 1.0}, std::nullopt);
+  {  // 2D small-object evidence on the table (graph.small_object_evidence)
+    ObjectNode t = *g.findObject(4);
+    SmallObjectEvidence e;
+    e.class_id = labels.requireClass("cup");
+    e.class_name = "cup";
+    e.predicate = labels.requirePredicate("on");
+    e.predicate_name = "on";
+    e.support = 3;
+    t.small_objects.push_back(e);
+    g.upsertObject(t);
+  }
   RelationEdge r;
   r.subject = 3;
   r.object = 4;
@@ -173,6 +184,9 @@ TEST(GraphJson, WrittenDocumentMatchesSchema) {
   EXPECT_EQ(doc["objects"][0]["layer"], "large");
   EXPECT_TRUE(doc["objects"][2]["region"].is_null());
   EXPECT_EQ(doc["connections"][0]["through"], 9);
+  EXPECT_EQ(doc["objects"][1]["small_objects"][0]["class"], "cup");
+  EXPECT_EQ(doc["objects"][1]["small_objects"][0]["support"], 3);
+  EXPECT_FALSE(doc["objects"][0].contains("small_objects")) << "written only when there is some";
 }
 
 TEST(GraphJson, SchemaCheckerCatchesViolations) {
@@ -186,6 +200,12 @@ TEST(GraphJson, SchemaCheckerCatchesViolations) {
   EXPECT_NE(checker.check(bad), "");
   bad = doc;
   bad["objects"][1]["centroid"] = {1, 2};
+  EXPECT_NE(checker.check(bad), "");
+  bad = doc;
+  bad["objects"][1]["small_objects"][0]["support"] = 0;
+  EXPECT_NE(checker.check(bad), "");
+  bad = doc;
+  bad["objects"][1]["small_objects"][0].erase("predicate");
   EXPECT_NE(checker.check(bad), "");
   bad = doc;
   bad["format"] = "graph2nav/2";
@@ -214,6 +234,7 @@ TEST(GraphJson, RoundTrip) {
     EXPECT_EQ(b->is_thing, o.is_thing);
     EXPECT_EQ(b->observations, o.observations);
     EXPECT_DOUBLE_EQ(b->last_seen_stamp, o.last_seen_stamp);
+    EXPECT_EQ(b->small_objects, o.small_objects);
   }
   ASSERT_EQ(back.relations().size(), 1u);
   EXPECT_EQ(back.relations()[0].support, 12u);
@@ -271,6 +292,15 @@ TEST(GraphJson, BadInputNamesTheField) {
   d = good;
   d["regions"][0]["objects"] = {3, 55};
   expectError(d, "regions[0].objects[1]");
+  d = good;
+  d["objects"][1]["small_objects"][0]["class"] = "mug";
+  expectError(d, "objects[1].small_objects[0].class");
+  d = good;
+  d["objects"][1]["small_objects"][0]["predicate_id"] = 4000;
+  expectError(d, "objects[1].small_objects[0].predicate");
+  d = good;
+  d["objects"][1]["small_objects"] = 5;
+  expectError(d, "objects[1].small_objects");
   d = good;
   d.erase("objects");
   expectError(d, "objects: missing");

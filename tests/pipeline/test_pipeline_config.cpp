@@ -48,6 +48,9 @@ TEST(PipelineConfig, BadInputNamesFileLineAndKey) {
   expectError("objects:\n  min_voxels: -3\n", "objects.min_voxels");
   expectError("map:\n  voxel_size_m: -1\n", "voxel_size_m");
   expectError("graph:\n  box_trim_fraction: 0.4\n", "box_trim_fraction");
+  expectError("graph:\n  small_object_evidence: often\n", "c.yaml:2: graph.small_object_evidence");
+  expectError("graph:\n  small_evidence_min_support: 0\n", "small_evidence_min_support");
+  expectError("graph:\n  small_evidence_min_support: -2\n", "graph.small_evidence_min_support");
   expectError("map: {\n", "c.yaml:");
 }
 
