@@ -118,6 +118,9 @@ std::vector<std::string> HeuristicPlanner::contextClassesOf(const SceneGraph& gr
       const ObjectNode* other = graph.findObject(r->subject == member ? r->object : r->subject);
       if (other && !other->is_large && other->is_thing) out.push_back(other->class_name);
     }
+    if (const ObjectNode* m = graph.findObject(member)) {
+      for (const auto& e : m->small_objects) out.push_back(e.class_name);
+    }
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());

@@ -222,6 +222,32 @@ TEST(HeuristicPlanner, RelationalContextPointsAtTheDeskWithALaptop) {
   EXPECT_NE(plan.steps[1].comment.find("(laptop there)"), std::string::npos);
 }
 
+// The same two desks, but the laptop is no 3D object: only the far table's 2D small-object
+// evidence ("laptop on dining_table_2", ObjectNode::small_objects) says it is there.
+TEST(HeuristicPlanner, TwoDSmallObjectEvidenceIsContextWithRelationsOnly) {
+  SceneGraph g;
+  g.upsertObject(makeObject(1, "dining table", 2, 0));
+  g.upsertObject(makeObject(6, "chair", 2, 1));
+  ObjectNode far = makeObject(2, "dining table", -4, 0);
+  far.small_objects.push_back(
+      SmallObjectEvidence{LabelSpace::psg().requireClass("laptop"), "laptop",
+                          LabelSpace::psg().requirePredicate("on"), "on", 3});
+  g.upsertObject(far);
+  g.upsertObject(makeObject(3, "chair", -4, 1));
+  g.setRelations({makeRelation(3, "in front of", 2), makeRelation(6, "in front of", 1)});
+  const SearchState s{"backpack", Vec2::Zero(), 0.0, {}};
+  const HeuristicPlanner with = makePlanner(true), without = makePlanner(false);
+  EXPECT_EQ(with.contextClassesOf(g, 2), (std::vector<std::string>{"laptop"}));
+  EXPECT_EQ(with.contextClassesOf(g, 3), (std::vector<std::string>{"laptop"}));  // its group
+  EXPECT_TRUE(with.contextClassesOf(g, 1).empty());
+  const auto first = with.rankStops(g, s).front();
+  EXPECT_TRUE(first.anchor == 2u || first.anchor == 3u) << first.anchor;
+  // Without relations the evidence is not read: the near chair first, as without it.
+  EXPECT_TRUE(without.contextClassesOf(g, 2).empty());
+  EXPECT_TRUE(without.contextFactors(g, "backpack").empty());
+  EXPECT_EQ(without.rankStops(g, s).front().anchor, 6u);
+}
+
 TEST(HeuristicPlanner, ContextOnlyRaisesClassesTheTableListsForTheTarget) {
   // A pillow on the far table is no context for a bottle: the near table stays first.
   SceneGraph g;

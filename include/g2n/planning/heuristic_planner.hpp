@@ -12,15 +12,17 @@
 // object whose relation group carries small objects that co-occur with the target ("laptop_3 on
 // dining_table_1", "chair_5 in front of dining_table_1") has its weight multiplied by
 // PriorTable::contextFactor of those small classes — the desk with a laptop is where the backpack
-// is likely left. Without relations the planner sees the same small objects but not what they
-// stand on, so it ranks large objects by class, distance and (no) coverage only (SayNav).
-// In both modes, an object of the target class that is already in the graph (a backpack mapped
-// from 5 m) is the first stop, nearest first, before any large object: a robot that has seen its
-// target goes to it and confirms it from close by (SearchState::inspected holds the sightings it
-// already looked at). In both modes, fragments of one physical object (same class, overlapping
-// footprints: the map may split a table in two) are one candidate, inspected together and counted
-// once. Stops are chained greedily from the robot's position; ties break on object id, so plans are
-// deterministic.
+// is likely left. The 2D small-object evidence on a large node (ObjectNode::small_objects: "cup on
+// dining_table_1" from the 2D graphs while the cup is no 3D object yet) counts the same way; it is
+// relational knowledge too, so the planner without relations does not read it. Without relations
+// the planner sees the same small objects but not what they stand on, so it ranks large objects by
+// class, distance and (no) coverage only (SayNav). In both modes, an object of the target class
+// that is already in the graph (a backpack mapped from 5 m) is the first stop, nearest first,
+// before any large object: a robot that has seen its target goes to it and confirms it from close
+// by (SearchState::inspected holds the sightings it already looked at). In both modes, fragments of
+// one physical object (same class, overlapping footprints: the map may split a table in two) are
+// one candidate, inspected together and counted once. Stops are chained greedily from the robot's
+// position; ties break on object id, so plans are deterministic.
 
 #include <functional>
 #include <map>
@@ -93,7 +95,8 @@ class HeuristicPlanner {
                                    const std::set<ObjectId>& inspected) const;
 
   // Small classes the relation group of `id` carries (related to the object or to a large object
-  // of its group by any predicate), sorted and distinct; empty without relations.
+  // of its group by any predicate, or listed in a member's 2D small-object evidence), sorted and
+  // distinct; empty without relations.
   std::vector<std::string> contextClassesOf(const SceneGraph& graph, ObjectId id) const;
   // Context factor > 1 of every large object with relational context for this target (empty
   // without relations or without context). The episode replans when this changes.
