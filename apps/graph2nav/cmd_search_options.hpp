@@ -25,6 +25,15 @@ struct SearchEpisodeFlags {
                    "Voxels an object of a context class (cup, laptop, keyboard …) needs (0: "
                    "--min-voxels)")
         ->capture_default_str();
+    sub.add_option_function<std::string>(
+           "--small-objects", [&c](const std::string& v) { c.small_object_evidence = v == "on"; },
+           "2D small-object evidence on the large objects (\"cup on table\" before the cup is a "
+           "3D object; read by the relations planner only): on | off")
+        ->check(CLI::IsMember({"on", "off"}))
+        ->default_str(c.small_object_evidence ? "on" : "off");
+    sub.add_option("--small-objects-min-support", c.small_evidence_min_support,
+                   "Keyframes a 2D small-object relation needs")
+        ->capture_default_str();
     sub.add_option("--order", c.heuristic.order, "Heuristic stop order: greedy | tour")
         ->capture_default_str();
     sub.add_option("--tour-size", c.heuristic.tour_size, "Stops the tour order orders exactly")
@@ -43,6 +52,7 @@ struct SearchEpisodeFlags {
         {"voxel_size_m", "--voxel-size"},
         {"pixel_stride", "--pixel-stride"},
         {"min_voxels", "--min-voxels"},
+        {"small_evidence_min_support", "--small-objects-min-support"},
         {"order", "--order"},
         {"tour_size", "--tour-size"},
         {"group_look_fraction", "--group-look-fraction"},

@@ -146,6 +146,8 @@ SearchBenchReport runSearchBench(const SearchBenchOptions& options,
         row.target_class = sc.target_class;
         row.anchor_class = sc.anchor_class;
         row.placement = sc.placement;
+        row.anchor_prior_p = sc.anchor_prior_p;
+        row.anchor_context_p = sc.anchor_context_p;
         SearchEpisodeConfig c = options.episode;
         c.use_relations = false;
         row.without_relations = runSearchEpisode(sc, c);
@@ -279,12 +281,21 @@ nlohmann::json toJson(const SearchBenchReport& r) {
                     {"target", row.target_class},
                     {"anchor", row.anchor_class},
                     {"placement", row.placement},
+                    {"anchor_prior_p", row.anchor_prior_p},
+                    {"anchor_context_p", row.anchor_context_p},
                     {"without_relations", toJson(row.without_relations)},
                     {"with_relations", toJson(row.with_relations)},
                     {"reduction", row.reduction}});
   }
+  // What the scenario's relational placement says (SearchScenario::anchor_context_p): the mean
+  // chance of the true anchor with and without its context.
+  double prior_p = 0.0, context_p = 0.0;
+  for (const auto& row : r.rows) prior_p += row.anchor_prior_p, context_p += row.anchor_context_p;
+  const double n = static_cast<double>(std::max<std::size_t>(1, r.rows.size()));
   return {{"world", r.world},
           {"seed", r.seed},
+          {"scenario",
+           {{"mean_anchor_prior_p", prior_p / n}, {"mean_anchor_context_p", context_p / n}}},
           {"episodes", r.rows.size()},
           {"without_relations", modeJson(r.without_relations)},
           {"with_relations", modeJson(r.with_relations)},

@@ -36,6 +36,7 @@ void SearchEpisodeConfig::validate() const {
   if (!(voxel_size_m > 0)) bad("voxel_size_m", "must be > 0");
   if (pixel_stride < 1) bad("pixel_stride", "must be >= 1");
   if (min_voxels < 1) bad("min_voxels", "must be >= 1");
+  if (small_evidence_min_support < 1) bad("small_evidence_min_support", "must be >= 1");
   heuristic.validate();
 }
 
@@ -200,6 +201,8 @@ class Episode {
         for (const auto& [cls, boost] : priors.context(target))
           p.objects.min_voxels_by_class[cls] = c.context_min_voxels;
     }
+    p.graph.small_object_evidence = c.small_object_evidence;
+    p.graph.small_evidence_min_support = c.small_evidence_min_support;
     p.region_interval = c.region_interval;
     p.graph.geometry_only_predicates = c.geometry_only_predicates;
     return p;
@@ -623,6 +626,12 @@ class Episode {
       rels += (rels.empty() ? "" : "; ") + a->name + " " + r.predicate_name + " " + b->name;
     }
     log("  graph: relations: " + (rels.empty() ? std::string("none") : rels));
+    std::string evidence;
+    for (const auto& [id, o] : g.objects())
+      for (const auto& e : o.small_objects)
+        evidence += (evidence.empty() ? "" : "; ") + e.class_name + " " + e.predicate_name + " " +
+                    o.name + " (" + std::to_string(e.support) + ")";
+    if (!evidence.empty()) log("  graph: 2D small objects: " + evidence);
   }
 
   const ObjectNode* byName(const std::string& name) const {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
 #include <stdexcept>
 
@@ -191,7 +192,7 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
 
   // Anchor drawn with the prior weights over the large objects present.
   std::vector<std::uint64_t> anchors;
-  std::vector<double> weights;
+  std::vector<double> weights, class_weights;
   for (const auto& obj : world->objects) {
     if (!obj.gt.is_large || obj.is_ground || obj.is_overhead) continue;
     const double w = priors.weight(s.target_class, obj.gt.class_name);
@@ -200,12 +201,15 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
       listed = listed || e.anchor_class == obj.gt.class_name;
     if (!listed || w <= 0) continue;  // only anchors the table names
     anchors.push_back(obj.gt.instance);
+    class_weights.push_back(w);
     weights.push_back(w * priors.contextFactor(s.target_class, contextClasses(*world, obj)));
   }
   if (anchors.empty()) {
     throw std::runtime_error("world '" + o.world +
                              "' has no large object the prior table lists for " + s.target_class);
   }
+  const double class_sum = std::accumulate(class_weights.begin(), class_weights.end(), 0.0);
+  const double context_sum = std::accumulate(weights.begin(), weights.end(), 0.0);
   bool placed = false;
   for (int attempt = 0; attempt < 20 && !placed; ++attempt) {
     std::discrete_distribution<std::size_t> pick(weights.begin(), weights.end());
@@ -224,6 +228,8 @@ SearchScenario makeSearchScenario(const ScenarioOptions& o, const planning::Prio
       s.anchor_class = anchor_class;
       s.placement = place;
       s.anchor_context = std::move(context);
+      s.anchor_prior_p = class_weights[k] / class_sum;
+      s.anchor_context_p = weights[k] / context_sum;
       placed = true;
     } catch (const std::runtime_error&) {
       weights[k] = 0.0;  // no room there: try another anchor

@@ -106,6 +106,7 @@ TEST(SearchCli, EpisodeFlagsNameTheFlagOnBadValues) {
       {"search --tour-size 20", "--tour-size"},
       {"search --group-look-fraction 1.5", "--group-look-fraction"},
       {"search-bench --episodes 1 --group-inspect-range -1", "--group-inspect-range"},
+      {"search-bench --episodes 1 --small-objects-min-support 0", "--small-objects-min-support"},
   };
   for (const auto& [args, flag] : cases) {
     const auto r = test::runCli(args);
@@ -115,6 +116,9 @@ TEST(SearchCli, EpisodeFlagsNameTheFlagOnBadValues) {
   const auto r = test::runCli("search --context-min-voxels many");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.stderr_text.find("--context-min-voxels"), std::string::npos) << r.stderr_text;
+  const auto s = test::runCli("search --small-objects maybe");
+  EXPECT_NE(s.exit_code, 0);
+  EXPECT_NE(s.stderr_text.find("--small-objects"), std::string::npos) << s.stderr_text;
 }
 
 // The flags reach the episode: a coarser map and a tour order change what the episode does.

@@ -319,4 +319,45 @@ TEST(SearchEpisode, ContextMinVoxelsMapsSmallContextObjects) {
   }
 }
 
+// small_object_evidence: the episode's graph gains 2D small-object evidence on its large objects
+// ("keyboard on dining_table_5"), the relations planner reads it, and the planner without
+// relations does not: its episode is exactly the one without the evidence.
+TEST(SearchEpisode, SmallObjectEvidenceReachesOnlyTheRelationsPlanner) {
+  ScenarioOptions o;
+  o.world = "lab";
+  o.seed = 5003;
+  const auto s = makeSearchScenario(o);
+  // The scenario's diagnostic chances of the true anchor (class prior alone, with its context).
+  EXPECT_GT(s.anchor_prior_p, 0.0);
+  EXPECT_LE(s.anchor_prior_p, 1.0);
+  EXPECT_GT(s.anchor_context_p, 0.0);
+  EXPECT_LE(s.anchor_context_p, 1.0);
+  if (s.anchor_context.empty()) {
+    EXPECT_LE(s.anchor_context_p, s.anchor_prior_p + 1e-12);
+  }
+  SearchEpisodeConfig c;
+  c.use_relations = false;
+  const auto plain = runSearchEpisode(s, c);
+  c.small_object_evidence = true;
+  const auto with_evidence = runSearchEpisode(s, c);
+  EXPECT_DOUBLE_EQ(plain.time_s, with_evidence.time_s);
+  EXPECT_EQ(plain.stops, with_evidence.stops);
+  EXPECT_DOUBLE_EQ(plain.path_length_m, with_evidence.path_length_m);
+  auto evidenceLines = [](const std::vector<std::string>& log) {
+    std::size_t n = 0;
+    for (const auto& l : log) n += l.find("graph: 2D small objects:") != std::string::npos;
+    return n;
+  };
+  EXPECT_EQ(evidenceLines(plain.log), 0u);
+  EXPECT_GE(evidenceLines(with_evidence.log), 1u) << "the graph holds the evidence in both modes";
+  c.small_evidence_min_support = 0;
+  try {
+    c.validate();
+    FAIL() << "accepted small_evidence_min_support 0";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("small_evidence_min_support"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace

@@ -31,6 +31,7 @@ struct SearchBenchRow {
   std::size_t episode = 0;
   std::uint64_t seed = 0;
   std::string target_class, anchor_class, placement;
+  double anchor_prior_p = 0.0, anchor_context_p = 0.0;  // SearchScenario's
   SearchEpisodeResult without_relations, with_relations;
   double reduction = 0.0;  // 1 - with/without (per episode)
 };

@@ -62,6 +62,11 @@ struct SearchEpisodeConfig {
   // planner's context reads) need only this many voxels (0: min_voxels like every class). A cup is
   // 1–5 voxels of the 0.1 m map.
   std::size_t context_min_voxels = 0;
+  // 2D small-object evidence on the large objects (GraphBuilderConfig::small_object_evidence: "cup
+  // on dining_table_4" from the 2D graphs while the cup is no 3D object). The graph is built the
+  // same way in both modes; only the relations planner reads it (it is relational knowledge).
+  bool small_object_evidence = false;
+  std::uint32_t small_evidence_min_support = 2;  // keyframes; >= 1
   std::size_t region_interval = 0;  // pipeline regions only when the planner needs them
   // Predicates the pipeline also takes from the 3D map's geometry when no 2D vote names the pair
   // (GraphBuilderConfig::geometry_only_predicates; its default is on, in). The search episodes

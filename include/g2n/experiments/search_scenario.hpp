@@ -40,6 +40,13 @@ struct SearchScenario {
   // The anchor's relational context in the world's ground truth (small classes related to it or
   // its relation group, sorted): what the placement's context factor used. For diagnostics only.
   std::vector<std::string> anchor_context;
+  // What the placement's relational part says, as the chance of the true anchor among the listed
+  // large objects: by the class weights alone (what a planner without relations can know) and by
+  // class weight × context factor (what a planner that perceived every context object could know).
+  // anchor_context_p / anchor_prior_p > 1 on average is what relations can gain at most; near 1
+  // the scenario gives them nothing to say. Diagnostics only.
+  double anchor_prior_p = 0.0;
+  double anchor_context_p = 0.0;
   Vec2 start_xy = Vec2::Zero();
   double start_yaw = 0.0;
   std::size_t large_objects = 0;
