@@ -230,7 +230,7 @@ CalibrationScene makeCalibrationRoom(const LabelSpace& labels, std::uint64_t see
 }
 
 CalibrationScene makeCalibrationLot(const LabelSpace& labels, std::uint64_t seed,
-                                    std::size_t num_views) {
+                                    std::size_t num_views, LotViews views) {
   SceneBuilder b(labels);
   b.object("pavement-merged", {box(-10, -10, -0.1, 85, 50, 0)});
   // A car: body and cabin; a truck: cab and cargo box. x along the row, the nose towards +y.
@@ -295,10 +295,13 @@ CalibrationScene makeCalibrationLot(const LabelSpace& labels, std::uint64_t seed
       {Vec3(-4, -3.5, 1), Vec3(x_end, -3.5, 1)}, {Vec3(-4, 8.0, 1), Vec3(x_end, 8.0, 1)},
       {Vec3(-4, 19.6, 1), Vec3(x_end, 19.6, 1)}, {Vec3(-4, 33.5, 1), Vec3(x_end, 33.5, 1)},
       {Vec3(-4, -3.5, 1), Vec3(-4, 33.5, 1)},    {Vec3(x_end, -3.5, 1), Vec3(x_end, 33.5, 1)}};
+  // kAcrossRows: the four aisles that run along the rows (the first four), heading across them.
+  const bool across = views == LotViews::kAcrossRows;
+  const std::size_t num_aisles = across ? 4 : aisles.size();
   const double pitch = 10.0 * 3.141592653589793 / 180.0;
   for (std::uint64_t attempt = 0; scene.views.size() < num_views && attempt < 100000; ++attempt) {
     detail::PsgRng rng(seed, attempt, detail::RngPurpose::kDetect, 0x107);
-    const Aisle& a = aisles[rng.index(aisles.size())];
+    const Aisle& a = aisles[rng.index(num_aisles)];
     const Vec3 along = (a.to - a.from).normalized();
     const Vec3 side(-along.y(), along.x(), 0.0);
     const Vec3 eye =
@@ -312,8 +315,13 @@ CalibrationScene makeCalibrationLot(const LabelSpace& labels, std::uint64_t seed
       }
     }
     if (inside) continue;
-    const double heading =
+    double heading =
         std::atan2(along.y(), along.x()) + (rng.uniform(0.0, 1.0) < 0.5 ? 0.0 : 3.141592653589793);
+    if (across) {
+      // Along the cars' length (they point along y), into the lot from its outer aisles.
+      const double half_pi = 0.5 * 3.141592653589793;
+      heading = eye.y() < 0.0 ? half_pi : (eye.y() > 30.0 ? -half_pi : heading + half_pi);
+    }
     const double yaw = heading + rng.uniform(-0.35, 0.35);
     const Vec3 forward(std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch),
                        -std::sin(pitch));

@@ -42,10 +42,16 @@ RenderedScene render(CalibrationScene scene) {
 }
 
 // "room": the indoor calibration room (RGB-D environments); "lot": the outdoor calibration lot
-// (LiDAR-camera environments).
+// (LiDAR-camera environments); "lot-across": the same lot seen across its rows, along the cars,
+// the way the parking world's tours see their cars.
 const RenderedScene& calibrationScene(const std::string& which) {
   static const RenderedScene room = render(makeCalibrationRoom(LabelSpace::psg(), 2024, 24));
   static const RenderedScene lot = render(makeCalibrationLot(LabelSpace::psg(), 2024, 60));
+  if (which == "lot-across") {
+    static const RenderedScene across =
+        render(makeCalibrationLot(LabelSpace::psg(), 2024, 60, LotViews::kAcrossRows));
+    return across;
+  }
   return which == "lot" ? lot : room;
 }
 
@@ -251,6 +257,18 @@ TEST(PsgEmulatorCalibration, PsgformerOutdoorSingleFrameRelationAccuracyIs55To65
   ASSERT_GT(c.relations, 1000u);
   EXPECT_GE(c.relation_accuracy, 0.55);
   EXPECT_LE(c.relation_accuracy, 0.65);
+}
+
+TEST(PsgEmulatorCalibration, TheLotSeenAlongTheCarsIsFarKinder) {
+  // The viewing direction alone moves the 2D baseline: neighbours side by side in the image
+  // (heading along the cars, as the parking world's tours mostly drive) are right far more often
+  // than neighbours one behind the other (along the aisles, as in a real lot). This is why the
+  // parking tours read ~72 % where the lot reads 59.5 % (docs/RESULTS.md, session 8, outdoor).
+  const Calibration& aisles = calibrate("psgformer-outdoor", 60, 20, "lot");
+  const Calibration& across = calibrate("psgformer-outdoor", 60, 10, "lot-across");
+  ASSERT_GT(across.relations, 800u);
+  EXPECT_GT(across.relation_accuracy, aisles.relation_accuracy + 0.1);
+  EXPECT_GT(across.relation_accuracy, 0.65);  // above the band the aisle views are held to
 }
 
 TEST(PsgEmulatorCalibration, IndoorPsgformerLosesTheLotsFarVehicles) {

@@ -40,10 +40,17 @@ CalibrationScene makeCalibrationRoom(const LabelSpace& labels, std::uint64_t see
 // 0.5-0.9 m apart; two trucks), each vehicle "beside" the one in the next bay, and a line of trees
 // with benches beside three of them. Views as the outdoor tours' camera sees it (the simulator's
 // 640 x 480, 90 deg camera, 1.0 m high, 10 deg down), driving the lot's aisles: an eye within 1 m
-// of an aisle's centre line, looking along it (+-0.35 rad). No sky: rays that leave the lot hit nothing (instance 0, depth 0), as in the
-// simulator. Only relations between large objects (what outdoor Table II evaluates) are annotated.
+// of an aisle's centre line, looking along it (+-0.35 rad). No sky: rays that leave the lot hit
+// nothing (instance 0, depth 0), as in the simulator. Only relations between large objects (what
+// outdoor Table II evaluates) are annotated.
+//
+// `views` = kAcrossRows instead puts the eye in the same aisles but heads it across the rows
+// (along the cars' length, +-0.35 rad), so neighbouring cars are seen nose- or tail-on, side by
+// side in the image: how the parking world's tours see their cars (docs/RESULTS.md, session 8,
+// outdoor). The calibration uses kAlongAisles, the view of a real lot.
+enum class LotViews { kAlongAisles, kAcrossRows };
 CalibrationScene makeCalibrationLot(const LabelSpace& labels, std::uint64_t seed,
-                                    std::size_t num_views);
+                                    std::size_t num_views, LotViews views = LotViews::kAlongAisles);
 
 // Nearest-hit ray casting of the scene's boxes from view `view`: true instance ids and depth.
 TrueFrame renderCalibrationView(const CalibrationScene& scene, std::size_t view, KeyframeId frame);
