@@ -5,37 +5,12 @@
 #include <random>
 
 #include "g2n/graph/graph_builder.hpp"
+#include "graph/box_objects.hpp"
 
 namespace g2n {
 namespace {
 
-// Objects as axis-aligned boxes; objectAt answers by box (first match by id).
-class BoxIndex final : public ObjectIndex {
- public:
-  void add(ObjectId id, ClassId c, const Vec3& lo, const Vec3& hi) {
-    Object3D o;
-    o.id = id;
-    o.class_id = c;
-    o.confidence = 0.9;
-    o.aabb.min = lo;
-    o.aabb.max = hi;
-    o.centroid = o.aabb.center();
-    o.voxels.resize(10);
-    o.observation_count = 5;
-    objects_[id] = o;
-  }
-  void remove(ObjectId id) { objects_.erase(id); }
-  const std::map<ObjectId, Object3D>& objects() const override { return objects_; }
-  std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
-    for (const auto& [id, o] : objects_) {
-      if (o.aabb.contains(p_W)) return id;
-    }
-    return std::nullopt;
-  }
-
- private:
-  std::map<ObjectId, Object3D> objects_;
-};
+using BoxIndex = test::BoxObjectIndex;
 
 std::vector<Vec3> grid(const Vec3& lo, const Vec3& hi, int n) {
   std::vector<Vec3> out;

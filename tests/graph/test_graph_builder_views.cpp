@@ -3,46 +3,13 @@
 #include <gtest/gtest.h>
 
 #include "g2n/graph/graph_builder.hpp"
+#include "graph/box_objects.hpp"
 
 namespace g2n {
 namespace {
 
-// Objects as axis-aligned boxes; objectAt answers by box (first match by id).
-class BoxIndex final : public ObjectIndex {
- public:
-  void add(ObjectId id, ClassId c, const Vec3& lo, const Vec3& hi) {
-    Object3D o;
-    o.id = id;
-    o.class_id = c;
-    o.confidence = 0.9;
-    o.aabb.min = lo;
-    o.aabb.max = hi;
-    o.centroid = o.aabb.center();
-    o.voxels.resize(10);
-    o.observation_count = 5;
-    objects_[id] = o;
-  }
-  const std::map<ObjectId, Object3D>& objects() const override { return objects_; }
-  std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
-    for (const auto& [id, o] : objects_) {
-      if (o.aabb.contains(p_W)) return id;
-    }
-    return std::nullopt;
-  }
-
- private:
-  std::map<ObjectId, Object3D> objects_;
-};
-
-// One segment of class `c` whose points are `points_W` (identity pose: sensor = world).
-KeyframeRecord record(const GraphBuilder& b, KeyframeId id, ClassId c,
-                      const std::vector<Vec3>& points_W) {
-  PanopticGraph2D psg;
-  psg.segments.push_back(Segment{1, c, 0.9f, true});
-  LabeledCloud cloud;
-  for (const auto& p : points_W) cloud.points.push_back({p.cast<float>(), 1, c, 0.9f});
-  return b.makeRecord(id, 0.1 * static_cast<double>(id), Isometry3::Identity(), cloud, psg);
-}
+using BoxIndex = test::BoxObjectIndex;
+using test::singleSegmentRecord;
 
 std::vector<Vec3> grid(const Vec3& lo, const Vec3& hi, int n) {
   std::vector<Vec3> out;
@@ -64,11 +31,11 @@ TEST(GraphBuilderViews, ObjectsNeedMinViewsKeyframesWithAnAssociatedSegment) {
   index.add(2, chair, Vec3(1.5, 0, 0), Vec3(1.8, 1, 1));  // a piece no segment picks (bleed)
   const auto on_chair = grid(Vec3(0.1, 0.1, 0.1), Vec3(0.9, 0.9, 0.9), 40);
 
-  b.addKeyframe(record(b, 1, chair, on_chair), index, {1, 2}, {}, {});
+  b.addKeyframe(singleSegmentRecord(b, 1, chair, on_chair), index, {1, 2}, {}, {});
   EXPECT_EQ(b.viewCount(1), 1u);
   EXPECT_TRUE(b.graph().objects().empty()) << "one view is not enough";
 
-  b.addKeyframe(record(b, 2, chair, on_chair), index, {}, {}, {});
+  b.addKeyframe(singleSegmentRecord(b, 2, chair, on_chair), index, {}, {}, {});
   EXPECT_EQ(b.viewCount(1), 2u);
   EXPECT_EQ(b.viewCount(2), 0u);
   ASSERT_EQ(b.graph().objects().size(), 1u);
@@ -82,7 +49,7 @@ TEST(GraphBuilderViews, ObjectsNeedMinViewsKeyframesWithAnAssociatedSegment) {
   GraphBuilderConfig all = cfg;
   all.min_views = 0;
   GraphBuilder b0(all, labels);
-  b0.addKeyframe(record(b0, 1, chair, on_chair), index, {1, 2}, {}, {});
+  b0.addKeyframe(singleSegmentRecord(b0, 1, chair, on_chair), index, {1, 2}, {}, {});
   EXPECT_EQ(b0.graph().objects().size(), 2u);
 }
 
@@ -100,7 +67,7 @@ TEST(GraphBuilderViews, SegmentPrefersAnObjectOfItsOwnClass) {
   auto pts = grid(Vec3(0.1, 0.5, 0.5), Vec3(0.9, 0.5, 0.5), 30);
   const auto on_book = grid(Vec3(1.05, 0.5, 0.5), Vec3(1.15, 0.5, 0.5), 20);
   pts.insert(pts.end(), on_book.begin(), on_book.end());
-  b.addKeyframe(record(b, 1, book, pts), index, {1, 2}, {}, {});
+  b.addKeyframe(singleSegmentRecord(b, 1, book, pts), index, {1, 2}, {}, {});
   const auto& seg = b.keyframes().at(1).segments.at(0);
   ASSERT_TRUE(seg.object.has_value());
   EXPECT_EQ(*seg.object, 2u);
@@ -110,7 +77,7 @@ TEST(GraphBuilderViews, SegmentPrefersAnObjectOfItsOwnClass) {
   auto mostly_shelf = grid(Vec3(0.1, 0.5, 0.5), Vec3(0.9, 0.5, 0.5), 45);
   const auto few = grid(Vec3(1.05, 0.5, 0.5), Vec3(1.15, 0.5, 0.5), 5);
   mostly_shelf.insert(mostly_shelf.end(), few.begin(), few.end());
-  b.addKeyframe(record(b, 2, book, mostly_shelf), index, {}, {}, {});
+  b.addKeyframe(singleSegmentRecord(b, 2, book, mostly_shelf), index, {}, {}, {});
   const auto& seg2 = b.keyframes().at(2).segments.at(0);
   ASSERT_TRUE(seg2.object.has_value());
   EXPECT_EQ(*seg2.object, 1u);

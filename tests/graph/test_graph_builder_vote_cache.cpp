@@ -9,6 +9,7 @@
 
 #include "g2n/graph/graph_builder.hpp"
 #include "g2n/mapping/voxel_key.hpp"
+#include "graph/box_objects.hpp"
 #include "graph/voxel_objects.hpp"
 
 namespace g2n {
@@ -59,14 +60,7 @@ class TrackingIndex final : public ObjectIndex {
   std::vector<std::uint64_t> log_;
 };
 
-KeyframeRecord record(const GraphBuilder& b, KeyframeId id, ClassId c,
-                      const std::vector<Vec3>& points_W) {
-  PanopticGraph2D psg;
-  psg.segments.push_back(Segment{1, c, 0.9f, true});
-  LabeledCloud cloud;
-  for (const auto& p : points_W) cloud.points.push_back({p.cast<float>(), 1, c, 0.9f});
-  return b.makeRecord(id, 0.1 * static_cast<double>(id), Isometry3::Identity(), cloud, psg);
-}
+using test::singleSegmentRecord;
 
 // Voxel centres of a block, as points.
 std::vector<Vec3> centres(const std::vector<VoxelKey>& keys) {
@@ -92,7 +86,7 @@ std::optional<ObjectId> afterSplit(bool log_the_change) {
   const auto upper = test::voxelBlock({0, 0, 1}, 4, 4, 3);
   index.set(test::objectOfVoxels(1, chair, all));
   index.step({});
-  b.addKeyframe(record(b, 1, chair, centres(all)), index, {1}, {}, {});
+  b.addKeyframe(singleSegmentRecord(b, 1, chair, centres(all)), index, {1}, {}, {});
   EXPECT_EQ(b.keyframes().at(1).segments.at(0).object, std::optional<ObjectId>(1));
 
   index.set(test::objectOfVoxels(1, chair, lower));
@@ -103,7 +97,7 @@ std::optional<ObjectId> afterSplit(bool log_the_change) {
     index.step({}, 2);
   }
   // Keyframe 2 sees nothing; chair 1 shrank, so keyframe 1 is re-associated.
-  b.addKeyframe(record(b, 2, chair, {Vec3(9, 9, 9)}), index, {2}, {1}, {});
+  b.addKeyframe(singleSegmentRecord(b, 2, chair, {Vec3(9, 9, 9)}), index, {2}, {1}, {});
   EXPECT_GE(b.stats().reassociated_keyframes, 1u);
   return b.keyframes().at(1).segments.at(0).object;
 }
@@ -129,14 +123,14 @@ TEST(GraphBuilderVoteCache, UnchangedVoxelsReuseTheVotes) {
   index.set(test::objectOfVoxels(1, chair, with_extra));
   index.set(test::objectOfVoxels(3, chair, test::voxelBlock({20, 0, 0}, 4, 4, 4)));
   index.step({});
-  b.addKeyframe(record(b, 1, chair, centres(block)), index, {1, 3}, {}, {});
+  b.addKeyframe(singleSegmentRecord(b, 1, chair, centres(block)), index, {1, 3}, {}, {});
   // Chair 1 loses that voxel (the log names it): keyframe 1 is re-associated from its cached
   // votes.
   index.forget({5, 0, 0});
   index.set(test::objectOfVoxels(1, chair, block));
   index.step({{5, 0, 0}});
   const std::size_t before = b.stats().associations_from_cache;
-  b.addKeyframe(record(b, 2, chair, {Vec3(9, 9, 9)}), index, {}, {1}, {});
+  b.addKeyframe(singleSegmentRecord(b, 2, chair, {Vec3(9, 9, 9)}), index, {}, {1}, {});
   EXPECT_EQ(b.stats().associations_from_cache, before + 1);
   EXPECT_EQ(b.keyframes().at(1).segments.at(0).object, std::optional<ObjectId>(1));
 }
