@@ -118,6 +118,18 @@ inline std::map<KeyframeId, Isometry3> integrateDrifted(SemanticVoxelMap& map, O
   return corrections;
 }
 
+// `frames` integrated at their true poses in one go and extracted once: what a map that got there
+// through pose updates must equal.
+struct FreshBuild {
+  FreshBuild(const std::vector<SceneFrame>& frames, const LabelSpace& labels)
+      : map(SemanticVoxelMapConfig{}, labels), extractor(ObjectExtractorConfig{}, labels) {
+    for (const auto& f : frames) map.integrate(f.id, f.T_world_camera, f.cloud);
+    extractor.update(map);
+  }
+  SemanticVoxelMap map;
+  ObjectExtractor extractor;
+};
+
 // Fed keyframe by keyframe with an update after each, the extractor must end with the objects
 // of one full pass (`full`).
 inline void expectIncrementalEqualsFull(const std::vector<SceneFrame>& frames,

@@ -123,13 +123,10 @@ TEST(ObjectExtractor, LoopClosureGivesTheSameObjectsAsAFreshBuild) {
   const auto corrections = test::integrateDrifted(map, ex, frames, 0.05, 3);
   map.applyPoseUpdates(corrections);
   ex.update(map);
-  SemanticVoxelMap fresh_map(SemanticVoxelMapConfig{}, labels);
-  for (const auto& f : frames) fresh_map.integrate(f.id, f.T_world_camera, f.cloud);
-  ObjectExtractor fresh(ObjectExtractorConfig{}, labels);
-  fresh.update(fresh_map);
-  EXPECT_TRUE(test::snapshot(map) == test::snapshot(fresh_map));
-  test::expectSameObjects(ex.objects(), fresh.objects(), 1e-6);
-  EXPECT_GE(fresh.objects().size(), 4u);
+  const test::FreshBuild fresh(frames, labels);
+  EXPECT_TRUE(test::snapshot(map) == test::snapshot(fresh.map));
+  test::expectSameObjects(ex.objects(), fresh.extractor.objects(), 1e-6);
+  EXPECT_GE(fresh.extractor.objects().size(), 4u);
 }
 
 TEST(ObjectExtractor, TouchingSameClassInstancesAreSplitBy2DEvidence) {

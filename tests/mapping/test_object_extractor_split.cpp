@@ -86,17 +86,14 @@ TEST(ObjectExtractorSplit, LoopClosureGivesTheSameSplitAsAFreshBuild) {
   map.integrate(frames[3].id, frames[3].T_world_camera, frames[3].cloud);
   ex.update(map);
 
-  SemanticVoxelMap fresh_map(SemanticVoxelMapConfig{}, labels);
-  for (const auto& f : frames) fresh_map.integrate(f.id, f.T_world_camera, f.cloud);
-  ObjectExtractor fresh(ObjectExtractorConfig{}, labels);
-  fresh.update(fresh_map);
-  EXPECT_TRUE(test::snapshot(map) == test::snapshot(fresh_map));
-  test::expectSameObjects(ex.objects(), fresh.objects(), 1e-6);
-  EXPECT_EQ(objectsOf(fresh, labels.requireClass("chair")).size(), 2u);
+  const test::FreshBuild fresh(frames, labels);
+  EXPECT_TRUE(test::snapshot(map) == test::snapshot(fresh.map));
+  test::expectSameObjects(ex.objects(), fresh.extractor.objects(), 1e-6);
+  EXPECT_EQ(objectsOf(fresh.extractor, labels.requireClass("chair")).size(), 2u);
   // And a full pass of the corrected map agrees.
   ObjectExtractor full(ObjectExtractorConfig{}, labels);
   full.rebuild(map);
-  test::expectSameObjects(full.objects(), fresh.objects(), 1e-6);
+  test::expectSameObjects(full.objects(), fresh.extractor.objects(), 1e-6);
 }
 
 // One batch correcting every keyframe: the map is rebuilt from its logs (split evidence
@@ -111,12 +108,9 @@ TEST(ObjectExtractorSplit, RebuildingLoopClosureGivesTheSameSplitAsAFreshBuild) 
   map.applyPoseUpdates(corrections);
   ex.update(map);
 
-  SemanticVoxelMap fresh_map(SemanticVoxelMapConfig{}, labels);
-  for (const auto& f : frames) fresh_map.integrate(f.id, f.T_world_camera, f.cloud);
-  ObjectExtractor fresh(ObjectExtractorConfig{}, labels);
-  fresh.update(fresh_map);
-  EXPECT_TRUE(test::snapshot(map) == test::snapshot(fresh_map));
-  test::expectSameObjects(ex.objects(), fresh.objects(), 1e-6);
+  const test::FreshBuild fresh(frames, labels);
+  EXPECT_TRUE(test::snapshot(map) == test::snapshot(fresh.map));
+  test::expectSameObjects(ex.objects(), fresh.extractor.objects(), 1e-6);
   EXPECT_EQ(objectsOf(ex, labels.requireClass("chair")).size(), 2u);
 }
 
