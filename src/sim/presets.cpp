@@ -261,15 +261,16 @@ WorldSpec parking() {
                                  std::nullopt, 1.0),
                            "on")};
       } else {
-        // Parked vehicles come in runs of neighbouring bays (a car with a car in the bay on
-        // either side, a truck with a car beside it), runs an aisle apart (the grid's clearance).
-        groups = {onGround(group("car", 10, "grid", {nextBay("car", 2, 0.8)}, std::nullopt, 1.1),
+        // Rows of bays facing 6 m aisles, as lots are laid out and driven. Parked vehicles come
+        // in runs of neighbouring bays (a car with a car in the bay on either side, a truck with
+        // a car beside it), an empty bay or so between runs (the clearance). Trees line the edge.
+        groups = {onGround(group("car", 10, "rows", {nextBay("car", 2, 0.8)}, std::nullopt, 1.1),
                            "parked on"),
-                  onGround(group("truck", 2, "grid", {nextBay("car", 1, 0.7)}, std::nullopt, 1.1),
+                  onGround(group("truck", 2, "rows", {nextBay("car", 1, 0.7)}, std::nullopt, 1.1),
                            "parked on"),
                   group("fence-merged", 2, "perimeter"),
                   group("parking meter", 2, "wall", {}, std::nullopt, 0.3),
-                  group("tree-merged", 2, "scatter", {}, std::nullopt, 1.0)};
+                  group("tree-merged", 2, "wall", {}, std::nullopt, 1.0)};
       }
       w.regions.push_back(
           room(names[iy][ix], {xs[ix], ys[iy]}, {xs[ix + 1], ys[iy + 1]},

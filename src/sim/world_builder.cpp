@@ -624,6 +624,45 @@ World buildWorldImpl(const WorldSpec& spec, std::uint64_t seed, const LabelSpace
             const double yw = (cy % 2 == 0) ? 0.0 : kPi;
             placed = fits(yw == 0.0 ? Vec2(centre - m) : Vec2(centre + m), yw);
           }
+        } else if (group.placement == "rows") {
+          // Rows of bays along the region's longer side, shared by the region's "rows" groups:
+          // as deep as its longest such object, an aisle apart, an aisle short of either end.
+          const Vec2 span = inner.max - inner.min;
+          const int a = span.x() >= span.y() ? 0 : 1;  // along the rows
+          const int b = 1 - a;
+          double depth = 0.0, aisle = 0.0;
+          for (const auto& g : region.groups) {
+            if (g.placement != "rows") continue;
+            const auto g_info = detail::templateInfo(g.class_name);
+            depth = std::max(depth, g.size ? g.size->x() : (g_info ? g_info->max_size.x() : 0.0));
+            aisle = std::max(aisle, g.aisle_m);
+          }
+          depth = std::max(depth, size.x());
+          const int n_rows =
+              std::max(0, static_cast<int>(std::floor((span[b] + aisle) / (depth + aisle))));
+          const double first =
+              inner.min[b] + 0.5 * (span[b] - n_rows * depth - (n_rows - 1) * aisle);
+          const double half_w = std::max(-y0, y1);
+          const double lo_a = inner.min[a] + aisle + half_w, hi_a = inner.max[a] - aisle - half_w;
+          // The object's front to the aisle on its row's facing side, flush with the row's edge.
+          const auto placeAt = [&](int row, double along) {
+            const bool up = row % 2 == 0;  // faces +b
+            const double lo = first + row * (depth + aisle);
+            Vec2 p;
+            p[a] = along;
+            p[b] = up ? lo + depth - 0.5 * size.x() : lo + 0.5 * size.x();
+            const double yw = b == 1 ? (up ? 0.5 : -0.5) * kPi : (up ? 0.0 : kPi);
+            return fits(p, yw);
+          };
+          for (int t = 0; t < 150 && !placed && n_rows > 0 && lo_a <= hi_a; ++t) {
+            const int row = L.rng().uniformInt(0, n_rows - 1);
+            placed = placeAt(row, L.rng().uniform(lo_a, hi_a));
+          }
+          for (int row = 0; row < n_rows && !placed; ++row) {
+            for (double along = lo_a; along <= hi_a && !placed; along += 0.1) {
+              placed = placeAt(row, along);
+            }
+          }
         } else if (on_wall || group.placement == "perimeter") {
           const auto sides4 = sidesOf(region);
           const auto candidates =

@@ -17,7 +17,7 @@ namespace {
 
 const std::set<std::string>& placements() {
   static const std::set<std::string> p = {"wall", "wall_mounted", "center",
-                                          "grid", "scatter",      "perimeter"};
+                                          "grid", "rows",         "scatter", "perimeter"};
   return p;
 }
 
@@ -113,6 +113,9 @@ void WorldSpec::validate() const {
       requireSize(gf + ".size", group.size);
       if (!(group.clearance_m >= 0.0 && group.clearance_m < 10.0)) {
         throw std::invalid_argument(gf + ".clearance: must be within [0, 10) m");
+      }
+      if (!(group.aisle_m >= 2.0 && group.aisle_m <= 30.0)) {
+        throw std::invalid_argument(gf + ".aisle: must be within [2, 30] m");
       }
       if (group.ground_relation && !LabelSpace::psg().predicateId(*group.ground_relation)) {
         throw std::invalid_argument(gf + ".ground_relation: unknown predicate '" +
@@ -279,7 +282,8 @@ WorldSpec parseWorldSpec(const std::string& yaml_text, const std::string& source
         const YAML::Node gn = groups[g];
         const std::string gf = f + ".groups[" + std::to_string(g) + "]";
         checkKeys(
-            gn, {"class", "count", "placement", "size", "ground_relation", "children", "clearance"},
+            gn, {"class", "count", "placement", "size", "ground_relation", "children", "clearance",
+             "aisle"},
             source, gf);
         GroupSpec group;
         if (!gn["class"])
@@ -291,6 +295,7 @@ WorldSpec parseWorldSpec(const std::string& yaml_text, const std::string& source
         if (gn["size"]) group.size = vec3(gn["size"], source, gf + ".size");
         if (gn["clearance"])
           group.clearance_m = scalar<double>(gn["clearance"], source, gf + ".clearance");
+        if (gn["aisle"]) group.aisle_m = scalar<double>(gn["aisle"], source, gf + ".aisle");
         if (gn["ground_relation"]) {
           group.ground_relation =
               scalar<std::string>(gn["ground_relation"], source, gf + ".ground_relation");

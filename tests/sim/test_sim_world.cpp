@@ -185,7 +185,7 @@ TEST(World, ParkingLotsHaveVehiclesInNeighbouringBays) {
       if (r.predicate_name != "beside" || !vehicles) continue;
       ++neighbours;
       // Side by side in the next bay: same heading, 0.5-0.9 m apart (boxes of axis-aligned
-      // vehicles; the grid's headings are multiples of 90 degrees).
+      // vehicles; the rows' headings are multiples of 90 degrees).
       EXPECT_NEAR(std::cos(s->yaw - o->yaw), 1.0, 1e-6) << "seed " << seed;
       const double gap = footprintGap(s->gt.aabb, o->gt.aabb);
       EXPECT_GE(gap, 0.5 - 1e-6) << "seed " << seed << " " << r.subject;
@@ -199,6 +199,84 @@ TEST(World, ParkingLotsHaveVehiclesInNeighbouringBays) {
       }
     }
   }
+}
+
+// Lots are laid out as lots are: rows of bays along x, vehicles nose or tail to a 6 m aisle,
+// neighbours in the same row, a cross aisle at both ends of every row.
+TEST(World, ParkingLotsAreRowsOfBaysFacingAisles) {
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    const World w = buildWorld("parking", seed);
+    std::size_t lots = 0;
+    for (const auto& region : w.regions) {
+      std::vector<const WorldObject*> vehicles;
+      for (const auto& o : w.objects) {
+        if ((o.gt.class_name == "car" || o.gt.class_name == "truck") && o.gt.region == region.id)
+          vehicles.push_back(&o);
+      }
+      if (vehicles.empty()) continue;
+      ++lots;
+      Vec2 lo = Vec2::Constant(1e18), hi = Vec2::Constant(-1e18);
+      for (const auto& p : region.polygon) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      // Rows: vehicles whose y extents overlap. Long axis across the row (along y).
+      std::vector<std::pair<double, double>> spans;
+      for (const auto* v : vehicles) {
+        const Vec3 size = v->gt.aabb.size();
+        EXPECT_GT(size.y(), size.x()) << "seed " << seed << " " << v->gt.instance;
+        EXPECT_GE(v->gt.aabb.min.x(), lo.x() + 6.0 - 1e-6) << "seed " << seed;
+        EXPECT_LE(v->gt.aabb.max.x(), hi.x() - 6.0 + 1e-6) << "seed " << seed;
+        spans.emplace_back(v->gt.aabb.min.y(), v->gt.aabb.max.y());
+      }
+      std::sort(spans.begin(), spans.end());
+      std::vector<std::pair<double, double>> rows = {spans.front()};
+      for (const auto& s : spans) {
+        if (s.first < rows.back().second) {
+          rows.back().second = std::max(rows.back().second, s.second);
+        } else {
+          rows.push_back(s);
+        }
+      }
+      EXPECT_GE(rows.size(), 2u) << "seed " << seed << " " << region.name;
+      for (std::size_t r = 1; r < rows.size(); ++r) {
+        // 6 m, less up to 0.3 m on either side where a car in the next bay is longer than the
+        // run's first car (it is centred on that car's bay depth).
+        EXPECT_GE(rows[r].first - rows[r - 1].second, 6.0 - 0.6 - 1e-6)
+            << "seed " << seed << " " << region.name << " aisle " << r;
+      }
+    }
+    EXPECT_EQ(lots, 3u) << "seed " << seed;
+    // The next bay is along the row.
+    for (const auto& r : w.relations) {
+      const auto* s = w.find(r.subject);
+      const auto* o = w.find(r.object);
+      if (r.predicate_name != "beside" || s->gt.class_name != "car") continue;
+      const Vec3 d = s->gt.centroid - o->gt.centroid;
+      EXPECT_GT(std::abs(d.x()), std::abs(d.y())) << "seed " << seed << " " << r.subject;
+    }
+  }
+}
+
+TEST(WorldSpec, RowsPlacementParsesItsAisle) {
+  const WorldSpec spec = parseWorldSpec(R"(
+name: lot
+indoor: false
+regions:
+  - name: lot
+    kind: area
+    min: [0, 0]
+    max: [40, 24]
+    ground: pavement-merged
+    groups:
+      - {class: car, count: 6, placement: rows, aisle: 7, clearance: 1.0}
+)",
+                                        "lot.yaml");
+  EXPECT_DOUBLE_EQ(spec.regions[0].groups[0].aisle_m, 7.0);
+  const World w = buildWorld(spec, 3);
+  std::size_t cars = 0;
+  for (const auto& o : w.objects) cars += o.gt.class_name == "car";
+  EXPECT_EQ(cars, 6u);
 }
 
 TEST(World, PlaceObjectPutsATargetOnAnAnchor) {
@@ -342,6 +420,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "regions[0].groups[0].children[0].size: sizes must be positive"},
         BadSpec{"count: 1", "count: -2", "regions[0].groups[0].count: must not be negative"},
         BadSpec{"placement: center", "placement: floating", "regions[0].groups[0].placement"},
+        BadSpec{"placement: center", "placement: rows\n        aisle: 1",
+                "regions[0].groups[0].aisle: must be within [2, 30] m"},
         BadSpec{"relation: on}", "relation: under}", "regions[0].groups[0].children[0].relation"},
         BadSpec{"max: [9, 4]", "max: [4, 4]", "regions[1].max"},
         BadSpec{"min: [5, 0]", "min: [4, 0]", "overlaps region 'a'"},

@@ -15,7 +15,7 @@
 //       groups:
 //         - class: dining table
 //           count: 2
-//           placement: wall     # wall | center | grid | scatter | perimeter
+//           placement: wall     # wall | center | grid | rows | scatter | perimeter
 //           size: [1.4, 0.7, 0.75]   # optional, metres (x along the object's front, y, z)
 //           ground_relation: on      # optional relation to the region's ground object
 //           children:
@@ -28,7 +28,11 @@
 // Child relations: on, in, beside, in front of, leaning on, over (also "hanging from" the
 // ceiling indoors). Group placements "wall" put the back of the object to a wall; wall-mounted
 // classes (tv on a wall, mirror, clock, towel) use placement "wall_mounted" and get "attached to"
-// the wall.
+// the wall. Placement "rows" lays a parking lot out: rows of bays along the region's longer side,
+// an `aisle` (metres) between neighbouring rows and at both ends of every row, each object's front
+// to the aisle on its side of the row (rows alternate), its floor children ("beside": the next
+// bays) along the row. Every "rows" group of a region shares the region's rows; a row is as deep
+// as the region's longest "rows" object.
 
 #include <array>
 #include <filesystem>
@@ -55,11 +59,12 @@ struct ChildSpec {
 struct GroupSpec {
   std::string class_name;
   int count = 1;
-  std::string placement = "center";  // wall | wall_mounted | center | grid | scatter | perimeter
+  std::string placement = "center";  // wall | wall_mounted | center | grid | rows | scatter | perimeter
   std::optional<Vec3> size;          // length along facing (x), width (y), height (z)
   std::optional<std::string> ground_relation;  // e.g. "on", "parked on" to the region ground
   std::vector<ChildSpec> children;
   double clearance_m = 0.3;  // free margin kept around the object's footprint
+  double aisle_m = 6.0;      // "rows" only: the driving aisle between rows of bays
 };
 
 struct RegionSpec {
