@@ -43,7 +43,7 @@ RenderedScene render(CalibrationScene scene) {
 
 // "room": the indoor calibration room (RGB-D environments); "lot": the outdoor calibration lot
 // (LiDAR-camera environments); "lot-across": the same lot seen across its rows, along the cars,
-// the way the parking world's tours see their cars.
+// the way the parking world's tours saw their cars before its lots became rows of bays.
 const RenderedScene& calibrationScene(const std::string& which) {
   static const RenderedScene room = render(makeCalibrationRoom(LabelSpace::psg(), 2024, 24));
   static const RenderedScene lot = render(makeCalibrationLot(LabelSpace::psg(), 2024, 60));
@@ -261,9 +261,10 @@ TEST(PsgEmulatorCalibration, PsgformerOutdoorSingleFrameRelationAccuracyIs55To65
 
 TEST(PsgEmulatorCalibration, TheLotSeenAlongTheCarsIsFarKinder) {
   // The viewing direction alone moves the 2D baseline: neighbours side by side in the image
-  // (heading along the cars, as the parking world's tours mostly drive) are right far more often
-  // than neighbours one behind the other (along the aisles, as in a real lot). This is why the
-  // parking tours read ~72 % where the lot reads 59.5 % (docs/RESULTS.md, session 8, outdoor).
+  // (heading along the cars) are right far more often than neighbours one behind the other
+  // (along the aisles, as in a real lot). This is why the parking tours read ~72 % where the lot
+  // reads 59.5 % while the parking world was a grid of 3-car islands driven along the cars
+  // (docs/RESULTS.md, session 8, outdoor).
   const Calibration& aisles = calibrate("psgformer-outdoor", 60, 20, "lot");
   const Calibration& across = calibrate("psgformer-outdoor", 60, 10, "lot-across");
   ASSERT_GT(across.relations, 800u);

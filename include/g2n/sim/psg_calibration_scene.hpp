@@ -46,8 +46,9 @@ CalibrationScene makeCalibrationRoom(const LabelSpace& labels, std::uint64_t see
 //
 // `views` = kAcrossRows instead puts the eye in the same aisles but heads it across the rows
 // (along the cars' length, +-0.35 rad), so neighbouring cars are seen nose- or tail-on, side by
-// side in the image: how the parking world's tours see their cars (docs/RESULTS.md, session 8,
-// outdoor). The calibration uses kAlongAisles, the view of a real lot.
+// side in the image: how the parking world's tours saw their cars while its lots were a grid of
+// 3-car islands (before session 9; docs/RESULTS.md, session 8, outdoor). The calibration uses
+// kAlongAisles, the view of a real lot, which the parking world's rows of bays now give too.
 enum class LotViews { kAlongAisles, kAcrossRows };
 CalibrationScene makeCalibrationLot(const LabelSpace& labels, std::uint64_t seed,
                                     std::size_t num_views, LotViews views = LotViews::kAlongAisles);
