@@ -28,6 +28,10 @@ void ViewpointConfig::validate() const {
   if (!(member_view_m >= 0) || !std::isfinite(member_view_m)) bad("member_view_m", "must be >= 0");
   if (!(travel_weight >= 0) || !std::isfinite(travel_weight)) bad("travel_weight", "must be >= 0");
   if (!(ring_weight >= 0) || !std::isfinite(ring_weight)) bad("ring_weight", "must be >= 0");
+  if (!(speed_mps > 0) || !std::isfinite(speed_mps)) bad("speed_mps", "must be > 0");
+  if (!(look_time_s >= 0) || !std::isfinite(look_time_s)) bad("look_time_s", "must be >= 0");
+  if (!(group_look_fraction >= 0 && group_look_fraction <= 1))
+    bad("group_look_fraction", "must be in [0, 1]");
 }
 
 namespace {
@@ -69,6 +73,22 @@ bool seesFootprint(const NavGrid& sight, const Vec2& eye, const ViewTarget& targ
   return false;
 }
 
+bool inspects(const NavGrid& sight, const Vec2& eye, const ViewTarget& target, bool is_anchor,
+              const ViewpointConfig& config) {
+  if (is_anchor || target.part_of_anchor) return seesFootprint(sight, eye, target, config.max_view_m);
+  const double range = config.memberViewRange();
+  if (config.member_whole_footprint) {
+    const Vec2 far(std::abs(eye.x() - target.min.x()) > std::abs(eye.x() - target.max.x())
+                       ? target.min.x()
+                       : target.max.x(),
+                   std::abs(eye.y() - target.min.y()) > std::abs(eye.y() - target.max.y())
+                       ? target.min.y()
+                       : target.max.y());
+    if ((far - eye).norm() > range) return false;
+  }
+  return seesFootprint(sight, eye, target, range);
+}
+
 std::vector<Viewpoint> rankViewpoints(const NavGrid& free_space, const NavGrid& sight,
                                       const std::vector<ViewTarget>& targets, const Vec2& robot_xy,
                                       const ViewpointConfig& config) {
@@ -97,8 +117,11 @@ std::vector<Viewpoint> rankViewpoints(const NavGrid& free_space, const NavGrid& 
         Viewpoint v;
         v.xy = p;
         for (std::size_t i = 0; i < targets.size(); ++i) {
-          const double range = i == 0 ? config.max_view_m : config.memberViewRange();
-          if (seesFootprint(sight, p, targets[i], range)) v.sees.push_back(targets[i].id);
+          if (inspects(sight, p, targets[i], i == 0, config)) {
+            v.sees.push_back(targets[i].id);
+            v.mass += std::max(0.0, targets[i].weight);
+            v.anchor_parts += i == 0 || targets[i].part_of_anchor ? 1 : 0;
+          }
         }
         v.sees_anchor = !v.sees.empty() && v.sees.front() == targets.front().id;
         v.score = config.travel_weight * (p - robot_xy).norm() + config.ring_weight * extra;
@@ -106,8 +129,21 @@ std::vector<Viewpoint> rankViewpoints(const NavGrid& free_space, const NavGrid& 
       }
     }
   }
-  std::stable_sort(out.begin(), out.end(), [](const Viewpoint& a, const Viewpoint& b) {
+  // Seconds from the robot to look from `v`: the score read as metres of driving, and the looks.
+  auto seconds = [&](const Viewpoint& v) {
+    const double extra = v.sees.empty() ? 0.0 : static_cast<double>(v.sees.size() - 1);
+    return v.score / config.speed_mps +
+           config.look_time_s * (1.0 + config.group_look_fraction * extra);
+  };
+  std::stable_sort(out.begin(), out.end(), [&](const Viewpoint& a, const Viewpoint& b) {
     if (a.sees_anchor != b.sees_anchor) return a.sees_anchor;
+    if (config.weigh_coverage && a.sees_anchor) {
+      if (a.anchor_parts != b.anchor_parts) return a.anchor_parts > b.anchor_parts;
+      const double ra = a.mass / std::max(seconds(a), 1e-6);
+      const double rb = b.mass / std::max(seconds(b), 1e-6);
+      if (ra != rb) return ra > rb;
+      return a.score < b.score;
+    }
     if (a.sees.size() != b.sees.size()) return a.sees.size() > b.sees.size();
     return a.score < b.score;
   });
