@@ -44,6 +44,20 @@ struct SearchEpisodeFlags {
     sub.add_option("--group-inspect-range", c.group_inspect_range_m,
                    "A group stop inspects its other members from this close (m; 0: inspect range)")
         ->capture_default_str();
+    sub.add_option_function<std::string>(
+           "--viewpoints",
+           [&c](const std::string& v) { c.weigh_viewpoints = v == "mass-per-time"; },
+           "Where a stop stands: coverage (sees the most of the stop's objects, then nearest) | "
+           "mass-per-time (most prior mass seen per second of driving and looking)")
+        ->check(CLI::IsMember({"coverage", "mass-per-time"}))
+        ->default_str(c.weigh_viewpoints ? "mass-per-time" : "coverage");
+    sub.add_option_function<std::string>(
+           "--member-credit",
+           [&c](const std::string& v) { c.member_whole_footprint = v == "whole"; },
+           "A group's look counts for a further member when its footprint is in range: nearest "
+           "(its nearest point) | whole (its farthest corner)")
+        ->check(CLI::IsMember({"nearest", "whole"}))
+        ->default_str(c.member_whole_footprint ? "whole" : "nearest");
   }
 
   // The config's validate(), with the flag named in front of the field's message.

@@ -1,6 +1,7 @@
 #include "g2n/experiments/search_episode.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -38,6 +39,16 @@ void SearchEpisodeConfig::validate() const {
   if (min_voxels < 1) bad("min_voxels", "must be >= 1");
   if (small_evidence_min_support < 1) bad("small_evidence_min_support", "must be >= 1");
   heuristic.validate();
+}
+
+bool textNamesObject(const std::string& text, const std::string& name) {
+  if (name.empty()) return false;
+  auto word = [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '_'; };
+  for (std::size_t at = text.find(name); at != std::string::npos; at = text.find(name, at + 1)) {
+    const std::size_t end = at + name.size();
+    if ((at == 0 || !word(text[at - 1])) && (end >= text.size() || !word(text[end]))) return true;
+  }
+  return false;
 }
 
 namespace {
@@ -110,6 +121,11 @@ class Episode {
     view_.standoff_m = c.standoff_m;
     view_.max_view_m = c.inspect_range_m;
     view_.member_view_m = c.group_inspect_range_m;
+    view_.weigh_coverage = c.weigh_viewpoints;
+    view_.member_whole_footprint = c.member_whole_footprint;
+    view_.speed_mps = c.motion.speed_mps;
+    view_.look_time_s = c.heuristic.look_time_s;
+    view_.group_look_fraction = c.heuristic.group_look_fraction;
     if (!planner_) {
       planning::HeuristicPlannerConfig hc = c.heuristic;
       hc.use_relations = c.use_relations;
@@ -438,6 +454,25 @@ class Episode {
     if (objects.empty()) return nav_.nearestFree(fallback, 2.0);
     std::vector<planning::ViewTarget> targets;
     for (const ObjectNode* o : objects) targets.push_back(planning::ViewTarget::of(*o));
+    if (c_.weigh_viewpoints || c_.member_whole_footprint) {
+      for (std::size_t i = 1; i < objects.size(); ++i)
+        targets[i].part_of_anchor = context_.sameObject(*objects[i], *objects.front());
+    }
+    if (c_.weigh_viewpoints) {
+      // Prior mass per object: class weight × the context factor the planner reads (relations
+      // mode only); fragments of one physical object share its weight.
+      const auto& priors = planning::PriorTable::defaults();
+      const auto factors = context_.contextFactors(g2n_.graph(), s_.target_class);
+      for (std::size_t i = 0; i < objects.size(); ++i) {
+        double w = objects[i]->class_name == s_.target_class
+                       ? 1.0
+                       : priors.weight(s_.target_class, objects[i]->class_name);
+        if (const auto it = factors.find(objects[i]->id); it != factors.end()) w *= it->second;
+        std::size_t parts = 0;
+        for (const ObjectNode* o : objects) parts += context_.sameObject(*o, *objects[i]) ? 1 : 0;
+        targets[i].weight = w / static_cast<double>(std::max<std::size_t>(parts, 1));
+      }
+    }
     auto ranked = planning::rankViewpoints(nav_, sightGrid(), targets, xy_, view_);
     // A second look at an anchor stands elsewhere: what the first missed was probably hidden
     // behind the anchor itself (a bottle beside a refrigerator, seen from the other side).
@@ -654,7 +689,7 @@ class Episode {
       const auto& look = plan.steps[nav_index + 1];
       for (const auto& n : look.objects) add(byName(n));
       for (const auto& [id, o] : g2n_.graph().objects()) {
-        if (o.is_large && look.comment.find(o.name) != std::string::npos) add(&o);
+        if (o.is_large && textNamesObject(look.comment, o.name)) add(&o);
       }
     }
     // A stop at a sighting of the target is about the sighting (it is the anchor).
@@ -768,9 +803,13 @@ class Episode {
       // A sighting of the target that a close look did not confirm gets a second look (from
       // elsewhere) before it counts as a false detection.
       const bool sighting = o->class_name == s_.target_class;
+      planning::ViewTarget vt = planning::ViewTarget::of(*o);
+      if (c_.weigh_viewpoints || c_.member_whole_footprint) {
+        const auto* anchor = g2n_.graph().findObject(seen_ids.front());
+        vt.part_of_anchor = k > 0 && anchor && context_.sameObject(*o, *anchor);
+      }
       if ((k > 0 || sighting) &&
-          (sighting || !planning::seesFootprint(sight, xy_, planning::ViewTarget::of(*o),
-                                                view_.memberViewRange())) &&
+          (sighting || !planning::inspects(sight, xy_, vt, false, view_)) &&
           ++missed_[o->id] < 2) {
         missed += (missed.empty() ? "" : ", ") + item;
         continue;

@@ -119,6 +119,12 @@ TEST(SearchCli, EpisodeFlagsNameTheFlagOnBadValues) {
   const auto s = test::runCli("search --small-objects maybe");
   EXPECT_NE(s.exit_code, 0);
   EXPECT_NE(s.stderr_text.find("--small-objects"), std::string::npos) << s.stderr_text;
+  for (const char* bad : {"search --viewpoints nearest", "search --member-credit all"}) {
+    const auto v = test::runCli(bad);
+    EXPECT_NE(v.exit_code, 0) << bad;
+    EXPECT_NE(v.stderr_text.find(std::string(bad).substr(7, 12)), std::string::npos)
+        << bad << ": " << v.stderr_text;
+  }
 }
 
 // The flags reach the episode: a coarser map and a tour order change what the episode does.

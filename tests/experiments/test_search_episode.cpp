@@ -72,6 +72,20 @@ TEST(SearchScenario, ApartmentHasFourRoomsThirteenLargeObjectsAndAHiddenTarget) 
   EXPECT_EQ(searchWorldSpec("apartment").doors.size(), 3u);
 }
 
+TEST(SearchEpisode, PlanTextNamesObjectsAsWholeWords) {
+  // Before session 9 a stop's objects were matched as substrings, so "near chair_13" also put
+  // chair_1 (wherever it stood) into the stop, in both modes.
+  EXPECT_TRUE(textNamesObject("Look for the bottle near chair_13, dining_table_2", "chair_13"));
+  EXPECT_FALSE(textNamesObject("Look for the bottle near chair_13, dining_table_2", "chair_1"));
+  EXPECT_TRUE(textNamesObject("Look for the bottle near chair_13, dining_table_2", "dining_table_2"));
+  EXPECT_FALSE(textNamesObject("near dining_table_25 (cup there)", "dining_table_2"));
+  EXPECT_FALSE(textNamesObject("near big_chair_1", "chair_1"));
+  EXPECT_TRUE(textNamesObject("chair_1", "chair_1"));
+  EXPECT_TRUE(textNamesObject("Go to chair_1 (a backpack is in the map there)", "chair_1"));
+  EXPECT_TRUE(textNamesObject("near chair_10; chair_1.", "chair_1"));
+  EXPECT_FALSE(textNamesObject("anything", ""));
+}
+
 TEST(SearchScenario, BadInputs) {
   ScenarioOptions o;
   o.target_class = "zebra";

@@ -44,6 +44,16 @@ struct SearchEpisodeConfig {
   // The same for the other objects of a stop's group (relations mode; 0: inspect_range_m): a
   // group's look counts only for the members it sees this close, the rest stay candidates.
   double group_inspect_range_m = 0.0;
+  // Where a stop stands (planning::ViewpointConfig::weigh_coverage): true: the standing point with
+  // the most prior mass seen per second of driving and looking (weights: the prior table's class
+  // weight for the target, times the relational context factor where the planner reads one;
+  // fragments of one object share its weight); false: the point that sees the most of the stop's
+  // objects, then the nearest. Same rule in both modes; a stop without relations is one object.
+  bool weigh_viewpoints = false;
+  // A group's look counts for a further object (not a fragment of the anchor) only when the whole
+  // footprint is within the group inspect range (planning::ViewpointConfig::
+  // member_whole_footprint), for the standing point's choice and the "inspected" credit alike.
+  bool member_whole_footprint = false;
   double planning_time_s = 1.0;  // modelled time per (re)plan, counted in the search time
   double max_time_s = 900.0;     // give up after this much search time
   // Found means detected from at most this far (0: from anywhere), like ObjectNav's success
@@ -129,6 +139,11 @@ struct SearchEpisodeResult {
   std::vector<TrajectoryPoint> trajectory;
   std::vector<std::string> log;  // one line per decision
 };
+
+// Whether a plan step's free text names the graph object `name` as a whole word (letters, digits
+// and '_' around it end the match): "near chair_13" names chair_13, not chair_1. The episode reads
+// a stop's objects from its look step's comment this way.
+bool textNamesObject(const std::string& text, const std::string& name);
 
 // Runs one episode. `planner` decides; when null the heuristic planner (with the config's
 // relations switch) is used. Deterministic for the heuristic planner.
