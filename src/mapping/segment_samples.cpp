@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 #include "g2n/mapping/semantic_voxel_map.hpp"
+#include "g2n/mapping/point_log.hpp"
 
 namespace g2n {
 
@@ -27,9 +28,9 @@ std::vector<SemanticVoxelMap::SegmentSample> SemanticVoxelMap::sameClassSegmentS
   }
   if (out.empty()) return out;
   std::vector<std::size_t> count(out.size(), 0);
-  for (const StoredPoint& p : log.points) {
-    const int k = p.segment < slot.size() ? slot[p.segment] : -1;
-    if (k >= 0) ++count[static_cast<std::size_t>(k)];
+  for (const SegmentRun& r : log.runs) {
+    const int k = r.segment < slot.size() ? slot[r.segment] : -1;
+    if (k >= 0) count[static_cast<std::size_t>(k)] += r.count;
   }
   std::vector<std::size_t> step(out.size()), seen(out.size(), 0);
   for (std::size_t k = 0; k < out.size(); ++k) {
@@ -38,15 +39,17 @@ std::vector<SemanticVoxelMap::SegmentSample> SemanticVoxelMap::sameClassSegmentS
   }
   const double q = config_.pointQuantum();
   const Isometry3& T = log.T_world_sensor;
-  for (const StoredPoint& p : log.points) {
-    const int k = p.segment < slot.size() ? slot[p.segment] : -1;
-    if (k < 0) continue;
-    const std::size_t s = static_cast<std::size_t>(k);
-    if (seen[s]++ % step[s] != 0) continue;
-    const Vec3 p_W = T * Vec3(p.x * q, p.y * q, p.z * q);
-    const VoxelKey key = keyOf(p_W);
-    if (PackedVoxelKey::representable(key)) out[s].voxels.push_back(PackedVoxelKey::pack(key));
-  }
+  point_log::decode(log.coords.data(), log.runs.data(), log.runs.size(),
+                    [&](std::int16_t x, std::int16_t y, std::int16_t z, std::uint16_t segment) {
+                      const int k = segment < slot.size() ? slot[segment] : -1;
+                      if (k < 0) return;
+                      const std::size_t s = static_cast<std::size_t>(k);
+                      if (seen[s]++ % step[s] != 0) return;
+                      const Vec3 p_W = T * Vec3(x * q, y * q, z * q);
+                      const VoxelKey key = keyOf(p_W);
+                      if (PackedVoxelKey::representable(key))
+                        out[s].voxels.push_back(PackedVoxelKey::pack(key));
+                    });
   for (SegmentSample& s : out) {
     // Points come in image order: neighbours share voxels, so drop repeats before the sort.
     s.voxels.erase(std::unique(s.voxels.begin(), s.voxels.end()), s.voxels.end());

@@ -11,6 +11,8 @@
 #include <string>
 #include <utility>
 
+#include "g2n/mapping/point_log.hpp"
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #include <xmmintrin.h>
@@ -128,6 +130,8 @@ void SemanticVoxelMap::reserveFrame(std::size_t points) {
   const std::size_t voxels = points / 4 + 1;
   reserveMapped(point_keys_, points);
   reserveMapped(point_segments_, points);
+  reserveMapped(frame_points_, points);
+  reserveMapped(frame_coords_, points * point_log::kMaxBytesPerPoint);
   // A frame's voxels lie on surfaces: a block holds ~8-16 of them.
   local_block_index_.reserve(voxels / 4 + 1);
   reserveMapped(local_blocks_, voxels / 4 + 1);
@@ -279,7 +283,7 @@ void SemanticVoxelMap::quantiseAndAggregate(const LabeledCloud& cloud, const Qua
                                             KeyframeLog& log, IntegrationStats& stats,
                                             std::size_t* dropped) const {
   const std::size_t n = cloud.points.size();
-  StoredPoint* out = log.points.data();
+  StoredPoint* out = frame_points_.data();
   std::size_t kept = 0;
   // Segment lookup: the previous point's segment, then a small direct-mapped cache by segment
   // id, then an ordered map (exact: keyed by id, class and score).
@@ -353,10 +357,6 @@ void SemanticVoxelMap::quantiseAndAggregate(const LabeledCloud& cloud, const Qua
     }
   }
   finishAggregate(cur);
-  if (kept != n) {
-    log.points.resize(kept);
-    log.points.shrink_to_fit();
-  }
   stats.points_stored = kept;
 }
 
@@ -412,7 +412,7 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
   static_assert(sizeof(StoredPoint) == 8 && offsetof(StoredPoint, segment) == 6);
   point_keys_.resize(n);
   std::uint64_t* keys = point_keys_.data();
-  StoredPoint* out = log.points.data();
+  StoredPoint* out = frame_points_.data();
   const float inv_q = static_cast<float>(1.0 / quantum_);
   bool ok = true;
   std::size_t i = 0;
@@ -427,7 +427,6 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
     for (int k = 0; k < 3; ++k) c[k] = _mm_set1_ps(qv.c[k]);
     __m128 all_ok = _mm_castsi128_ps(_mm_set1_epi32(-1));
     const __m128i v_low16 = _mm_set1_epi32(0xFFFF);
-    const bool out_aligned = reinterpret_cast<std::uintptr_t>(out) % 16 == 0;
     alignas(16) std::int32_t kf[3][4];
     for (; i + 4 <= n; i += 4) {
       // x y z (segment) of four points, transposed to one register per axis.
@@ -454,20 +453,14 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
         _mm_store_si128(reinterpret_cast<__m128i*>(kf[a]), _mm_cvttps_epi32(v));
       }
       // Four stored points {x, y, z, segment} (int16 each: the low halves of the quanta) in two
-      // 16-byte stores. The log is new memory that this frame does not read again: streaming
-      // stores skip reading each line in first (the largest stall of this loop).
+      // 16-byte stores, into the frame's scratch (encoded into the log afterwards).
       const __m128i seg4 = _mm_unpacklo_epi16(
           _mm_loadl_epi64(reinterpret_cast<const __m128i*>(segs + i)), _mm_setzero_si128());
       const __m128i xy = _mm_or_si128(_mm_and_si128(qi[0], v_low16), _mm_slli_epi32(qi[1], 16));
       const __m128i zs = _mm_or_si128(_mm_and_si128(qi[2], v_low16), _mm_slli_epi32(seg4, 16));
       auto* dst = reinterpret_cast<__m128i*>(out + i);
-      if (out_aligned) {
-        _mm_stream_si128(dst, _mm_unpacklo_epi32(xy, zs));
-        _mm_stream_si128(dst + 1, _mm_unpackhi_epi32(xy, zs));
-      } else {
-        _mm_storeu_si128(dst, _mm_unpacklo_epi32(xy, zs));
-        _mm_storeu_si128(dst + 1, _mm_unpackhi_epi32(xy, zs));
-      }
+      _mm_storeu_si128(dst, _mm_unpacklo_epi32(xy, zs));
+      _mm_storeu_si128(dst + 1, _mm_unpackhi_epi32(xy, zs));
       for (int j = 0; j < 4; ++j) {
         keys[i + j] = (static_cast<std::uint64_t>(kf[0][j] + qv.base[0]) << 42) |
                       (static_cast<std::uint64_t>(kf[1][j] + qv.base[1]) << 21) |
@@ -475,7 +468,6 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
       }
     }
     ok = _mm_movemask_ps(all_ok) == 0xF;
-    _mm_sfence();  // order the streaming stores before anything reads the log
   }
 #endif
   for (; i < n; ++i) {
@@ -517,20 +509,35 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
                                                         const LabeledCloud& cloud,
                                                         IntegrationStats& stats) const {
   KeyframeLog log;
-  log.points = decltype(log.points)(ArenaAllocator<StoredPoint>(log_arena_));
   log.T_world_sensor = T_world_sensor;
-  log.points.resize(cloud.points.size());
+  frame_points_.resize(cloud.points.size());
   const QuantaToVoxels qv = quantaToVoxels(T_world_sensor);
   resetAggregate();
-  if (quantiseAndAggregateFast(cloud, qv, log, stats)) return log;
-  std::size_t dropped = 0;
-  if (qv.inside) {
-    quantiseAndAggregate<false>(cloud, qv, log, stats, &dropped);
-  } else {
-    quantiseAndAggregate<true>(cloud, qv, log, stats, &dropped);
+  if (!quantiseAndAggregateFast(cloud, qv, log, stats)) {
+    std::size_t dropped = 0;
+    if (qv.inside) {
+      quantiseAndAggregate<false>(cloud, qv, log, stats, &dropped);
+    } else {
+      quantiseAndAggregate<true>(cloud, qv, log, stats, &dropped);
+    }
+    stats.points_out_of_range += dropped;
   }
-  stats.points_out_of_range += dropped;
+  encodeFramePoints(log, stats.points_stored);
   return log;
+}
+
+void SemanticVoxelMap::encodeFramePoints(KeyframeLog& log, std::size_t n) const {
+  if (frame_coords_.size() < n * point_log::kMaxBytesPerPoint) {
+    frame_coords_.resize(n * point_log::kMaxBytesPerPoint);
+  }
+  log.runs.clear();
+  const std::size_t bytes = point_log::encode(frame_points_.data(), n, frame_coords_.data(), log.runs);
+  log.runs.shrink_to_fit();
+  // Exactly the bytes used, as new memory in the log arena.
+  log.coords = decltype(log.coords)(ArenaAllocator<std::uint8_t>(log_arena_));
+  log.coords.resize(bytes);
+  if (bytes != 0) std::memcpy(log.coords.data(), frame_coords_.data(), bytes);
+  log.num_points = n;
 }
 
 template <bool kCheckRange>
@@ -538,19 +545,20 @@ void SemanticVoxelMap::aggregatePoints(const KeyframeLog& log, const QuantaToVox
                                        std::size_t* dropped) const {
   const StoredSegment* segments = log.segments.data();
   AggregateCursor cur;
-  for (const StoredPoint& sp : log.points) {
-    std::uint64_t key;
-    if (!storedPointKey<kCheckRange>(qv.r, qv.c, qv.base, sp.x, sp.y, sp.z, key)) {
-      ++*dropped;
-      continue;
-    }
-    const std::uint32_t w = segments[sp.segment].weight;
-    if (key == cur.key && sp.segment == cur.segment) {
-      cur.pending += w;
-    } else {
-      addToAggregate(cur, key, sp.segment, w);
-    }
-  }
+  point_log::decode(log.coords.data(), log.runs.data(), log.runs.size(),
+                    [&](std::int16_t x, std::int16_t y, std::int16_t z, std::uint16_t segment) {
+                      std::uint64_t key;
+                      if (!storedPointKey<kCheckRange>(qv.r, qv.c, qv.base, x, y, z, key)) {
+                        ++*dropped;
+                        return;
+                      }
+                      const std::uint32_t w = segments[segment].weight;
+                      if (key == cur.key && segment == cur.segment) {
+                        cur.pending += w;
+                      } else {
+                        addToAggregate(cur, key, segment, w);
+                      }
+                    });
   finishAggregate(cur);
 }
 
@@ -1018,7 +1026,7 @@ std::vector<KeyframeId> SemanticVoxelMap::keyframes() const {
 
 std::size_t SemanticVoxelMap::storedPoints(KeyframeId id) const {
   auto it = keyframes_.find(id);
-  return it == keyframes_.end() ? 0 : it->second.points.size();
+  return it == keyframes_.end() ? 0 : it->second.num_points;
 }
 
 VoxelLabel SemanticVoxelMap::labelOf(std::uint64_t packed, const VoxelData& d) const {
@@ -1180,7 +1188,7 @@ std::size_t SemanticVoxelMap::keyframeMemoryBytes() const {
   std::size_t bytes = 0;
   for (const auto& [id, log] : keyframes_) {
     bytes += sizeof(KeyframeLog) + 4 * sizeof(void*);  // map node
-    bytes += log.points.capacity() * sizeof(StoredPoint);
+    bytes += log.coords.capacity() + log.runs.capacity() * sizeof(SegmentRun);
     bytes += log.segments.capacity() * sizeof(StoredSegment);
     bytes += log.observer_blocks.capacity() * sizeof(std::uint32_t);
   }

@@ -423,7 +423,7 @@ TEST(SemanticVoxelMap, KeysCentresAndFootprint) {
   EXPECT_GT(checked, 10u);
   const double per_voxel = static_cast<double>(map.voxelMemoryBytes()) / map.numVoxels();
   EXPECT_LE(per_voxel, 64.0);
-  EXPECT_GT(map.keyframeMemoryBytes(), 8 * map.storedPoints(1));
+  EXPECT_GT(map.keyframeMemoryBytes(), 3 * map.storedPoints(1));  // >= 3 bytes a stored point
   EXPECT_GE(map.memoryBytes(), map.voxelMemoryBytes() + map.keyframeMemoryBytes());
 }
 

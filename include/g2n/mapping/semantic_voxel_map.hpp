@@ -259,11 +259,21 @@ class SemanticVoxelMap {
     std::uint32_t weight = 0;
     bool is_thing = false;
   };
+  // A run of consecutive stored points with the same segment index.
+  struct SegmentRun {
+    std::uint32_t count;
+    std::uint16_t segment;
+  };
   struct KeyframeLog {
     Isometry3 T_world_sensor = Isometry3::Identity();
     std::vector<StoredSegment> segments;
-    // In the map's log arena (huge pages): a keyframe's log is new memory, written once in full.
-    std::vector<StoredPoint, ArenaAllocator<StoredPoint>> points;
+    // The stored points, in order, delta-coded (src/mapping/point_log.hpp: ~3 bytes a point
+    // instead of 8) with their segment indices as runs. In the map's log arena (huge pages): a
+    // keyframe's log is new memory, written once in full, and on this project's VMs new memory
+    // costs ~1.8 ms a MB to map in - the fewer bytes the cheaper.
+    std::vector<std::uint8_t, ArenaAllocator<std::uint8_t>> coords;
+    std::vector<SegmentRun> runs;
+    std::size_t num_points = 0;
     // The observer index's blocks this keyframe has an entry in (at its current pose), and its
     // observer slot (kNoObserverSlot until first integrated).
     std::vector<std::uint32_t> observer_blocks;
@@ -412,6 +422,11 @@ class SemanticVoxelMap {
   mutable std::vector<std::uint64_t> point_keys_;       // per point, integrate's fast path
   mutable std::vector<std::uint16_t> point_segments_;   // per point, integrate's fast path
   mutable std::vector<std::uint32_t> segment_weights_;  // per stored segment
+  // A frame's stored points before encoding, and its encoding (then copied to the log).
+  mutable std::vector<StoredPoint> frame_points_;
+  mutable std::vector<std::uint8_t> frame_coords_;
+  // Encodes frame_points_[0, n) into the log (coords, runs, num_points).
+  void encodeFramePoints(KeyframeLog& log, std::size_t n) const;
 
   FlatKeyMap<std::uint32_t> observer_index_;  // block key -> index into observer_blocks_
   std::vector<BlockObservers> observer_blocks_;
