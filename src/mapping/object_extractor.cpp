@@ -466,7 +466,7 @@ double ObjectExtractor::memoProbability(const LabelFusion& fusion, const ClassWe
 bool ObjectExtractor::makeRecordOverflow(const SemanticVoxelMap& map, std::uint64_t key,
                                          const SemanticVoxelMap::VoxelData& d, CVoxel& out) {
   std::vector<ClassWeight>& weights = weights_;
-  weights = map.classWeights(PackedVoxelKey::unpack(key));
+  map.classWeightsOf(key, d, weights);
   std::uint32_t best_w = 0;
   ClassId best = kNoClass;
   std::uint64_t total = 0;

@@ -70,6 +70,14 @@ constexpr std::array<std::array<int, 3>, 13> kForwardOffsets = {{{0, 0, 1},
                                                                  {1, 1, 0},
                                                                  {1, 1, 1}}};
 
+// A voxel's overflow classes (it has the kOverflow flag), as std::map::at would find them.
+template <typename Map>
+auto& overflowOf(Map& overflow, std::uint64_t packed) {
+  auto* list = overflow.find(packed);
+  if (list == nullptr) throw std::logic_error("voxel map: overflow flag without overflow classes");
+  return *list;
+}
+
 }  // namespace
 
 void SemanticVoxelMapConfig::validate() const {
@@ -94,7 +102,7 @@ bool DirtyVoxelSet::contains(const VoxelKey& key) const {
   const std::uint64_t packed = PackedVoxelKey::pack(key);
   if (map_ != nullptr) {
     if (const auto* d = map_->voxels_.find(packed)) {
-      return (d->flags & SemanticVoxelMap::VoxelData::kDirty) != 0;
+      return map_->isDirty(*d);
     }
   }
   return removed_.count(packed) != 0;
@@ -585,7 +593,7 @@ bool SemanticVoxelMap::wouldOverflow(std::uint64_t packed, const VoxelData& d, C
     if (d.cls[k] == cls) return d.w[k] > std::numeric_limits<std::uint32_t>::max() - w;
   }
   if (d.flags & VoxelData::kOverflow) {
-    for (const ClassWeight& cw : overflow_.at(packed)) {
+    for (const ClassWeight& cw : overflowOf(overflow_, packed)) {
       if (cw.class_id == c) return cw.weight > std::numeric_limits<std::uint32_t>::max() - w;
     }
   }
@@ -604,7 +612,7 @@ void SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c,
   if (k < kInlineLabels) {
     // New class goes inline at k; the largest inline class moves to the overflow front if full.
     if (d.cls[kInlineLabels - 1] != kNoSlotClass) {
-      auto& ov = overflow_[packed];
+      auto& ov = *overflow_.findOrInsert(packed).first;
       const ClassWeight moved{static_cast<ClassId>(d.cls[kInlineLabels - 1]),
                               d.w[kInlineLabels - 1]};
       ov.push_back(moved);  // then rotate to the front: keeps the overflow ascending
@@ -619,7 +627,7 @@ void SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c,
     d.w[k] = w;
     return;
   }
-  auto& ov = overflow_[packed];
+  auto& ov = *overflow_.findOrInsert(packed).first;
   d.flags |= VoxelData::kOverflow;
   auto it = std::lower_bound(ov.begin(), ov.end(), c,
                              [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
@@ -645,21 +653,19 @@ void SemanticVoxelMap::subtractFromVoxel(std::uint64_t packed, VoxelData& d, Cla
     d.cls[kInlineLabels - 1] = kNoSlotClass;
     d.w[kInlineLabels - 1] = 0;
     if (d.flags & VoxelData::kOverflow) {
-      auto it = overflow_.find(packed);
-      auto& ov = it->second;
+      auto& ov = overflowOf(overflow_, packed);
       d.cls[kInlineLabels - 1] = static_cast<std::uint16_t>(ov.front().class_id);
       d.w[kInlineLabels - 1] = ov.front().weight;
       ov.erase(ov.begin());
       if (ov.empty()) {
-        overflow_.erase(it);
+        overflow_.erase(packed);
         d.flags &= static_cast<std::uint16_t>(~VoxelData::kOverflow);
       }
     }
     return;
   }
   if (d.flags & VoxelData::kOverflow) {
-    auto it = overflow_.find(packed);
-    auto& ov = it->second;
+    auto& ov = overflowOf(overflow_, packed);
     auto cw = std::lower_bound(ov.begin(), ov.end(), c,
                                [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
     if (cw != ov.end() && cw->class_id == c) {
@@ -667,7 +673,7 @@ void SemanticVoxelMap::subtractFromVoxel(std::uint64_t packed, VoxelData& d, Cla
       cw->weight -= w;
       if (cw->weight == 0) ov.erase(cw);
       if (ov.empty()) {
-        overflow_.erase(it);
+        overflow_.erase(packed);
         d.flags &= static_cast<std::uint16_t>(~VoxelData::kOverflow);
       }
       return;
@@ -683,19 +689,19 @@ void SemanticVoxelMap::gatherWeights(std::uint64_t packed, const VoxelData& d,
     out.push_back(ClassWeight{static_cast<ClassId>(d.cls[k]), d.w[k]});
   }
   if (d.flags & VoxelData::kOverflow) {
-    const auto& ov = overflow_.at(packed);
+    const auto& ov = overflowOf(overflow_, packed);
     out.insert(out.end(), ov.begin(), ov.end());
   }
 }
 
 void SemanticVoxelMap::markDirty(std::uint64_t packed, VoxelData& d) {
-  if (d.flags & VoxelData::kDirty) return;
-  d.flags |= VoxelData::kDirty;
+  if (isDirty(d)) return;
+  setDirtyFlag(d);
   dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
 }
 
 void SemanticVoxelMap::markRemoved(std::uint64_t packed, const VoxelData& d) {
-  if (!(d.flags & VoxelData::kDirty)) dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
+  if (!isDirty(d)) dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
   dirty_.removed_.insert(packed);
 }
 
@@ -717,7 +723,7 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
       auto [d, inserted] = voxels_.findOrInsert(lv.key);
       if (inserted) {
         if (!dirty_.removed_.empty() && dirty_.removed_.erase(lv.key) != 0) {
-          d->flags |= VoxelData::kDirty;  // already listed in dirty_.keys_
+          setDirtyFlag(*d);  // already listed in dirty_.keys_
         } else {
           markDirty(lv.key, *d);
         }
@@ -1151,19 +1157,12 @@ std::vector<KeyframeId> SemanticVoxelMap::keyframesObservingBruteForce(
 }
 
 void SemanticVoxelMap::clearDirty() {
-  // Prefetched like applyAggregate: the keys are in integration order, tens of thousands a frame.
-  constexpr std::size_t kPrefetchHeader = 16;
-  constexpr std::size_t kPrefetchRun = 8;
-  const std::vector<VoxelKey>& keys = dirty_.keys_;
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    if (i + kPrefetchHeader < keys.size()) {
-      voxels_.prefetch(PackedVoxelKey::pack(keys[i + kPrefetchHeader]));
-    }
-    if (i + kPrefetchRun < keys.size())
-      voxels_.prefetchRun(PackedVoxelKey::pack(keys[i + kPrefetchRun]));
-    if (VoxelData* d = voxels_.find(PackedVoxelKey::pack(keys[i]))) {
-      d->flags &= static_cast<std::uint16_t>(~VoxelData::kDirty);
-    }
+  // A new epoch: every voxel marked in the old one is clean now.
+  if (dirty_epoch_ == VoxelData::kMaxEpoch) {
+    voxels_.forEach([](std::uint64_t, VoxelData& d) { d.flags &= VoxelData::kOverflow; });
+    dirty_epoch_ = 1;
+  } else {
+    ++dirty_epoch_;
   }
   dirty_.keys_.clear();
   dirty_.removed_.clear();
@@ -1176,11 +1175,10 @@ void SemanticVoxelMap::markAllDirty() {
 std::size_t SemanticVoxelMap::voxelMemoryBytes() const {
   std::size_t bytes = voxels_.memoryBytes();
   // unordered_map node: key + vector + next pointer + cached hash, plus one bucket pointer.
-  for (const auto& [k, v] : overflow_) {
-    bytes +=
-        sizeof(std::uint64_t) + sizeof(v) + 2 * sizeof(void*) + v.capacity() * sizeof(ClassWeight);
-  }
-  bytes += overflow_.bucket_count() * sizeof(void*);
+  bytes += overflow_.memoryBytes();
+  overflow_.forEach([&](std::uint64_t, const std::vector<ClassWeight>& v) {
+    bytes += v.capacity() * sizeof(ClassWeight);
+  });
   return bytes;
 }
 

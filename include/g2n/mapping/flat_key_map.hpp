@@ -153,7 +153,7 @@ class FlatKeyMap {
       const std::size_t dist_home_j = (j + n - home) % n;
       const std::size_t dist_hole_j = (j + n - hole) % n;
       if (dist_home_j >= dist_hole_j) {
-        slots_[hole] = s;
+        slots_[hole] = std::move(s);
         hole = j;
       }
     }
@@ -184,13 +184,13 @@ class FlatKeyMap {
     std::vector<Slot, HugePageAllocator<Slot>> old;
     old.swap(slots_);
     slots_.assign(new_capacity, Slot{});
-    for (const Slot& s : old) {
+    for (Slot& s : old) {
       if (s.key == PackedVoxelKey::kEmpty) continue;
       std::size_t i = bucketOf(s.key);
       while (slots_[i].key != PackedVoxelKey::kEmpty) {
         if (++i == slots_.size()) i = 0;
       }
-      slots_[i] = s;
+      slots_[i] = std::move(s);  // values may own memory (the voxel map's overflow lists)
     }
   }
 

@@ -109,11 +109,15 @@ class SemanticVoxelMap {
   // Per-voxel storage (exposed for the extractor and tests; use the accessors).
   struct VoxelData {
     std::uint16_t cls[kInlineLabels] = {kNoSlotClass, kNoSlotClass, kNoSlotClass};
-    std::uint16_t flags = 0;  // kOverflow, kDirty
+    // Bit 0: kOverflow. Bits 1-15: the dirty epoch - the voxel is dirty iff it equals the map's
+    // current epoch (0: never marked), so clearDirty() is one increment, not a pass over the
+    // dirty voxels (a cache miss each in a large map).
+    std::uint16_t flags = 0;
     std::uint32_t w[kInlineLabels] = {0, 0, 0};
     std::uint32_t keyframes = 0;  // number of keyframes that observed it
     static constexpr std::uint16_t kOverflow = 1;
-    static constexpr std::uint16_t kDirty = 2;
+    static constexpr int kEpochShift = 1;
+    static constexpr std::uint16_t kMaxEpoch = 0x7FFF;
   };
   static_assert(sizeof(VoxelData) == 24);
 
@@ -247,6 +251,12 @@ class SemanticVoxelMap {
   VoxelLabel labelOf(std::uint64_t packed, const VoxelData& d) const;
   // labelOf(packed, d).class_id, without the probability.
   ClassId classOf(std::uint64_t packed, const VoxelData& d) const;
+  // classWeights() of the voxel with packed key `packed` and data `d` (its entry in
+  // voxelTable()), into `out`: no second table lookup, no allocation once `out` has grown.
+  void classWeightsOf(std::uint64_t packed, const VoxelData& d,
+                      std::vector<ClassWeight>& out) const {
+    gatherWeights(packed, d, out);
+  }
 
  private:
   struct StoredPoint {
@@ -387,7 +397,9 @@ class SemanticVoxelMap {
   double quantum_;
 
   VoxelBlockTable<VoxelData> voxels_;
-  std::unordered_map<std::uint64_t, std::vector<ClassWeight>> overflow_;  // classes 4.. by id
+  // Classes 4.. of a voxel, by id. Open addressing: a lookup is one miss for the slot and one for
+  // the list (a node-based map took three or four: bucket, node before, node, list).
+  FlatKeyMap<std::vector<ClassWeight>> overflow_;
   std::unordered_map<EdgeKey, std::uint32_t, EdgeKeyHash> split_edges_;
   // Packed key -> bit (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1) set for each neighbour it shares a
   // split_edges_ entry with; absent when it ends none.
@@ -396,6 +408,14 @@ class SemanticVoxelMap {
   std::shared_ptr<HugePageArena> log_arena_ = std::make_shared<HugePageArena>();
   std::map<KeyframeId, KeyframeLog> keyframes_;
   mutable DirtyVoxelSet dirty_;
+  // Current dirty epoch (see VoxelData::flags), in [1, kMaxEpoch]; after kMaxEpoch, clearDirty()
+  // resets every voxel's epoch to 0 (one pass over the map every 32767 calls) and starts at 1.
+  std::uint16_t dirty_epoch_ = 1;
+  bool isDirty(const VoxelData& d) const { return (d.flags >> VoxelData::kEpochShift) == dirty_epoch_; }
+  void setDirtyFlag(VoxelData& d) const {
+    d.flags = static_cast<std::uint16_t>((d.flags & VoxelData::kOverflow) |
+                                         (dirty_epoch_ << VoxelData::kEpochShift));
+  }
   IntegrationStats last_stats_;
 
   // Scratch reused across calls (keeps integration allocation-free in steady state).
