@@ -680,6 +680,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   syncWitnesses(map, &forced);
   const DirtyVoxelSet& dirty = map.dirtyVoxels();
   if (dirty.empty() && forced.empty()) return result;
+  const auto mark = static_cast<std::uint32_t>(step_serial_);  // see VoxelState::mark
   const auto& table = map.voxelTable();
   const int tol = config_.tolerance_voxels;
   const bool exact_keyframes = delta.removed_or_moved;
@@ -689,17 +690,28 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   resetScratch(dirty_index_, dirty.size());
   dirty_.clear();
   const std::vector<VoxelKey>& dirty_keys = dirty.keys();
+  // Two-stage prefetch, as the map's applyAggregate: a key's block headers 16 ahead, then (the
+  // headers cached by now) its records 8 ahead. Prefetching the headers alone left a cache miss
+  // on every dirty voxel's record, a third of this function's time on a 900-keyframe tour.
+  constexpr std::size_t kPrefetchHeader = 16;
+  constexpr std::size_t kPrefetchRun = 8;
   for (std::size_t i = 0; i < dirty_keys.size(); ++i) {
-    if (i + 8 < dirty_keys.size()) {
-      const std::uint64_t ahead = PackedVoxelKey::pack(dirty_keys[i + 8]);
+    if (i + kPrefetchHeader < dirty_keys.size()) {
+      const std::uint64_t ahead = PackedVoxelKey::pack(dirty_keys[i + kPrefetchHeader]);
       table.prefetch(ahead);
       voxel_state_.prefetch(ahead);
+    }
+    if (i + kPrefetchRun < dirty_keys.size()) {
+      const std::uint64_t ahead = PackedVoxelKey::pack(dirty_keys[i + kPrefetchRun]);
+      table.prefetchRun(ahead);
+      voxel_state_.prefetchRun(ahead);
     }
     const std::uint64_t k = PackedVoxelKey::pack(dirty_keys[i]);
     DirtyRecord r{};
     if (const auto* d = table.find(k)) r.takes_part = makeRecord(map, k, *d, r.rec);
-    const VoxelState* st = voxel_state_.find(k);
+    VoxelState* st = voxel_state_.find(k);
     if (!r.takes_part && st == nullptr) continue;
+    if (st != nullptr) st->mark = mark;
     r.rec.key = k;
     r.rec.old_id = st ? st->id : 0;
     r.rec.grew = (r.takes_part && st && r.rec.keyframes > st->keyframes) ? 1 : 0;
@@ -785,8 +797,9 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   }
   cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t cut) {
     if (dirty_index_.find(k) != nullptr) return;
-    const VoxelState* st = voxel_state_.find(k);
+    VoxelState* st = voxel_state_.find(k);
     if (st == nullptr || st->cut == cut) return;
+    st->mark = mark;  // a seed
     CVoxel c{k, st->id, st->weight, st->keyframes, st->probability_q, st->class_id, cut, 0};
     seeds.push_back(c);
     seed_takes_part.push_back(1);
@@ -836,12 +849,17 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
           (id & kFragmentBit) ? fragments_.at(id).voxels : objects_.at(id).voxels;
       for (const VoxelKey& vk : keys) {
         const std::uint64_t k = PackedVoxelKey::pack(vk);
-        if (region_.find(k) != nullptr) continue;  // a seed, in already (or gone)
-        if (const std::uint32_t* di = dirty_index_.find(k)) {
-          vox.push_back(dirty_[*di].rec);  // dirty, same class and cut: takes part
-          continue;
-        }
+        // Every voxel of a cluster has a state; seeds and dirty voxels carry this step's mark
+        // (step 1, step 3), so an unmarked one is neither and needs no probe of region_ and
+        // dirty_index_ (hash tables the size of the dirty set: a cache miss each).
         const VoxelState* st = voxel_state_.find(k);
+        if (st == nullptr || st->mark == mark) {
+          if (region_.find(k) != nullptr) continue;  // a seed, in already (or gone)
+          if (const std::uint32_t* di = dirty_index_.find(k)) {
+            vox.push_back(dirty_[*di].rec);  // dirty, same class and cut: takes part
+            continue;
+          }
+        }
         if (st == nullptr) throw std::logic_error("object extractor: cluster voxel without state");
         vox.push_back(CVoxel{k, st->id, st->weight, st->keyframes, st->probability_q, st->class_id,
                              newCut(k, false, st->cut), 0});
@@ -1081,7 +1099,7 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   auto stateOf = [&](std::size_t i) {
     const CVoxel& v = vox[i];
     return VoxelState{cluster_id[comp_[i]], v.weight,   v.probability_q,
-                      v.keyframes,          v.class_id, v.cut};
+                      v.keyframes,          v.class_id, v.cut, 0};
   };
   if (full) {
     // A fresh table, a block at a time (the scan's blocks, in their mask-bit order).

@@ -129,7 +129,12 @@ class ObjectExtractor {
     std::uint32_t keyframes = 0;      // keyframes observing the voxel
     std::uint16_t class_id = 0;
     std::uint8_t cut = 0;  // an end of an active cut edge
+    // Low 32 bits of the step_serial_ of the last update() that listed the voxel as dirty or as
+    // a seed (in the struct's padding): lets step 4 skip the dirty-index and seed-set probes for
+    // the clean voxels of re-clustered objects. A match is only a hint (checked by the probe).
+    std::uint32_t mark = 0;
   };
+  static_assert(sizeof(VoxelState) == 32);
   // A voxel taking part in clustering.
   struct CVoxel {
     std::uint64_t key;
