@@ -586,28 +586,16 @@ void SemanticVoxelMap::aggregate(const KeyframeLog& log, std::size_t* out_of_ran
 // Per-voxel label slots: inline = the (up to) kInlineLabels lowest class ids, ascending; the rest
 // in overflow_, ascending. The layout is a function of the weights alone.
 
-bool SemanticVoxelMap::wouldOverflow(std::uint64_t packed, const VoxelData& d, ClassId c,
-                                     std::uint32_t w) const {
-  const auto cls = static_cast<std::uint16_t>(c);
-  for (int k = 0; k < kInlineLabels; ++k) {
-    if (d.cls[k] == cls) return d.w[k] > std::numeric_limits<std::uint32_t>::max() - w;
-  }
-  if (d.flags & VoxelData::kOverflow) {
-    for (const ClassWeight& cw : overflowOf(overflow_, packed)) {
-      if (cw.class_id == c) return cw.weight > std::numeric_limits<std::uint32_t>::max() - w;
-    }
-  }
-  return false;
-}
-
-void SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w) {
+bool SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w) {
+  constexpr std::uint32_t kMaxWeight = std::numeric_limits<std::uint32_t>::max();
   const auto cls = static_cast<std::uint16_t>(c);
   int k = 0;
   for (; k < kInlineLabels && d.cls[k] != kNoSlotClass && d.cls[k] < cls; ++k) {
   }
   if (k < kInlineLabels && d.cls[k] == cls) {
+    if (d.w[k] > kMaxWeight - w) return false;
     d.w[k] += w;
-    return;
+    return true;
   }
   if (k < kInlineLabels) {
     // New class goes inline at k; the largest inline class moves to the overflow front if full.
@@ -625,17 +613,21 @@ void SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c,
     }
     d.cls[k] = cls;
     d.w[k] = w;
-    return;
+    return true;
   }
+  // Above every inline class (all three in use): an overflow class. The list exists already when
+  // the class is in it, so a refusal below changes nothing.
   auto& ov = *overflow_.findOrInsert(packed).first;
   d.flags |= VoxelData::kOverflow;
   auto it = std::lower_bound(ov.begin(), ov.end(), c,
                              [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
   if (it != ov.end() && it->class_id == c) {
+    if (it->weight > kMaxWeight - w) return false;
     it->weight += w;
   } else {
     ov.insert(it, ClassWeight{c, w});
   }
+  return true;
 }
 
 void SemanticVoxelMap::subtractFromVoxel(std::uint64_t packed, VoxelData& d, ClassId c,
@@ -732,8 +724,9 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
       }
       for (std::uint32_t c = lv.first; c != kNone; c = local_contribs_[c].next) {
         const StoredSegment& seg = log.segments[local_contribs_[c].segment];
-        if (wouldOverflow(lv.key, *d, seg.class_id, local_contribs_[c].weight)) {
-          // Undo this voxel's contributions so far, then every earlier voxel.
+        if (!addToVoxel(lv.key, *d, seg.class_id, local_contribs_[c].weight)) {
+          // Undo this voxel's contributions so far (the refused one was not applied), then every
+          // earlier voxel.
           for (std::uint32_t u = lv.first; u != c; u = local_contribs_[u].next) {
             subtractFromVoxel(lv.key, *d, log.segments[local_contribs_[u].segment].class_id,
                               local_contribs_[u].weight);
@@ -745,7 +738,6 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
           applyAggregate(log, -1, k);
           return false;
         }
-        addToVoxel(lv.key, *d, seg.class_id, local_contribs_[c].weight);
       }
       ++d->keyframes;
     } else {

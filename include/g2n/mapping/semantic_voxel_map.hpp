@@ -378,9 +378,10 @@ class SemanticVoxelMap {
   // undoing itself) on overflow.
   bool applyAggregate(const KeyframeLog& log, int sign, std::size_t count);
   void applySplitEvidence(const KeyframeLog& log, int sign);
-  void addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
+  // Adds weight w of class c; false, leaving the voxel unchanged, when the class's weight would
+  // overflow 32 bits (one pass over the slots: no separate test that looked the overflow up too).
+  bool addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
   void subtractFromVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
-  bool wouldOverflow(std::uint64_t packed, const VoxelData& d, ClassId c, std::uint32_t w) const;
   void markDirty(std::uint64_t packed, VoxelData& d);
   void markRemoved(std::uint64_t packed, const VoxelData& d);
   void gatherWeights(std::uint64_t packed, const VoxelData& d, std::vector<ClassWeight>& out) const;
