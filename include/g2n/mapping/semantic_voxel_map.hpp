@@ -7,9 +7,10 @@
 // Exactness. All per-voxel state is integer sums (fixed-point class weights, keyframe counts,
 // instance-split counts), so integrate / deintegrate commute and undo each other bit-exactly.
 // Each keyframe keeps its labeled points, quantised in the sensor frame to
-// point_quantum_m (int16 per axis + a segment index: 8 bytes a point) - quantised on the first
-// integration as well, so re-integrating with a corrected pose gives exactly what a fresh build
-// with that pose gives. Subsampling is decided at projection time (LabelProjectorConfig).
+// point_quantum_m (int16 per axis + a segment index; delta-coded in ~3 bytes a point, see
+// point_log.hpp) - quantised on the first integration as well, so re-integrating with a
+// corrected pose gives exactly what a fresh build with that pose gives. Subsampling is decided
+// at projection time (LabelProjectorConfig).
 //
 // Footprint. One 24-byte VoxelData per occupied voxel in a spatially blocked table (4x4x4 blocks,
 // voxel_block_table.hpp): up to kInlineLabels class weights held inline (the lowest class ids
