@@ -11,6 +11,8 @@
 #include <string>
 #include <utility>
 
+#include "g2n/mapping/point_log.hpp"
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #include <xmmintrin.h>
@@ -68,6 +70,14 @@ constexpr std::array<std::array<int, 3>, 13> kForwardOffsets = {{{0, 0, 1},
                                                                  {1, 1, 0},
                                                                  {1, 1, 1}}};
 
+// A voxel's overflow classes (it has the kOverflow flag), as std::map::at would find them.
+template <typename Map>
+auto& overflowOf(Map& overflow, std::uint64_t packed) {
+  auto* list = overflow.find(packed);
+  if (list == nullptr) throw std::logic_error("voxel map: overflow flag without overflow classes");
+  return *list;
+}
+
 }  // namespace
 
 void SemanticVoxelMapConfig::validate() const {
@@ -92,7 +102,7 @@ bool DirtyVoxelSet::contains(const VoxelKey& key) const {
   const std::uint64_t packed = PackedVoxelKey::pack(key);
   if (map_ != nullptr) {
     if (const auto* d = map_->voxels_.find(packed)) {
-      return (d->flags & SemanticVoxelMap::VoxelData::kDirty) != 0;
+      return map_->isDirty(*d);
     }
   }
   return removed_.count(packed) != 0;
@@ -128,6 +138,8 @@ void SemanticVoxelMap::reserveFrame(std::size_t points) {
   const std::size_t voxels = points / 4 + 1;
   reserveMapped(point_keys_, points);
   reserveMapped(point_segments_, points);
+  reserveMapped(frame_points_, points);
+  reserveMapped(frame_coords_, points * point_log::kMaxBytesPerPoint);
   // A frame's voxels lie on surfaces: a block holds ~8-16 of them.
   local_block_index_.reserve(voxels / 4 + 1);
   reserveMapped(local_blocks_, voxels / 4 + 1);
@@ -279,7 +291,7 @@ void SemanticVoxelMap::quantiseAndAggregate(const LabeledCloud& cloud, const Qua
                                             KeyframeLog& log, IntegrationStats& stats,
                                             std::size_t* dropped) const {
   const std::size_t n = cloud.points.size();
-  StoredPoint* out = log.points.data();
+  StoredPoint* out = frame_points_.data();
   std::size_t kept = 0;
   // Segment lookup: the previous point's segment, then a small direct-mapped cache by segment
   // id, then an ordered map (exact: keyed by id, class and score).
@@ -353,10 +365,6 @@ void SemanticVoxelMap::quantiseAndAggregate(const LabeledCloud& cloud, const Qua
     }
   }
   finishAggregate(cur);
-  if (kept != n) {
-    log.points.resize(kept);
-    log.points.shrink_to_fit();
-  }
   stats.points_stored = kept;
 }
 
@@ -412,7 +420,7 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
   static_assert(sizeof(StoredPoint) == 8 && offsetof(StoredPoint, segment) == 6);
   point_keys_.resize(n);
   std::uint64_t* keys = point_keys_.data();
-  StoredPoint* out = log.points.data();
+  StoredPoint* out = frame_points_.data();
   const float inv_q = static_cast<float>(1.0 / quantum_);
   bool ok = true;
   std::size_t i = 0;
@@ -427,7 +435,6 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
     for (int k = 0; k < 3; ++k) c[k] = _mm_set1_ps(qv.c[k]);
     __m128 all_ok = _mm_castsi128_ps(_mm_set1_epi32(-1));
     const __m128i v_low16 = _mm_set1_epi32(0xFFFF);
-    const bool out_aligned = reinterpret_cast<std::uintptr_t>(out) % 16 == 0;
     alignas(16) std::int32_t kf[3][4];
     for (; i + 4 <= n; i += 4) {
       // x y z (segment) of four points, transposed to one register per axis.
@@ -454,20 +461,14 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
         _mm_store_si128(reinterpret_cast<__m128i*>(kf[a]), _mm_cvttps_epi32(v));
       }
       // Four stored points {x, y, z, segment} (int16 each: the low halves of the quanta) in two
-      // 16-byte stores. The log is new memory that this frame does not read again: streaming
-      // stores skip reading each line in first (the largest stall of this loop).
+      // 16-byte stores, into the frame's scratch (encoded into the log afterwards).
       const __m128i seg4 = _mm_unpacklo_epi16(
           _mm_loadl_epi64(reinterpret_cast<const __m128i*>(segs + i)), _mm_setzero_si128());
       const __m128i xy = _mm_or_si128(_mm_and_si128(qi[0], v_low16), _mm_slli_epi32(qi[1], 16));
       const __m128i zs = _mm_or_si128(_mm_and_si128(qi[2], v_low16), _mm_slli_epi32(seg4, 16));
       auto* dst = reinterpret_cast<__m128i*>(out + i);
-      if (out_aligned) {
-        _mm_stream_si128(dst, _mm_unpacklo_epi32(xy, zs));
-        _mm_stream_si128(dst + 1, _mm_unpackhi_epi32(xy, zs));
-      } else {
-        _mm_storeu_si128(dst, _mm_unpacklo_epi32(xy, zs));
-        _mm_storeu_si128(dst + 1, _mm_unpackhi_epi32(xy, zs));
-      }
+      _mm_storeu_si128(dst, _mm_unpacklo_epi32(xy, zs));
+      _mm_storeu_si128(dst + 1, _mm_unpackhi_epi32(xy, zs));
       for (int j = 0; j < 4; ++j) {
         keys[i + j] = (static_cast<std::uint64_t>(kf[0][j] + qv.base[0]) << 42) |
                       (static_cast<std::uint64_t>(kf[1][j] + qv.base[1]) << 21) |
@@ -475,7 +476,6 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
       }
     }
     ok = _mm_movemask_ps(all_ok) == 0xF;
-    _mm_sfence();  // order the streaming stores before anything reads the log
   }
 #endif
   for (; i < n; ++i) {
@@ -517,20 +517,35 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
                                                         const LabeledCloud& cloud,
                                                         IntegrationStats& stats) const {
   KeyframeLog log;
-  log.points = decltype(log.points)(ArenaAllocator<StoredPoint>(log_arena_));
   log.T_world_sensor = T_world_sensor;
-  log.points.resize(cloud.points.size());
+  frame_points_.resize(cloud.points.size());
   const QuantaToVoxels qv = quantaToVoxels(T_world_sensor);
   resetAggregate();
-  if (quantiseAndAggregateFast(cloud, qv, log, stats)) return log;
-  std::size_t dropped = 0;
-  if (qv.inside) {
-    quantiseAndAggregate<false>(cloud, qv, log, stats, &dropped);
-  } else {
-    quantiseAndAggregate<true>(cloud, qv, log, stats, &dropped);
+  if (!quantiseAndAggregateFast(cloud, qv, log, stats)) {
+    std::size_t dropped = 0;
+    if (qv.inside) {
+      quantiseAndAggregate<false>(cloud, qv, log, stats, &dropped);
+    } else {
+      quantiseAndAggregate<true>(cloud, qv, log, stats, &dropped);
+    }
+    stats.points_out_of_range += dropped;
   }
-  stats.points_out_of_range += dropped;
+  encodeFramePoints(log, stats.points_stored);
   return log;
+}
+
+void SemanticVoxelMap::encodeFramePoints(KeyframeLog& log, std::size_t n) const {
+  if (frame_coords_.size() < n * point_log::kMaxBytesPerPoint) {
+    frame_coords_.resize(n * point_log::kMaxBytesPerPoint);
+  }
+  log.runs.clear();
+  const std::size_t bytes = point_log::encode(frame_points_.data(), n, frame_coords_.data(), log.runs);
+  log.runs.shrink_to_fit();
+  // Exactly the bytes used, as new memory in the log arena.
+  log.coords = decltype(log.coords)(ArenaAllocator<std::uint8_t>(log_arena_));
+  log.coords.resize(bytes);
+  if (bytes != 0) std::memcpy(log.coords.data(), frame_coords_.data(), bytes);
+  log.num_points = n;
 }
 
 template <bool kCheckRange>
@@ -538,19 +553,20 @@ void SemanticVoxelMap::aggregatePoints(const KeyframeLog& log, const QuantaToVox
                                        std::size_t* dropped) const {
   const StoredSegment* segments = log.segments.data();
   AggregateCursor cur;
-  for (const StoredPoint& sp : log.points) {
-    std::uint64_t key;
-    if (!storedPointKey<kCheckRange>(qv.r, qv.c, qv.base, sp.x, sp.y, sp.z, key)) {
-      ++*dropped;
-      continue;
-    }
-    const std::uint32_t w = segments[sp.segment].weight;
-    if (key == cur.key && sp.segment == cur.segment) {
-      cur.pending += w;
-    } else {
-      addToAggregate(cur, key, sp.segment, w);
-    }
-  }
+  point_log::decode(log.coords.data(), log.runs.data(), log.runs.size(),
+                    [&](std::int16_t x, std::int16_t y, std::int16_t z, std::uint16_t segment) {
+                      std::uint64_t key;
+                      if (!storedPointKey<kCheckRange>(qv.r, qv.c, qv.base, x, y, z, key)) {
+                        ++*dropped;
+                        return;
+                      }
+                      const std::uint32_t w = segments[segment].weight;
+                      if (key == cur.key && segment == cur.segment) {
+                        cur.pending += w;
+                      } else {
+                        addToAggregate(cur, key, segment, w);
+                      }
+                    });
   finishAggregate(cur);
 }
 
@@ -570,33 +586,21 @@ void SemanticVoxelMap::aggregate(const KeyframeLog& log, std::size_t* out_of_ran
 // Per-voxel label slots: inline = the (up to) kInlineLabels lowest class ids, ascending; the rest
 // in overflow_, ascending. The layout is a function of the weights alone.
 
-bool SemanticVoxelMap::wouldOverflow(std::uint64_t packed, const VoxelData& d, ClassId c,
-                                     std::uint32_t w) const {
-  const auto cls = static_cast<std::uint16_t>(c);
-  for (int k = 0; k < kInlineLabels; ++k) {
-    if (d.cls[k] == cls) return d.w[k] > std::numeric_limits<std::uint32_t>::max() - w;
-  }
-  if (d.flags & VoxelData::kOverflow) {
-    for (const ClassWeight& cw : overflow_.at(packed)) {
-      if (cw.class_id == c) return cw.weight > std::numeric_limits<std::uint32_t>::max() - w;
-    }
-  }
-  return false;
-}
-
-void SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w) {
+bool SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w) {
+  constexpr std::uint32_t kMaxWeight = std::numeric_limits<std::uint32_t>::max();
   const auto cls = static_cast<std::uint16_t>(c);
   int k = 0;
   for (; k < kInlineLabels && d.cls[k] != kNoSlotClass && d.cls[k] < cls; ++k) {
   }
   if (k < kInlineLabels && d.cls[k] == cls) {
+    if (d.w[k] > kMaxWeight - w) return false;
     d.w[k] += w;
-    return;
+    return true;
   }
   if (k < kInlineLabels) {
     // New class goes inline at k; the largest inline class moves to the overflow front if full.
     if (d.cls[kInlineLabels - 1] != kNoSlotClass) {
-      auto& ov = overflow_[packed];
+      auto& ov = *overflow_.findOrInsert(packed).first;
       const ClassWeight moved{static_cast<ClassId>(d.cls[kInlineLabels - 1]),
                               d.w[kInlineLabels - 1]};
       ov.push_back(moved);  // then rotate to the front: keeps the overflow ascending
@@ -609,17 +613,21 @@ void SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c,
     }
     d.cls[k] = cls;
     d.w[k] = w;
-    return;
+    return true;
   }
-  auto& ov = overflow_[packed];
+  // Above every inline class (all three in use): an overflow class. The list exists already when
+  // the class is in it, so a refusal below changes nothing.
+  auto& ov = *overflow_.findOrInsert(packed).first;
   d.flags |= VoxelData::kOverflow;
   auto it = std::lower_bound(ov.begin(), ov.end(), c,
                              [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
   if (it != ov.end() && it->class_id == c) {
+    if (it->weight > kMaxWeight - w) return false;
     it->weight += w;
   } else {
     ov.insert(it, ClassWeight{c, w});
   }
+  return true;
 }
 
 void SemanticVoxelMap::subtractFromVoxel(std::uint64_t packed, VoxelData& d, ClassId c,
@@ -637,21 +645,19 @@ void SemanticVoxelMap::subtractFromVoxel(std::uint64_t packed, VoxelData& d, Cla
     d.cls[kInlineLabels - 1] = kNoSlotClass;
     d.w[kInlineLabels - 1] = 0;
     if (d.flags & VoxelData::kOverflow) {
-      auto it = overflow_.find(packed);
-      auto& ov = it->second;
+      auto& ov = overflowOf(overflow_, packed);
       d.cls[kInlineLabels - 1] = static_cast<std::uint16_t>(ov.front().class_id);
       d.w[kInlineLabels - 1] = ov.front().weight;
       ov.erase(ov.begin());
       if (ov.empty()) {
-        overflow_.erase(it);
+        overflow_.erase(packed);
         d.flags &= static_cast<std::uint16_t>(~VoxelData::kOverflow);
       }
     }
     return;
   }
   if (d.flags & VoxelData::kOverflow) {
-    auto it = overflow_.find(packed);
-    auto& ov = it->second;
+    auto& ov = overflowOf(overflow_, packed);
     auto cw = std::lower_bound(ov.begin(), ov.end(), c,
                                [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
     if (cw != ov.end() && cw->class_id == c) {
@@ -659,7 +665,7 @@ void SemanticVoxelMap::subtractFromVoxel(std::uint64_t packed, VoxelData& d, Cla
       cw->weight -= w;
       if (cw->weight == 0) ov.erase(cw);
       if (ov.empty()) {
-        overflow_.erase(it);
+        overflow_.erase(packed);
         d.flags &= static_cast<std::uint16_t>(~VoxelData::kOverflow);
       }
       return;
@@ -675,19 +681,19 @@ void SemanticVoxelMap::gatherWeights(std::uint64_t packed, const VoxelData& d,
     out.push_back(ClassWeight{static_cast<ClassId>(d.cls[k]), d.w[k]});
   }
   if (d.flags & VoxelData::kOverflow) {
-    const auto& ov = overflow_.at(packed);
+    const auto& ov = overflowOf(overflow_, packed);
     out.insert(out.end(), ov.begin(), ov.end());
   }
 }
 
 void SemanticVoxelMap::markDirty(std::uint64_t packed, VoxelData& d) {
-  if (d.flags & VoxelData::kDirty) return;
-  d.flags |= VoxelData::kDirty;
+  if (isDirty(d)) return;
+  setDirtyFlag(d);
   dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
 }
 
 void SemanticVoxelMap::markRemoved(std::uint64_t packed, const VoxelData& d) {
-  if (!(d.flags & VoxelData::kDirty)) dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
+  if (!isDirty(d)) dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
   dirty_.removed_.insert(packed);
 }
 
@@ -709,7 +715,7 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
       auto [d, inserted] = voxels_.findOrInsert(lv.key);
       if (inserted) {
         if (!dirty_.removed_.empty() && dirty_.removed_.erase(lv.key) != 0) {
-          d->flags |= VoxelData::kDirty;  // already listed in dirty_.keys_
+          setDirtyFlag(*d);  // already listed in dirty_.keys_
         } else {
           markDirty(lv.key, *d);
         }
@@ -718,8 +724,9 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
       }
       for (std::uint32_t c = lv.first; c != kNone; c = local_contribs_[c].next) {
         const StoredSegment& seg = log.segments[local_contribs_[c].segment];
-        if (wouldOverflow(lv.key, *d, seg.class_id, local_contribs_[c].weight)) {
-          // Undo this voxel's contributions so far, then every earlier voxel.
+        if (!addToVoxel(lv.key, *d, seg.class_id, local_contribs_[c].weight)) {
+          // Undo this voxel's contributions so far (the refused one was not applied), then every
+          // earlier voxel.
           for (std::uint32_t u = lv.first; u != c; u = local_contribs_[u].next) {
             subtractFromVoxel(lv.key, *d, log.segments[local_contribs_[u].segment].class_id,
                               local_contribs_[u].weight);
@@ -731,7 +738,6 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
           applyAggregate(log, -1, k);
           return false;
         }
-        addToVoxel(lv.key, *d, seg.class_id, local_contribs_[c].weight);
       }
       ++d->keyframes;
     } else {
@@ -1018,7 +1024,7 @@ std::vector<KeyframeId> SemanticVoxelMap::keyframes() const {
 
 std::size_t SemanticVoxelMap::storedPoints(KeyframeId id) const {
   auto it = keyframes_.find(id);
-  return it == keyframes_.end() ? 0 : it->second.points.size();
+  return it == keyframes_.end() ? 0 : it->second.num_points;
 }
 
 VoxelLabel SemanticVoxelMap::labelOf(std::uint64_t packed, const VoxelData& d) const {
@@ -1143,19 +1149,12 @@ std::vector<KeyframeId> SemanticVoxelMap::keyframesObservingBruteForce(
 }
 
 void SemanticVoxelMap::clearDirty() {
-  // Prefetched like applyAggregate: the keys are in integration order, tens of thousands a frame.
-  constexpr std::size_t kPrefetchHeader = 16;
-  constexpr std::size_t kPrefetchRun = 8;
-  const std::vector<VoxelKey>& keys = dirty_.keys_;
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    if (i + kPrefetchHeader < keys.size()) {
-      voxels_.prefetch(PackedVoxelKey::pack(keys[i + kPrefetchHeader]));
-    }
-    if (i + kPrefetchRun < keys.size())
-      voxels_.prefetchRun(PackedVoxelKey::pack(keys[i + kPrefetchRun]));
-    if (VoxelData* d = voxels_.find(PackedVoxelKey::pack(keys[i]))) {
-      d->flags &= static_cast<std::uint16_t>(~VoxelData::kDirty);
-    }
+  // A new epoch: every voxel marked in the old one is clean now.
+  if (dirty_epoch_ == VoxelData::kMaxEpoch) {
+    voxels_.forEach([](std::uint64_t, VoxelData& d) { d.flags &= VoxelData::kOverflow; });
+    dirty_epoch_ = 1;
+  } else {
+    ++dirty_epoch_;
   }
   dirty_.keys_.clear();
   dirty_.removed_.clear();
@@ -1168,11 +1167,10 @@ void SemanticVoxelMap::markAllDirty() {
 std::size_t SemanticVoxelMap::voxelMemoryBytes() const {
   std::size_t bytes = voxels_.memoryBytes();
   // unordered_map node: key + vector + next pointer + cached hash, plus one bucket pointer.
-  for (const auto& [k, v] : overflow_) {
-    bytes +=
-        sizeof(std::uint64_t) + sizeof(v) + 2 * sizeof(void*) + v.capacity() * sizeof(ClassWeight);
-  }
-  bytes += overflow_.bucket_count() * sizeof(void*);
+  bytes += overflow_.memoryBytes();
+  overflow_.forEach([&](std::uint64_t, const std::vector<ClassWeight>& v) {
+    bytes += v.capacity() * sizeof(ClassWeight);
+  });
   return bytes;
 }
 
@@ -1180,7 +1178,7 @@ std::size_t SemanticVoxelMap::keyframeMemoryBytes() const {
   std::size_t bytes = 0;
   for (const auto& [id, log] : keyframes_) {
     bytes += sizeof(KeyframeLog) + 4 * sizeof(void*);  // map node
-    bytes += log.points.capacity() * sizeof(StoredPoint);
+    bytes += log.coords.capacity() + log.runs.capacity() * sizeof(SegmentRun);
     bytes += log.segments.capacity() * sizeof(StoredSegment);
     bytes += log.observer_blocks.capacity() * sizeof(std::uint32_t);
   }

@@ -7,9 +7,10 @@
 // Exactness. All per-voxel state is integer sums (fixed-point class weights, keyframe counts,
 // instance-split counts), so integrate / deintegrate commute and undo each other bit-exactly.
 // Each keyframe keeps its labeled points, quantised in the sensor frame to
-// point_quantum_m (int16 per axis + a segment index: 8 bytes a point) - quantised on the first
-// integration as well, so re-integrating with a corrected pose gives exactly what a fresh build
-// with that pose gives. Subsampling is decided at projection time (LabelProjectorConfig).
+// point_quantum_m (int16 per axis + a segment index; delta-coded in ~3 bytes a point, see
+// point_log.hpp) - quantised on the first integration as well, so re-integrating with a
+// corrected pose gives exactly what a fresh build with that pose gives. Subsampling is decided
+// at projection time (LabelProjectorConfig).
 //
 // Footprint. One 24-byte VoxelData per occupied voxel in a spatially blocked table (4x4x4 blocks,
 // voxel_block_table.hpp): up to kInlineLabels class weights held inline (the lowest class ids
@@ -109,11 +110,15 @@ class SemanticVoxelMap {
   // Per-voxel storage (exposed for the extractor and tests; use the accessors).
   struct VoxelData {
     std::uint16_t cls[kInlineLabels] = {kNoSlotClass, kNoSlotClass, kNoSlotClass};
-    std::uint16_t flags = 0;  // kOverflow, kDirty
+    // Bit 0: kOverflow. Bits 1-15: the dirty epoch - the voxel is dirty iff it equals the map's
+    // current epoch (0: never marked), so clearDirty() is one increment, not a pass over the
+    // dirty voxels (a cache miss each in a large map).
+    std::uint16_t flags = 0;
     std::uint32_t w[kInlineLabels] = {0, 0, 0};
     std::uint32_t keyframes = 0;  // number of keyframes that observed it
     static constexpr std::uint16_t kOverflow = 1;
-    static constexpr std::uint16_t kDirty = 2;
+    static constexpr int kEpochShift = 1;
+    static constexpr std::uint16_t kMaxEpoch = 0x7FFF;
   };
   static_assert(sizeof(VoxelData) == 24);
 
@@ -247,6 +252,12 @@ class SemanticVoxelMap {
   VoxelLabel labelOf(std::uint64_t packed, const VoxelData& d) const;
   // labelOf(packed, d).class_id, without the probability.
   ClassId classOf(std::uint64_t packed, const VoxelData& d) const;
+  // classWeights() of the voxel with packed key `packed` and data `d` (its entry in
+  // voxelTable()), into `out`: no second table lookup, no allocation once `out` has grown.
+  void classWeightsOf(std::uint64_t packed, const VoxelData& d,
+                      std::vector<ClassWeight>& out) const {
+    gatherWeights(packed, d, out);
+  }
 
  private:
   struct StoredPoint {
@@ -259,11 +270,21 @@ class SemanticVoxelMap {
     std::uint32_t weight = 0;
     bool is_thing = false;
   };
+  // A run of consecutive stored points with the same segment index.
+  struct SegmentRun {
+    std::uint32_t count;
+    std::uint16_t segment;
+  };
   struct KeyframeLog {
     Isometry3 T_world_sensor = Isometry3::Identity();
     std::vector<StoredSegment> segments;
-    // In the map's log arena (huge pages): a keyframe's log is new memory, written once in full.
-    std::vector<StoredPoint, ArenaAllocator<StoredPoint>> points;
+    // The stored points, in order, delta-coded (src/mapping/point_log.hpp: ~3 bytes a point
+    // instead of 8) with their segment indices as runs. In the map's log arena (huge pages): a
+    // keyframe's log is new memory, written once in full, and on this project's VMs new memory
+    // costs ~1.8 ms a MB to map in - the fewer bytes the cheaper.
+    std::vector<std::uint8_t, ArenaAllocator<std::uint8_t>> coords;
+    std::vector<SegmentRun> runs;
+    std::size_t num_points = 0;
     // The observer index's blocks this keyframe has an entry in (at its current pose), and its
     // observer slot (kNoObserverSlot until first integrated).
     std::vector<std::uint32_t> observer_blocks;
@@ -358,9 +379,10 @@ class SemanticVoxelMap {
   // undoing itself) on overflow.
   bool applyAggregate(const KeyframeLog& log, int sign, std::size_t count);
   void applySplitEvidence(const KeyframeLog& log, int sign);
-  void addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
+  // Adds weight w of class c; false, leaving the voxel unchanged, when the class's weight would
+  // overflow 32 bits (one pass over the slots: no separate test that looked the overflow up too).
+  bool addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
   void subtractFromVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
-  bool wouldOverflow(std::uint64_t packed, const VoxelData& d, ClassId c, std::uint32_t w) const;
   void markDirty(std::uint64_t packed, VoxelData& d);
   void markRemoved(std::uint64_t packed, const VoxelData& d);
   void gatherWeights(std::uint64_t packed, const VoxelData& d, std::vector<ClassWeight>& out) const;
@@ -377,7 +399,9 @@ class SemanticVoxelMap {
   double quantum_;
 
   VoxelBlockTable<VoxelData> voxels_;
-  std::unordered_map<std::uint64_t, std::vector<ClassWeight>> overflow_;  // classes 4.. by id
+  // Classes 4.. of a voxel, by id. Open addressing: a lookup is one miss for the slot and one for
+  // the list (a node-based map took three or four: bucket, node before, node, list).
+  FlatKeyMap<std::vector<ClassWeight>> overflow_;
   std::unordered_map<EdgeKey, std::uint32_t, EdgeKeyHash> split_edges_;
   // Packed key -> bit (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1) set for each neighbour it shares a
   // split_edges_ entry with; absent when it ends none.
@@ -386,6 +410,14 @@ class SemanticVoxelMap {
   std::shared_ptr<HugePageArena> log_arena_ = std::make_shared<HugePageArena>();
   std::map<KeyframeId, KeyframeLog> keyframes_;
   mutable DirtyVoxelSet dirty_;
+  // Current dirty epoch (see VoxelData::flags), in [1, kMaxEpoch]; after kMaxEpoch, clearDirty()
+  // resets every voxel's epoch to 0 (one pass over the map every 32767 calls) and starts at 1.
+  std::uint16_t dirty_epoch_ = 1;
+  bool isDirty(const VoxelData& d) const { return (d.flags >> VoxelData::kEpochShift) == dirty_epoch_; }
+  void setDirtyFlag(VoxelData& d) const {
+    d.flags = static_cast<std::uint16_t>((d.flags & VoxelData::kOverflow) |
+                                         (dirty_epoch_ << VoxelData::kEpochShift));
+  }
   IntegrationStats last_stats_;
 
   // Scratch reused across calls (keeps integration allocation-free in steady state).
@@ -412,6 +444,11 @@ class SemanticVoxelMap {
   mutable std::vector<std::uint64_t> point_keys_;       // per point, integrate's fast path
   mutable std::vector<std::uint16_t> point_segments_;   // per point, integrate's fast path
   mutable std::vector<std::uint32_t> segment_weights_;  // per stored segment
+  // A frame's stored points before encoding, and its encoding (then copied to the log).
+  mutable std::vector<StoredPoint> frame_points_;
+  mutable std::vector<std::uint8_t> frame_coords_;
+  // Encodes frame_points_[0, n) into the log (coords, runs, num_points).
+  void encodeFramePoints(KeyframeLog& log, std::size_t n) const;
 
   FlatKeyMap<std::uint32_t> observer_index_;  // block key -> index into observer_blocks_
   std::vector<BlockObservers> observer_blocks_;
