@@ -43,7 +43,9 @@ void SearchEpisodeConfig::validate() const {
 
 bool textNamesObject(const std::string& text, const std::string& name) {
   if (name.empty()) return false;
-  auto word = [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '_'; };
+  auto word = [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '_';
+  };
   for (std::size_t at = text.find(name); at != std::string::npos; at = text.find(name, at + 1)) {
     const std::size_t end = at + name.size();
     if ((at == 0 || !word(text[at - 1])) && (end >= text.size() || !word(text[end]))) return true;
@@ -808,8 +810,7 @@ class Episode {
         const auto* anchor = g2n_.graph().findObject(seen_ids.front());
         vt.part_of_anchor = k > 0 && anchor && context_.sameObject(*o, *anchor);
       }
-      if ((k > 0 || sighting) &&
-          (sighting || !planning::inspects(sight, xy_, vt, false, view_)) &&
+      if ((k > 0 || sighting) && (sighting || !planning::inspects(sight, xy_, vt, false, view_)) &&
           ++missed_[o->id] < 2) {
         missed += (missed.empty() ? "" : ", ") + item;
         continue;

@@ -1098,8 +1098,8 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   }
   auto stateOf = [&](std::size_t i) {
     const CVoxel& v = vox[i];
-    return VoxelState{cluster_id[comp_[i]], v.weight,   v.probability_q,
-                      v.keyframes,          v.class_id, v.cut, 0};
+    return VoxelState{
+        cluster_id[comp_[i]], v.weight, v.probability_q, v.keyframes, v.class_id, v.cut, 0};
   };
   if (full) {
     // A fresh table, a block at a time (the scan's blocks, in their mask-bit order).

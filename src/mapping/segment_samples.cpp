@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <unordered_map>
 
-#include "g2n/mapping/semantic_voxel_map.hpp"
 #include "g2n/mapping/point_log.hpp"
+#include "g2n/mapping/semantic_voxel_map.hpp"
 
 namespace g2n {
 

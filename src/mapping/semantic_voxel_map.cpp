@@ -539,7 +539,8 @@ void SemanticVoxelMap::encodeFramePoints(KeyframeLog& log, std::size_t n) const 
     frame_coords_.resize(n * point_log::kMaxBytesPerPoint);
   }
   log.runs.clear();
-  const std::size_t bytes = point_log::encode(frame_points_.data(), n, frame_coords_.data(), log.runs);
+  const std::size_t bytes =
+      point_log::encode(frame_points_.data(), n, frame_coords_.data(), log.runs);
   log.runs.shrink_to_fit();
   // Exactly the bytes used, as new memory in the log arena.
   log.coords = decltype(log.coords)(ArenaAllocator<std::uint8_t>(log_arena_));

@@ -75,15 +75,15 @@ bool seesFootprint(const NavGrid& sight, const Vec2& eye, const ViewTarget& targ
 
 bool inspects(const NavGrid& sight, const Vec2& eye, const ViewTarget& target, bool is_anchor,
               const ViewpointConfig& config) {
-  if (is_anchor || target.part_of_anchor) return seesFootprint(sight, eye, target, config.max_view_m);
+  if (is_anchor || target.part_of_anchor)
+    return seesFootprint(sight, eye, target, config.max_view_m);
   const double range = config.memberViewRange();
   if (config.member_whole_footprint) {
-    const Vec2 far(std::abs(eye.x() - target.min.x()) > std::abs(eye.x() - target.max.x())
-                       ? target.min.x()
-                       : target.max.x(),
-                   std::abs(eye.y() - target.min.y()) > std::abs(eye.y() - target.max.y())
-                       ? target.min.y()
-                       : target.max.y());
+    const Vec2 far(
+        std::abs(eye.x() - target.min.x()) > std::abs(eye.x() - target.max.x()) ? target.min.x()
+                                                                                : target.max.x(),
+        std::abs(eye.y() - target.min.y()) > std::abs(eye.y() - target.max.y()) ? target.min.y()
+                                                                                : target.max.y());
     if ((far - eye).norm() > range) return false;
   }
   return seesFootprint(sight, eye, target, range);

@@ -16,8 +16,8 @@ namespace g2n::sim {
 namespace {
 
 const std::set<std::string>& placements() {
-  static const std::set<std::string> p = {"wall", "wall_mounted", "center",
-                                          "grid", "rows",         "scatter", "perimeter"};
+  static const std::set<std::string> p = {"wall", "wall_mounted", "center",   "grid",
+                                          "rows", "scatter",      "perimeter"};
   return p;
 }
 
@@ -281,10 +281,10 @@ WorldSpec parseWorldSpec(const std::string& yaml_text, const std::string& source
       for (std::size_t g = 0; g < groups.size(); ++g) {
         const YAML::Node gn = groups[g];
         const std::string gf = f + ".groups[" + std::to_string(g) + "]";
-        checkKeys(
-            gn, {"class", "count", "placement", "size", "ground_relation", "children", "clearance",
-             "aisle"},
-            source, gf);
+        checkKeys(gn,
+                  {"class", "count", "placement", "size", "ground_relation", "children",
+                   "clearance", "aisle"},
+                  source, gf);
         GroupSpec group;
         if (!gn["class"])
           throw std::invalid_argument(where(source, gn, gf + ".class") + ": required");

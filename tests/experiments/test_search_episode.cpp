@@ -77,7 +77,8 @@ TEST(SearchEpisode, PlanTextNamesObjectsAsWholeWords) {
   // chair_1 (wherever it stood) into the stop, in both modes.
   EXPECT_TRUE(textNamesObject("Look for the bottle near chair_13, dining_table_2", "chair_13"));
   EXPECT_FALSE(textNamesObject("Look for the bottle near chair_13, dining_table_2", "chair_1"));
-  EXPECT_TRUE(textNamesObject("Look for the bottle near chair_13, dining_table_2", "dining_table_2"));
+  EXPECT_TRUE(
+      textNamesObject("Look for the bottle near chair_13, dining_table_2", "dining_table_2"));
   EXPECT_FALSE(textNamesObject("near dining_table_25 (cup there)", "dining_table_2"));
   EXPECT_FALSE(textNamesObject("near big_chair_1", "chair_1"));
   EXPECT_TRUE(textNamesObject("chair_1", "chair_1"));

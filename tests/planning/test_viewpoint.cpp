@@ -159,7 +159,8 @@ TEST(RankViewpoints, WeighCoverageKeepsTheOrderOfAOneObjectStop) {
   ViewTarget half_b = box(3, Vec2(5.0, 4.5), Vec2(5.5, 5.5));
   half_b.part_of_anchor = true;
   half_a.weight = half_b.weight = 0.15;
-  for (const auto& targets : {std::vector<ViewTarget>{s.table}, std::vector<ViewTarget>{half_a, half_b}}) {
+  for (const auto& targets :
+       {std::vector<ViewTarget>{s.table}, std::vector<ViewTarget>{half_a, half_b}}) {
     ViewpointConfig plain, weighed;
     weighed.weigh_coverage = true;
     const auto a = rankViewpoints(s.r.free_space, s.r.sight, targets, s.robot, plain);

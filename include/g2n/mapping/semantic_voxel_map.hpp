@@ -413,7 +413,9 @@ class SemanticVoxelMap {
   // Current dirty epoch (see VoxelData::flags), in [1, kMaxEpoch]; after kMaxEpoch, clearDirty()
   // resets every voxel's epoch to 0 (one pass over the map every 32767 calls) and starts at 1.
   std::uint16_t dirty_epoch_ = 1;
-  bool isDirty(const VoxelData& d) const { return (d.flags >> VoxelData::kEpochShift) == dirty_epoch_; }
+  bool isDirty(const VoxelData& d) const {
+    return (d.flags >> VoxelData::kEpochShift) == dirty_epoch_;
+  }
   void setDirtyFlag(VoxelData& d) const {
     d.flags = static_cast<std::uint16_t>((d.flags & VoxelData::kOverflow) |
                                          (dirty_epoch_ << VoxelData::kEpochShift));

@@ -77,8 +77,8 @@ struct Viewpoint {
   Vec2 xy = Vec2::Zero();
   std::vector<ObjectId> sees;  // which of the targets (in their order)
   bool sees_anchor = false;
-  double score = 0.0;  // lower is better, after the number seen
-  double mass = 0.0;   // summed ViewTarget::weight of `sees`
+  double score = 0.0;            // lower is better, after the number seen
+  double mass = 0.0;             // summed ViewTarget::weight of `sees`
   std::size_t anchor_parts = 0;  // the anchor and its part_of_anchor fragments among `sees`
 };
 

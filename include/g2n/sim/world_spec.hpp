@@ -59,8 +59,9 @@ struct ChildSpec {
 struct GroupSpec {
   std::string class_name;
   int count = 1;
-  std::string placement = "center";  // wall | wall_mounted | center | grid | rows | scatter | perimeter
-  std::optional<Vec3> size;          // length along facing (x), width (y), height (z)
+  // wall | wall_mounted | center | grid | rows | scatter | perimeter
+  std::string placement = "center";
+  std::optional<Vec3> size;                    // length along facing (x), width (y), height (z)
   std::optional<std::string> ground_relation;  // e.g. "on", "parked on" to the region ground
   std::vector<ChildSpec> children;
   double clearance_m = 0.3;  // free margin kept around the object's footprint
