@@ -1167,7 +1167,7 @@ void SemanticVoxelMap::markAllDirty() {
 
 std::size_t SemanticVoxelMap::voxelMemoryBytes() const {
   std::size_t bytes = voxels_.memoryBytes();
-  // unordered_map node: key + vector + next pointer + cached hash, plus one bucket pointer.
+  // The overflow table's slots (key + list header each), then every list's heap storage.
   bytes += overflow_.memoryBytes();
   overflow_.forEach([&](std::uint64_t, const std::vector<ClassWeight>& v) {
     bytes += v.capacity() * sizeof(ClassWeight);
