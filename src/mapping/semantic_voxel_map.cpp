@@ -542,11 +542,10 @@ void SemanticVoxelMap::encodeFramePoints(KeyframeLog& log, std::size_t n) const 
   const std::size_t bytes =
       point_log::encode(frame_points_.data(), n, frame_coords_.data(), log.runs);
   log.runs.shrink_to_fit();
-  // Exactly the bytes used (and decode's padding), as new memory in the log arena.
+  // Exactly the bytes used, as new memory in the log arena.
   log.coords = decltype(log.coords)(ArenaAllocator<std::uint8_t>(log_arena_));
-  log.coords.resize(bytes + point_log::kDecodePadding);
+  log.coords.resize(bytes);
   if (bytes != 0) std::memcpy(log.coords.data(), frame_coords_.data(), bytes);
-  std::memset(log.coords.data() + bytes, 0, point_log::kDecodePadding);
   log.num_points = n;
 }
 

@@ -1,6 +1,6 @@
 // point_log: the keyframe logs' delta coding gives back exactly the points it was given, in
 // order, with their segments - smooth raster-like sequences, jumps that need the escape form, the
-// extremes of int16, each form's delta limits per axis, long and one-point runs.
+// extremes of int16, long and one-point runs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -24,15 +24,11 @@ struct Run {
 };
 
 std::vector<Pt> roundTrip(const std::vector<Pt>& pts, std::size_t* bytes_out = nullptr) {
-  std::vector<std::uint8_t> bytes(pts.size() * point_log::kMaxBytesPerPoint + 2, 0xEE);
+  std::vector<std::uint8_t> bytes(pts.size() * point_log::kMaxBytesPerPoint + 1, 0xEE);
   std::vector<Run> runs;
   const std::size_t n = point_log::encode(pts.data(), pts.size(), bytes.data(), runs);
   EXPECT_LE(n, pts.size() * point_log::kMaxBytesPerPoint);
-  EXPECT_EQ(bytes[n + 1], 0xEE);  // at most one byte written past the count returned
-  // decode() reads only the bytes used plus its padding: garble everything after them.
-  std::fill(bytes.begin() + static_cast<std::ptrdiff_t>(n + point_log::kDecodePadding), bytes.end(),
-            0x5A);
-  bytes.resize(n + point_log::kDecodePadding);
+  EXPECT_EQ(bytes[n], 0xEE);  // nothing written past the count returned
   std::size_t total = 0;
   for (std::size_t r = 0; r < runs.size(); ++r) {
     EXPECT_GT(runs[r].count, 0u);
@@ -68,11 +64,9 @@ TEST(PointLog, ExtremesAndDeltaBoundaries) {
       if ((a & 3) == 0) ++seg;
     }
   }
-  // Deltas at and just past each form's limits on each axis (2-byte: x [-16, 15], y [-8, 7],
-  // z [-32, 31]; 3-byte: [-64, 63], [-64, 63], [-128, 127]; beyond: the escape form).
+  // Deltas of exactly +-127 (3-byte form) and +-128 (escape form) on each axis.
   std::vector<Pt> steps{{0, 0, 0, 65535}};
-  for (const int d : {15,  -16, 16,  -17, 7,    -8,  8,    -9,  31, -32,  32,  -33, 63,
-                      -64, 64,  -65, 127, -127, 128, -128, 127, 0,  -127, 255, -255}) {
+  for (const int d : {127, -127, 128, -128, 127, 0, -127, 255, -255}) {
     for (int axis = 0; axis < 3; ++axis) {
       Pt p = steps.back();
       std::int16_t* f = axis == 0 ? &p.x : axis == 1 ? &p.y : &p.z;
@@ -81,49 +75,6 @@ TEST(PointLog, ExtremesAndDeltaBoundaries) {
     }
   }
   pts.insert(pts.end(), steps.begin(), steps.end());
-  EXPECT_EQ(roundTrip(pts), pts);
-}
-
-// One step on one axis from the origin: which form (its size in bytes) encode() picks.
-std::size_t bytesOfStep(int axis, int d) {
-  Pt p{0, 0, 0, 0};
-  std::int16_t* f = axis == 0 ? &p.x : axis == 1 ? &p.y : &p.z;
-  *f = static_cast<std::int16_t>(d);
-  std::size_t bytes = 0;
-  EXPECT_EQ(roundTrip({p}, &bytes), std::vector<Pt>{p});
-  return bytes;
-}
-
-TEST(PointLog, EachFormCoversExactlyItsDeltaRange) {
-  const int two_lo[] = {-16, -8, -32}, two_hi[] = {15, 7, 31};
-  const int three_lo[] = {-64, -64, -128}, three_hi[] = {63, 63, 127};
-  for (int a = 0; a < 3; ++a) {
-    SCOPED_TRACE(a);
-    EXPECT_EQ(bytesOfStep(a, 0), 2u);
-    EXPECT_EQ(bytesOfStep(a, two_lo[a]), 2u);
-    EXPECT_EQ(bytesOfStep(a, two_hi[a]), 2u);
-    EXPECT_EQ(bytesOfStep(a, two_lo[a] - 1), 3u);
-    EXPECT_EQ(bytesOfStep(a, two_hi[a] + 1), 3u);
-    EXPECT_EQ(bytesOfStep(a, three_lo[a]), 3u);
-    EXPECT_EQ(bytesOfStep(a, three_hi[a]), 3u);
-    EXPECT_EQ(bytesOfStep(a, three_lo[a] - 1), 7u);
-    EXPECT_EQ(bytesOfStep(a, three_hi[a] + 1), 7u);
-  }
-}
-
-TEST(PointLog, MixedFormsKeepTheirBoundaries) {
-  // Alternating 2-, 3- and 7-byte points: each form starts where the previous one ended.
-  std::vector<Pt> pts;
-  Pt p{0, 0, 0, 0};
-  for (int i = 0; i < 300; ++i) {
-    const int form = i % 5 == 4 ? 7 : i % 2 == 0 ? 2 : 3;
-    const int d = form == 2 ? 5 : form == 3 ? 40 : 3000;
-    p.x = static_cast<std::int16_t>(p.x + (i % 3 == 0 ? d : -d / 2));
-    p.y = static_cast<std::int16_t>(p.y - (form == 2 ? 3 : d / 4));
-    p.z = static_cast<std::int16_t>(p.z + (form == 2 ? -20 : d));
-    p.segment = static_cast<std::uint16_t>(i / 7);
-    pts.push_back(p);
-  }
   EXPECT_EQ(roundTrip(pts), pts);
 }
 
@@ -147,7 +98,7 @@ TEST(PointLog, RasterLikeSequenceIsExactAndSmall) {
   }
   std::size_t bytes = 0;
   EXPECT_EQ(roundTrip(pts, &bytes), pts);
-  EXPECT_LT(bytes, 3 * pts.size());  // mostly the 2-byte form
+  EXPECT_LT(bytes, 4 * pts.size());  // mostly the 3-byte form
 }
 
 TEST(PointLog, RandomPointsAreExact) {

@@ -7,7 +7,7 @@
 // Exactness. All per-voxel state is integer sums (fixed-point class weights, keyframe counts,
 // instance-split counts), so integrate / deintegrate commute and undo each other bit-exactly.
 // Each keyframe keeps its labeled points, quantised in the sensor frame to
-// point_quantum_m (int16 per axis + a segment index; delta-coded in ~2 bytes a point, see
+// point_quantum_m (int16 per axis + a segment index; delta-coded in ~3 bytes a point, see
 // point_log.hpp) - quantised on the first integration as well, so re-integrating with a
 // corrected pose gives exactly what a fresh build with that pose gives. Subsampling is decided
 // at projection time (LabelProjectorConfig).
@@ -278,10 +278,10 @@ class SemanticVoxelMap {
   struct KeyframeLog {
     Isometry3 T_world_sensor = Isometry3::Identity();
     std::vector<StoredSegment> segments;
-    // The stored points, in order, delta-coded (point_log.hpp: ~2.1 bytes a point instead of
-    // 8; then point_log::kDecodePadding bytes) with their segment indices as runs. In the map's log
-    // arena (huge pages): a keyframe's log is new memory, written once in full, and on this
-    // project's VMs new memory costs ~1.8 ms a MB to map in - the fewer bytes the cheaper.
+    // The stored points, in order, delta-coded (src/mapping/point_log.hpp: ~3 bytes a point
+    // instead of 8) with their segment indices as runs. In the map's log arena (huge pages): a
+    // keyframe's log is new memory, written once in full, and on this project's VMs new memory
+    // costs ~1.8 ms a MB to map in - the fewer bytes the cheaper.
     std::vector<std::uint8_t, ArenaAllocator<std::uint8_t>> coords;
     std::vector<SegmentRun> runs;
     std::size_t num_points = 0;
