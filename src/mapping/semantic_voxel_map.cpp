@@ -181,6 +181,7 @@ void SemanticVoxelMap::resetAggregate() const {
   local_block_index_.clearKeepCapacity();
   local_blocks_.clear();
   last_block_key_ = PackedVoxelKey::kEmpty;
+  for (RunCacheEntry& e : run_cache_) e.key = PackedVoxelKey::kEmpty;
 }
 
 std::uint32_t& SemanticVoxelMap::localSlot(std::uint64_t packed) const {
@@ -207,6 +208,12 @@ std::uint32_t& SemanticVoxelMap::localSlot(std::uint64_t packed) const {
 void SemanticVoxelMap::addToAggregate(AggregateCursor& cur, std::uint64_t key, std::uint16_t seg,
                                       std::uint32_t w) const {
   if (cur.contrib != kNone) local_contribs_[cur.contrib].weight += cur.pending;
+  // A run of the rows above in the same voxel and segment: its contribution from the cache.
+  RunCacheEntry& hit = run_cache_[runCacheIndex(key, seg)];
+  if (hit.key == key && hit.segment == seg) {
+    cur = AggregateCursor{key, hit.voxel, seg, hit.contrib, w};
+    return;
+  }
   std::uint32_t voxel;
   if (key == cur.key) {
     voxel = cur.voxel;
@@ -222,6 +229,7 @@ void SemanticVoxelMap::addToAggregate(AggregateCursor& cur, std::uint64_t key, s
       local_contribs_.push_back(LocalContribution{seg, 0, kNone});
       cur = AggregateCursor{key, slot, seg, static_cast<std::uint32_t>(local_contribs_.size() - 1),
                             w};
+      hit = RunCacheEntry{key, slot, cur.contrib, seg};
       return;
     }
     voxel = slot;
@@ -241,6 +249,7 @@ void SemanticVoxelMap::addToAggregate(AggregateCursor& cur, std::uint64_t key, s
     ++lv.count;
   }
   cur = AggregateCursor{key, voxel, seg, c, w};
+  hit = RunCacheEntry{key, voxel, c, seg};
 }
 
 void SemanticVoxelMap::finishAggregate(const AggregateCursor& cur) const {

@@ -5,10 +5,12 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
 #include <random>
 #include <set>
 #include <span>
+#include <tuple>
 
 #include "g2n/mapping/semantic_voxel_map.hpp"
 #include "mapping/map_test_support.hpp"
@@ -219,6 +221,46 @@ TEST(SemanticVoxelMap, FastAndCarefulIntegrationPathsAgree) {
   }
   EXPECT_EQ(fast.numVoxels(), 0u);
   EXPECT_EQ(careful.numVoxels(), 0u);
+}
+
+// A frame's aggregate equals plain per-voxel sums when points revisit thousands of (voxel,
+// segment) pairs in a scattered order: runs of one to three points, far more pairs than the
+// aggregation's run cache holds (2048, direct-mapped), so it hits, misses and evicts; voxels with
+// several segments of one class and of different classes.
+TEST(SemanticVoxelMap, AggregateEqualsPlainSumsWhenRunsRevisitManyVoxels) {
+  const LabelSpace& labels = LabelSpace::psg();
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  const double v = map.voxelSize();
+  const ClassId classes[] = {labels.requireClass("chair"), labels.requireClass("couch"),
+                             labels.requireClass("chair"),
+                             labels.requireClass("floor-other-merged")};
+  const float scores[] = {0.9f, 0.5f, 0.3f, 1.0f};
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> cell(0, 39), zcell(0, 4), seg(0, 3), len(1, 3);
+  LabeledCloud cloud;
+  std::map<std::tuple<int, int, int>, std::map<ClassId, std::uint32_t>> expected;
+  while (cloud.points.size() < 60000) {
+    const int x = cell(rng), y = cell(rng), z = zcell(rng), s = seg(rng);
+    // Voxel centres: quantisation cannot move a point across a voxel boundary.
+    const Vec3f p(static_cast<float>((x + 0.5) * v), static_cast<float>((y + 0.5) * v),
+                  static_cast<float>((z + 0.5) * v));
+    for (int k = len(rng); k > 0; --k) {
+      cloud.points.push_back(LabeledPoint{p, static_cast<SegmentId>(s + 1), classes[s], scores[s]});
+      expected[{x, y, z}][classes[s]] += map.fusion().observationWeight(scores[s]);
+    }
+  }
+  map.integrate(1, Isometry3::Identity(), cloud);
+  ASSERT_EQ(map.numVoxels(), expected.size());
+  for (const auto& [xyz, weights] : expected) {
+    const auto [x, y, z] = xyz;
+    std::vector<ClassWeight> want;
+    for (const auto& [c, w] : weights) want.push_back(ClassWeight{c, w});
+    EXPECT_EQ(map.classWeights(VoxelKey{x, y, z}), want) << x << " " << y << " " << z;
+    EXPECT_EQ(map.label(VoxelKey{x, y, z})->observations, 1u);
+  }
+  // Taking it out again (the log's decoded points, aggregated the same way) empties the map.
+  map.deintegrate(1);
+  EXPECT_EQ(map.numVoxels(), 0u);
 }
 
 TEST(SemanticVoxelMap, LoopClosureEqualsFreshBuildWithCorrectedPoses) {

@@ -439,6 +439,24 @@ class SemanticVoxelMap {
   // The local_voxels_ slot of a key of this frame (kNone when it has none yet), its block
   // created when missing; valid until the next call.
   std::uint32_t& localSlot(std::uint64_t packed) const;
+  // (voxel, segment) -> its LocalVoxel and LocalContribution, direct-mapped: a run of points
+  // mostly continues one that a row above started (a voxel spans several rows), and this small
+  // table (48 KiB, in L2) finds it without the block, voxel and contribution-chain loads that
+  // localSlot() and the chain walk take (the frame's local tables, a few MB, miss L2). Only a
+  // shortcut: a miss takes the full path, so the aggregate is the same either way.
+  struct RunCacheEntry {
+    std::uint64_t key = PackedVoxelKey::kEmpty;
+    std::uint32_t voxel = 0;
+    std::uint32_t contrib = 0;
+    std::uint16_t segment = 0;
+  };
+  static constexpr int kRunCacheBits = 11;
+  static std::size_t runCacheIndex(std::uint64_t key, std::uint16_t seg) {
+    return static_cast<std::size_t>(((key ^ (std::uint64_t{seg} << 21)) * 0x9E3779B97F4A7C15ULL) >>
+                                    (64 - kRunCacheBits));
+  }
+  mutable std::vector<RunCacheEntry> run_cache_ =
+      std::vector<RunCacheEntry>(std::size_t{1} << kRunCacheBits);
   mutable std::vector<LocalVoxel> local_voxels_;
   mutable std::vector<LocalContribution> local_contribs_;
   mutable std::vector<ClassWeight> scratch_weights_;
