@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 namespace g2n {
 
@@ -115,41 +116,56 @@ void LabelProjector::fromDepth(const PinholeCamera& camera, const DepthImage& de
 
   out.points.clear();
   out.stats = ProjectionStats{};
-  ProjectionStats& st = out.stats;
-  out.points.reserve(static_cast<std::size_t>((depth_m.width() + stride - 1) / stride) *
-                     static_cast<std::size_t>((depth_m.height() + stride - 1) / stride));
+  const std::size_t cols = static_cast<std::size_t>((depth_m.width() + stride - 1) / stride);
+  const std::size_t rows = static_cast<std::size_t>((depth_m.height() + stride - 1) / stride);
+  out.points.reserve(cols * rows);
+  // x / z of every visited column, computed once (the same float operations as per pixel).
+  std::vector<float> x_over_z(cols);
+  for (std::size_t i = 0; i < cols; ++i) {
+    x_over_z[i] = (static_cast<float>(static_cast<int>(i) * stride) - cx) * inv_fx;
+  }
+  // Counters in locals: as fields of `out` they were reloaded and stored for every pixel (the
+  // compiler cannot tell them apart from the points being written).
+  std::size_t non_finite = 0, out_of_range = 0, void_label = 0, low_score = 0;
+  const float min_score = config_.min_score;
   for (int v = 0; v < depth_m.height(); v += stride) {
     const float* drow = depth_m.data() + static_cast<std::size_t>(v) * depth_m.width();
     const SegmentId* srow =
         psg.segment_ids.data() + static_cast<std::size_t>(v) * psg.segment_ids.width();
     const float y_over_z = (static_cast<float>(v) - cy) * inv_fy;
-    for (int u = 0; u < depth_m.width(); u += stride) {
-      ++st.input;
+    std::size_t col = 0;
+    for (int u = 0; u < depth_m.width(); u += stride, ++col) {
       const float d = drow[u];
-      if (!std::isfinite(d)) {
-        ++st.non_finite;
-        continue;
-      }
-      if (d == 0.0f || d < min_d || d > max_d) {
-        ++st.out_of_range;
+      // One test for the common case (false for NaN too); the reason only when it fails.
+      if (!(d >= min_d && d <= max_d && d != 0.0f)) [[unlikely]] {
+        if (!std::isfinite(d)) {
+          ++non_finite;
+        } else {
+          ++out_of_range;
+        }
         continue;
       }
       const SegmentId id = srow[u];
       if (id == kVoidSegment) {
-        ++st.void_label;
+        ++void_label;
         continue;
       }
       const Segment* seg = segments.find(id);
       if (seg == nullptr) unlistedPixel(u, v, id);
-      if (seg->score < config_.min_score) {
-        ++st.low_score;
+      if (seg->score < min_score) {
+        ++low_score;
         continue;
       }
-      const float x_over_z = (static_cast<float>(u) - cx) * inv_fx;
       out.points.push_back(
-          LabeledPoint{Vec3f(x_over_z * d, y_over_z * d, d), id, seg->class_id, seg->score});
+          LabeledPoint{Vec3f(x_over_z[col] * d, y_over_z * d, d), id, seg->class_id, seg->score});
     }
   }
+  ProjectionStats& st = out.stats;
+  st.input = cols * rows;
+  st.non_finite = non_finite;
+  st.out_of_range = out_of_range;
+  st.void_label = void_label;
+  st.low_score = low_score;
   st.kept = out.points.size();
 }
 
