@@ -383,7 +383,8 @@ void SemanticVoxelMap::quantiseAndAggregate(const LabeledCloud& cloud, const Qua
 // quantisation range, or the pose is near the edge of the key range: the careful single pass
 // (quantiseAndAggregate) then handles (or reports) it.
 bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const QuantaToVoxels& qv,
-                                                KeyframeLog& log, IntegrationStats& stats) const {
+                                                KeyframeLog& log, IntegrationStats& stats,
+                                                std::size_t* encoded_bytes) const {
   if (!qv.inside) return false;
   const std::size_t n = cloud.points.size();
   const auto num_classes = static_cast<std::uint32_t>(labels_->numClasses());
@@ -503,14 +504,21 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
     log.segments.clear();
     return false;
   }
-  // Pass 3: aggregate.
+  // Pass 3: aggregate, and encode the log in the same loop - the coding is independent work that
+  // the CPU overlaps with the aggregation's dependent loads (a pass of its own cost ~0.5 ms).
   std::vector<std::uint32_t>& weights = segment_weights_;
   weights.resize(log.segments.size());
   for (std::size_t s = 0; s < log.segments.size(); ++s) weights[s] = log.segments[s].weight;
+  if (frame_coords_.size() < n * point_log::kMaxBytesPerPoint) {
+    frame_coords_.resize(n * point_log::kMaxBytesPerPoint);
+  }
+  log.runs.clear();
+  point_log::Encoder<std::vector<SegmentRun>> encoder(frame_coords_.data(), log.runs);
   AggregateCursor cur;
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint64_t key = keys[k];
     const std::uint16_t seg = segs[k];
+    encoder.put(out[k]);
     if (key == cur.key && seg == cur.segment) {
       cur.pending += weights[seg];
     } else {
@@ -519,6 +527,7 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
   }
   finishAggregate(cur);
   stats.points_stored = n;
+  *encoded_bytes = encoder.finish();
   return true;
 }
 
@@ -530,7 +539,8 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
   frame_points_.resize(cloud.points.size());
   const QuantaToVoxels qv = quantaToVoxels(T_world_sensor);
   resetAggregate();
-  if (!quantiseAndAggregateFast(cloud, qv, log, stats)) {
+  std::size_t bytes = 0;
+  if (!quantiseAndAggregateFast(cloud, qv, log, stats, &bytes)) {
     std::size_t dropped = 0;
     if (qv.inside) {
       quantiseAndAggregate<false>(cloud, qv, log, stats, &dropped);
@@ -538,18 +548,21 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
       quantiseAndAggregate<true>(cloud, qv, log, stats, &dropped);
     }
     stats.points_out_of_range += dropped;
+    bytes = encodeFramePoints(log, stats.points_stored);
   }
-  encodeFramePoints(log, stats.points_stored);
+  storeFrameCoords(log, stats.points_stored, bytes);
   return log;
 }
 
-void SemanticVoxelMap::encodeFramePoints(KeyframeLog& log, std::size_t n) const {
+std::size_t SemanticVoxelMap::encodeFramePoints(KeyframeLog& log, std::size_t n) const {
   if (frame_coords_.size() < n * point_log::kMaxBytesPerPoint) {
     frame_coords_.resize(n * point_log::kMaxBytesPerPoint);
   }
   log.runs.clear();
-  const std::size_t bytes =
-      point_log::encode(frame_points_.data(), n, frame_coords_.data(), log.runs);
+  return point_log::encode(frame_points_.data(), n, frame_coords_.data(), log.runs);
+}
+
+void SemanticVoxelMap::storeFrameCoords(KeyframeLog& log, std::size_t n, std::size_t bytes) const {
   log.runs.shrink_to_fit();
   // Exactly the bytes used, as new memory in the log arena.
   log.coords = decltype(log.coords)(ArenaAllocator<std::uint8_t>(log_arena_));

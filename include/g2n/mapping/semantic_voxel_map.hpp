@@ -360,8 +360,11 @@ class SemanticVoxelMap {
   template <bool kCheckRange>
   void quantiseAndAggregate(const LabeledCloud& cloud, const QuantaToVoxels& qv, KeyframeLog& log,
                             IntegrationStats& stats, std::size_t* dropped) const;
+  // On success the frame's points are also encoded into frame_coords_ (log.runs set), their byte
+  // count in *encoded_bytes.
   bool quantiseAndAggregateFast(const LabeledCloud& cloud, const QuantaToVoxels& qv,
-                                KeyframeLog& log, IntegrationStats& stats) const;
+                                KeyframeLog& log, IntegrationStats& stats,
+                                std::size_t* encoded_bytes) const;
   QuantaToVoxels quantaToVoxels(const Isometry3& T_world_sensor) const;
   void resetAggregate() const;
   void addToAggregate(AggregateCursor& cur, std::uint64_t key, std::uint16_t seg,
@@ -467,8 +470,10 @@ class SemanticVoxelMap {
   // A frame's stored points before encoding, and its encoding (then copied to the log).
   mutable std::vector<StoredPoint> frame_points_;
   mutable std::vector<std::uint8_t> frame_coords_;
-  // Encodes frame_points_[0, n) into the log (coords, runs, num_points).
-  void encodeFramePoints(KeyframeLog& log, std::size_t n) const;
+  // Encodes frame_points_[0, n) into frame_coords_ and log.runs; returns the bytes used.
+  std::size_t encodeFramePoints(KeyframeLog& log, std::size_t n) const;
+  // Copies the first `bytes` of frame_coords_ (n points) into the log's arena buffer.
+  void storeFrameCoords(KeyframeLog& log, std::size_t n, std::size_t bytes) const;
 
   FlatKeyMap<std::uint32_t> observer_index_;  // block key -> index into observer_blocks_
   std::vector<BlockObservers> observer_blocks_;
