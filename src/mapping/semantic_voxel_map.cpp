@@ -120,6 +120,8 @@ SemanticVoxelMap::SemanticVoxelMap(const SemanticVoxelMapConfig& config, const L
                                 " classes; at most 65534 are supported");
   }
   dirty_.map_ = this;
+  // A keyframe that fills a pool chunk should not pay for mapping in the next 8 MiB at once.
+  voxels_.setLazyChunks(true);
 }
 
 namespace {

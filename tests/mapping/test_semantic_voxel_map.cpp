@@ -569,6 +569,40 @@ TEST(VoxelBlockTable, SmallChunksMatchStdUnorderedMap) {
   }
 }
 
+// Lazy chunks (mapped in as runs are cut) hold the same contents as std::unordered_map through
+// many chunk additions, erasures and a clear that keeps the storage; a pool reserved for more
+// than half a chunk gets the whole chunk.
+TEST(VoxelBlockTable, LazyChunksMatchStdUnorderedMap) {
+  VoxelBlockTable<std::uint32_t, 64 * sizeof(std::uint32_t)> table;
+  table.setLazyChunks(true);
+  std::unordered_map<std::uint64_t, std::uint32_t> ref;
+  std::mt19937_64 rng(23);
+  for (int round = 0; round < 2; ++round) {
+    for (int i = 0; i < 40000; ++i) {
+      const std::uint64_t k = PackedVoxelKey::pack(VoxelKey{static_cast<int>(rng() % 40) - 20,
+                                                            static_cast<int>(rng() % 40) - 20,
+                                                            static_cast<int>(rng() % 10) - 5});
+      if (rng() % 5 == 0) {
+        EXPECT_EQ(table.erase(k), ref.erase(k) == 1);
+      } else {
+        auto [v, inserted] = table.findOrInsert(k);
+        ASSERT_EQ(inserted, ref.count(k) == 0);
+        *v += 3;
+        ref[k] += 3;
+      }
+    }
+    expectSameContents(table, ref);
+    table.clearKeepCapacity();
+    ref.clear();
+  }
+  VoxelBlockTable<std::uint32_t, 64 * sizeof(std::uint32_t)> reserved;
+  reserved.reservePool(40);  // more than half of the 64-voxel chunk
+  EXPECT_EQ(reserved.memoryBytes(), 64 * sizeof(std::uint32_t));
+  VoxelBlockTable<std::uint32_t, 64 * sizeof(std::uint32_t)> small;
+  small.reservePool(20);
+  EXPECT_EQ(small.memoryBytes(), 20 * sizeof(std::uint32_t));
+}
+
 // The block-level interface: forEachBlock / findBlock see the same voxels as forEach / find, and
 // a table cleared (storage kept) and rebuilt with insertBlock holds the same contents and keeps
 // working under random inserts and erasures.

@@ -76,15 +76,23 @@ class VoxelBlockTable {
   }
 
   // Gives the pool room for `voxels` voxels (at most one chunk), mapped in now: a map that will
-  // grow large skips chunk 0's copy-and-fault growth steps. Changes no contents or order.
+  // grow large skips chunk 0's copy-and-fault growth steps. More than half a chunk reserves the
+  // whole chunk: growing the rest of the way would copy it all into new memory once more. Changes
+  // no contents or order.
   void reservePool(std::size_t voxels) {
     if (chunks_.empty()) chunks_.emplace_back();
     Chunk& first = chunks_.front();
-    const std::size_t n = std::min<std::size_t>(voxels, kChunk);
+    const std::size_t n = voxels > kChunk / 2 ? std::size_t{kChunk} : voxels;
     if (n <= first.capacity()) return;
     first.reserve(n);
     prefaultForWrite(first.data(), first.capacity() * sizeof(V));
   }
+
+  // Lazy: chunks after the first are not mapped in when they are added but page by page as runs
+  // are cut from them (huge pages: one 2 MiB fault per ~87k voxels of growth), so no single
+  // insertion pays for a whole 8 MiB chunk - a per-keyframe latency spike of several ms on VMs
+  // where new memory costs ~1-2 ms a MB. Off by default (the chunk is mapped in one call).
+  void setLazyChunks(bool lazy) { lazy_chunks_ = lazy; }
 
   // Makes room for about n more voxels in m more blocks without growing step by step.
   void reserveBlocks(std::size_t more_blocks) { blocks_.reserve(blocks_.size() + more_blocks); }
@@ -311,7 +319,7 @@ class VoxelBlockTable {
       if (++current_ == chunks_.size()) {
         chunks_.emplace_back();
         chunks_.back().reserve(kChunk);
-        prefaultForWrite(chunks_.back().data(), kChunk * sizeof(V));
+        if (!lazy_chunks_) prefaultForWrite(chunks_.back().data(), kChunk * sizeof(V));
       }
       chunk = &chunks_[current_];
     } else if (chunk->size() + cap > chunk->capacity()) {
@@ -334,6 +342,7 @@ class VoxelBlockTable {
   std::size_t current_ = 0;  // the chunk new runs are cut from
   std::array<std::vector<std::uint32_t>, kClasses> free_;
   std::size_t size_ = 0;
+  bool lazy_chunks_ = false;
 };
 
 }  // namespace g2n
