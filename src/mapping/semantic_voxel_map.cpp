@@ -1227,7 +1227,8 @@ std::size_t SemanticVoxelMap::memoryBytes() const {
            point_segments_.capacity() * sizeof(std::uint16_t);
   bytes += local_block_index_.memoryBytes() + local_blocks_.capacity() * sizeof(LocalBlock) +
            local_voxels_.capacity() * sizeof(LocalVoxel) +
-           local_contribs_.capacity() * sizeof(LocalContribution);
+           local_contribs_.capacity() * sizeof(LocalContribution) +
+           run_cache_.capacity() * sizeof(RunCacheEntry);
   return bytes;
 }
 
