@@ -120,6 +120,8 @@ SemanticVoxelMap::SemanticVoxelMap(const SemanticVoxelMapConfig& config, const L
                                 " classes; at most 65534 are supported");
   }
   dirty_.map_ = this;
+  // A keyframe that fills a pool chunk should not pay for mapping in the next 8 MiB at once.
+  voxels_.setLazyChunks(true);
 }
 
 namespace {
@@ -181,6 +183,7 @@ void SemanticVoxelMap::resetAggregate() const {
   local_block_index_.clearKeepCapacity();
   local_blocks_.clear();
   last_block_key_ = PackedVoxelKey::kEmpty;
+  for (RunCacheEntry& e : run_cache_) e.key = PackedVoxelKey::kEmpty;
 }
 
 std::uint32_t& SemanticVoxelMap::localSlot(std::uint64_t packed) const {
@@ -207,6 +210,12 @@ std::uint32_t& SemanticVoxelMap::localSlot(std::uint64_t packed) const {
 void SemanticVoxelMap::addToAggregate(AggregateCursor& cur, std::uint64_t key, std::uint16_t seg,
                                       std::uint32_t w) const {
   if (cur.contrib != kNone) local_contribs_[cur.contrib].weight += cur.pending;
+  // A run of the rows above in the same voxel and segment: its contribution from the cache.
+  RunCacheEntry& hit = run_cache_[runCacheIndex(key, seg)];
+  if (hit.key == key && hit.segment == seg) {
+    cur = AggregateCursor{key, hit.voxel, seg, hit.contrib, w};
+    return;
+  }
   std::uint32_t voxel;
   if (key == cur.key) {
     voxel = cur.voxel;
@@ -222,6 +231,7 @@ void SemanticVoxelMap::addToAggregate(AggregateCursor& cur, std::uint64_t key, s
       local_contribs_.push_back(LocalContribution{seg, 0, kNone});
       cur = AggregateCursor{key, slot, seg, static_cast<std::uint32_t>(local_contribs_.size() - 1),
                             w};
+      hit = RunCacheEntry{key, slot, cur.contrib, seg};
       return;
     }
     voxel = slot;
@@ -241,6 +251,7 @@ void SemanticVoxelMap::addToAggregate(AggregateCursor& cur, std::uint64_t key, s
     ++lv.count;
   }
   cur = AggregateCursor{key, voxel, seg, c, w};
+  hit = RunCacheEntry{key, voxel, c, seg};
 }
 
 void SemanticVoxelMap::finishAggregate(const AggregateCursor& cur) const {
@@ -374,7 +385,8 @@ void SemanticVoxelMap::quantiseAndAggregate(const LabeledCloud& cloud, const Qua
 // quantisation range, or the pose is near the edge of the key range: the careful single pass
 // (quantiseAndAggregate) then handles (or reports) it.
 bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const QuantaToVoxels& qv,
-                                                KeyframeLog& log, IntegrationStats& stats) const {
+                                                KeyframeLog& log, IntegrationStats& stats,
+                                                std::size_t* encoded_bytes) const {
   if (!qv.inside) return false;
   const std::size_t n = cloud.points.size();
   const auto num_classes = static_cast<std::uint32_t>(labels_->numClasses());
@@ -494,14 +506,21 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
     log.segments.clear();
     return false;
   }
-  // Pass 3: aggregate.
+  // Pass 3: aggregate, and encode the log in the same loop - the coding is independent work that
+  // the CPU overlaps with the aggregation's dependent loads (a pass of its own cost ~0.5 ms).
   std::vector<std::uint32_t>& weights = segment_weights_;
   weights.resize(log.segments.size());
   for (std::size_t s = 0; s < log.segments.size(); ++s) weights[s] = log.segments[s].weight;
+  if (frame_coords_.size() < n * point_log::kMaxBytesPerPoint) {
+    frame_coords_.resize(n * point_log::kMaxBytesPerPoint);
+  }
+  log.runs.clear();
+  point_log::Encoder<std::vector<SegmentRun>> encoder(frame_coords_.data(), log.runs);
   AggregateCursor cur;
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint64_t key = keys[k];
     const std::uint16_t seg = segs[k];
+    encoder.put(out[k]);
     if (key == cur.key && seg == cur.segment) {
       cur.pending += weights[seg];
     } else {
@@ -510,6 +529,7 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
   }
   finishAggregate(cur);
   stats.points_stored = n;
+  *encoded_bytes = encoder.finish();
   return true;
 }
 
@@ -521,7 +541,8 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
   frame_points_.resize(cloud.points.size());
   const QuantaToVoxels qv = quantaToVoxels(T_world_sensor);
   resetAggregate();
-  if (!quantiseAndAggregateFast(cloud, qv, log, stats)) {
+  std::size_t bytes = 0;
+  if (!quantiseAndAggregateFast(cloud, qv, log, stats, &bytes)) {
     std::size_t dropped = 0;
     if (qv.inside) {
       quantiseAndAggregate<false>(cloud, qv, log, stats, &dropped);
@@ -529,18 +550,21 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
       quantiseAndAggregate<true>(cloud, qv, log, stats, &dropped);
     }
     stats.points_out_of_range += dropped;
+    bytes = encodeFramePoints(log, stats.points_stored);
   }
-  encodeFramePoints(log, stats.points_stored);
+  storeFrameCoords(log, stats.points_stored, bytes);
   return log;
 }
 
-void SemanticVoxelMap::encodeFramePoints(KeyframeLog& log, std::size_t n) const {
+std::size_t SemanticVoxelMap::encodeFramePoints(KeyframeLog& log, std::size_t n) const {
   if (frame_coords_.size() < n * point_log::kMaxBytesPerPoint) {
     frame_coords_.resize(n * point_log::kMaxBytesPerPoint);
   }
   log.runs.clear();
-  const std::size_t bytes =
-      point_log::encode(frame_points_.data(), n, frame_coords_.data(), log.runs);
+  return point_log::encode(frame_points_.data(), n, frame_coords_.data(), log.runs);
+}
+
+void SemanticVoxelMap::storeFrameCoords(KeyframeLog& log, std::size_t n, std::size_t bytes) const {
   log.runs.shrink_to_fit();
   // Exactly the bytes used, as new memory in the log arena.
   log.coords = decltype(log.coords)(ArenaAllocator<std::uint8_t>(log_arena_));
@@ -1203,7 +1227,8 @@ std::size_t SemanticVoxelMap::memoryBytes() const {
            point_segments_.capacity() * sizeof(std::uint16_t);
   bytes += local_block_index_.memoryBytes() + local_blocks_.capacity() * sizeof(LocalBlock) +
            local_voxels_.capacity() * sizeof(LocalVoxel) +
-           local_contribs_.capacity() * sizeof(LocalContribution);
+           local_contribs_.capacity() * sizeof(LocalContribution) +
+           run_cache_.capacity() * sizeof(RunCacheEntry);
   return bytes;
 }
 

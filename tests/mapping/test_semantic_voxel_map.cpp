@@ -5,10 +5,12 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
 #include <random>
 #include <set>
 #include <span>
+#include <tuple>
 
 #include "g2n/mapping/semantic_voxel_map.hpp"
 #include "mapping/map_test_support.hpp"
@@ -219,6 +221,46 @@ TEST(SemanticVoxelMap, FastAndCarefulIntegrationPathsAgree) {
   }
   EXPECT_EQ(fast.numVoxels(), 0u);
   EXPECT_EQ(careful.numVoxels(), 0u);
+}
+
+// A frame's aggregate equals plain per-voxel sums when points revisit thousands of (voxel,
+// segment) pairs in a scattered order: runs of one to three points, far more pairs than the
+// aggregation's run cache holds (2048, direct-mapped), so it hits, misses and evicts; voxels with
+// several segments of one class and of different classes.
+TEST(SemanticVoxelMap, AggregateEqualsPlainSumsWhenRunsRevisitManyVoxels) {
+  const LabelSpace& labels = LabelSpace::psg();
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  const double v = map.voxelSize();
+  const ClassId classes[] = {labels.requireClass("chair"), labels.requireClass("couch"),
+                             labels.requireClass("chair"),
+                             labels.requireClass("floor-other-merged")};
+  const float scores[] = {0.9f, 0.5f, 0.3f, 1.0f};
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> cell(0, 39), zcell(0, 4), seg(0, 3), len(1, 3);
+  LabeledCloud cloud;
+  std::map<std::tuple<int, int, int>, std::map<ClassId, std::uint32_t>> expected;
+  while (cloud.points.size() < 60000) {
+    const int x = cell(rng), y = cell(rng), z = zcell(rng), s = seg(rng);
+    // Voxel centres: quantisation cannot move a point across a voxel boundary.
+    const Vec3f p(static_cast<float>((x + 0.5) * v), static_cast<float>((y + 0.5) * v),
+                  static_cast<float>((z + 0.5) * v));
+    for (int k = len(rng); k > 0; --k) {
+      cloud.points.push_back(LabeledPoint{p, static_cast<SegmentId>(s + 1), classes[s], scores[s]});
+      expected[{x, y, z}][classes[s]] += map.fusion().observationWeight(scores[s]);
+    }
+  }
+  map.integrate(1, Isometry3::Identity(), cloud);
+  ASSERT_EQ(map.numVoxels(), expected.size());
+  for (const auto& [xyz, weights] : expected) {
+    const auto [x, y, z] = xyz;
+    std::vector<ClassWeight> want;
+    for (const auto& [c, w] : weights) want.push_back(ClassWeight{c, w});
+    EXPECT_EQ(map.classWeights(VoxelKey{x, y, z}), want) << x << " " << y << " " << z;
+    EXPECT_EQ(map.label(VoxelKey{x, y, z})->observations, 1u);
+  }
+  // Taking it out again (the log's decoded points, aggregated the same way) empties the map.
+  map.deintegrate(1);
+  EXPECT_EQ(map.numVoxels(), 0u);
 }
 
 TEST(SemanticVoxelMap, LoopClosureEqualsFreshBuildWithCorrectedPoses) {
@@ -525,6 +567,40 @@ TEST(VoxelBlockTable, SmallChunksMatchStdUnorderedMap) {
     ref.clear();
     EXPECT_LE(table.memoryBytes(), 2 * first_round_bytes) << "round " << round;
   }
+}
+
+// Lazy chunks (mapped in as runs are cut) hold the same contents as std::unordered_map through
+// many chunk additions, erasures and a clear that keeps the storage; a pool reserved for more
+// than half a chunk gets the whole chunk.
+TEST(VoxelBlockTable, LazyChunksMatchStdUnorderedMap) {
+  VoxelBlockTable<std::uint32_t, 64 * sizeof(std::uint32_t)> table;
+  table.setLazyChunks(true);
+  std::unordered_map<std::uint64_t, std::uint32_t> ref;
+  std::mt19937_64 rng(23);
+  for (int round = 0; round < 2; ++round) {
+    for (int i = 0; i < 40000; ++i) {
+      const std::uint64_t k = PackedVoxelKey::pack(VoxelKey{static_cast<int>(rng() % 40) - 20,
+                                                            static_cast<int>(rng() % 40) - 20,
+                                                            static_cast<int>(rng() % 10) - 5});
+      if (rng() % 5 == 0) {
+        EXPECT_EQ(table.erase(k), ref.erase(k) == 1);
+      } else {
+        auto [v, inserted] = table.findOrInsert(k);
+        ASSERT_EQ(inserted, ref.count(k) == 0);
+        *v += 3;
+        ref[k] += 3;
+      }
+    }
+    expectSameContents(table, ref);
+    table.clearKeepCapacity();
+    ref.clear();
+  }
+  VoxelBlockTable<std::uint32_t, 64 * sizeof(std::uint32_t)> reserved;
+  reserved.reservePool(40);  // more than half of the 64-voxel chunk
+  EXPECT_EQ(reserved.memoryBytes(), 64 * sizeof(std::uint32_t));
+  VoxelBlockTable<std::uint32_t, 64 * sizeof(std::uint32_t)> small;
+  small.reservePool(20);
+  EXPECT_EQ(small.memoryBytes(), 20 * sizeof(std::uint32_t));
 }
 
 // The block-level interface: forEachBlock / findBlock see the same voxels as forEach / find, and
