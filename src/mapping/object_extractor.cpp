@@ -644,7 +644,7 @@ std::uint32_t ObjectExtractor::scannedIndex(std::uint64_t key) const {
 ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
   beginStep();
   const KeyframeDelta delta = syncKeyframes(map);
-  syncWitnesses(map, nullptr);
+  syncWitnesses(map, delta, nullptr);
   scanFull(map);
   std::vector<CVoxel>& vox = vox_;
   // Cut edges from instance evidence.
@@ -665,7 +665,7 @@ ObjectUpdate ObjectExtractor::rebuildImpl(const SemanticVoxelMap& map) {
     });
   }
   ObjectUpdate result;
-  recluster(map, vox, {}, /*full=*/true, /*exact_keyframes=*/true, delta, result);
+  recluster(map, vox, {}, {}, /*full=*/true, /*exact_keyframes=*/true, delta, result);
   std::sort(result.added.begin(), result.added.end());
   std::sort(result.updated.begin(), result.updated.end());
   std::sort(result.removed.begin(), result.removed.end());
@@ -677,7 +677,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   ObjectUpdate result;
   const KeyframeDelta delta = syncKeyframes(map);
   std::vector<ObjectId> forced;  // clusters whose segment-split evidence changed
-  syncWitnesses(map, &forced);
+  syncWitnesses(map, delta, &forced);
   const DirtyVoxelSet& dirty = map.dirtyVoxels();
   if (dirty.empty() && forced.empty()) return result;
   const auto mark = static_cast<std::uint32_t>(step_serial_);  // see VoxelState::mark
@@ -865,7 +865,12 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
                              newCut(k, false, st->cut), 0});
       }
     }
-    recluster(map, vox, old_ids, /*full=*/false, exact_keyframes, delta, result);
+    // The voxels of the old clusters that are not in vox: the seeds that left.
+    std::vector<std::uint64_t> left;
+    for (std::size_t i = 0; i < seeds.size(); ++i) {
+      if (!seed_takes_part[i] && seeds[i].old_id != 0) left.push_back(seeds[i].key);
+    }
+    recluster(map, vox, old_ids, left, /*full=*/false, exact_keyframes, delta, result);
   }
 
   // 5. Re-observed voxels of objects not re-clustered: patch the object's sums in place.
@@ -934,7 +939,8 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
 }
 
 void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>& vox,
-                                const std::vector<ObjectId>& old_ids, bool full,
+                                const std::vector<ObjectId>& old_ids,
+                                const std::vector<std::uint64_t>& left, bool full,
                                 bool exact_keyframes, const KeyframeDelta& delta,
                                 ObjectUpdate& result) {
   if (!full) sortByKey(vox, sort_tmp_);
@@ -1053,14 +1059,12 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
         group_members_.erase(g->second);
         group_of_.erase(g);
       }
+      // Their voxels' states stay: those in vox are overwritten below, the rest (`left`) erased.
       if (id & kFragmentBit) {
-        for (const VoxelKey& k : fragments_.at(id).voxels) {
-          voxel_state_.erase(PackedVoxelKey::pack(k));
-        }
-        fragments_.erase(id);
+        if (fragments_.erase(id) == 0) throw std::logic_error("object extractor: unknown fragment");
       } else {
         auto node = objects_.extract(id);
-        for (const VoxelKey& k : node.mapped().voxels) voxel_state_.erase(PackedVoxelKey::pack(k));
+        if (node.empty()) throw std::logic_error("object extractor: unknown object");
         sums_.erase(id);
         previous.emplace(id, std::move(node.mapped()));
       }
@@ -1116,11 +1120,14 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
       }
     }
   } else {
+    // In place: most of vox had a state already (erasing the old clusters' states and inserting
+    // them again moved every run twice). Then the voxels of the old clusters not in vox go.
     constexpr std::size_t kAhead = 32;
     for (std::size_t i = 0; i < n; ++i) {
       if (i + kAhead < n) voxel_state_.prefetch(vox[i + kAhead].key);
       *voxel_state_.findOrInsert(vox[i].key).first = stateOf(i);
     }
+    for (const std::uint64_t k : left) voxel_state_.erase(k);
   }
 
   const double s = map.voxelSize();
@@ -1221,10 +1228,26 @@ void ObjectExtractor::indexWitnesses(KeyframeId id, const KeyframeWitnesses& w) 
   }
 }
 
-void ObjectExtractor::syncWitnesses(const SemanticVoxelMap& map, std::vector<ObjectId>* forced) {
+void ObjectExtractor::syncWitnesses(const SemanticVoxelMap& map, const KeyframeDelta& delta,
+                                    std::vector<ObjectId>* forced) {
   if (!config_.split_segments) return;
   bool reindex = false;
   std::vector<KeyframeId> added;
+  // witnesses_ holds the keyframes of the last sync at their poses then, which is what
+  // known_keyframes_ held before syncKeyframes(): when none was removed or moved since, the new
+  // ones are delta.added (ascending) and no walk over every keyframe is needed (it grew with the
+  // run: a pose lookup in the map per keyframe).
+  if (!delta.removed_or_moved) {
+    added = delta.added;
+  } else {
+    collectWitnessChanges(map, forced, reindex, added);
+  }
+  addWitnesses(map, forced, reindex, added);
+}
+
+void ObjectExtractor::collectWitnessChanges(const SemanticVoxelMap& map,
+                                            std::vector<ObjectId>* forced, bool& reindex,
+                                            std::vector<KeyframeId>& added) {
   // Gone or moved keyframes first (their clusters as they are now).
   for (auto it = witnesses_.begin(); it != witnesses_.end();) {
     const auto T = map.pose(it->first);
@@ -1243,6 +1266,10 @@ void ObjectExtractor::syncWitnesses(const SemanticVoxelMap& map, std::vector<Obj
   }
   std::sort(added.begin(), added.end());
   added.erase(std::unique(added.begin(), added.end()), added.end());
+}
+
+void ObjectExtractor::addWitnesses(const SemanticVoxelMap& map, std::vector<ObjectId>* forced,
+                                   bool reindex, const std::vector<KeyframeId>& added) {
   for (const KeyframeId id : added) {
     // Every voxel of the segments for the gap test (a sparse sample would see gaps inside one
     // object), then segment_samples of them, evenly spaced in key order, kept as evidence.

@@ -212,9 +212,10 @@ class ObjectExtractor {
   // Re-clusters `vox` (closed under links; every old cluster in old_ids complete) and replaces
   // the old clusters; full = the whole map.
   // full: vox is vox_ as scanFull() left it (already in key order).
+  // left: the voxels of the old clusters that are not in vox (their states are erased).
   void recluster(const SemanticVoxelMap& map, std::vector<CVoxel>& vox,
-                 const std::vector<ObjectId>& old_ids, bool full, bool exact_keyframes,
-                 const KeyframeDelta& delta, ObjectUpdate& result);
+                 const std::vector<ObjectId>& old_ids, const std::vector<std::uint64_t>& left,
+                 bool full, bool exact_keyframes, const KeyframeDelta& delta, ObjectUpdate& result);
   void finishObject(Object3D& obj, const ObjectSums& sums, double voxel_size) const;
   ObjectUpdate rebuildImpl(const SemanticVoxelMap& map);
 
@@ -233,7 +234,16 @@ class ObjectExtractor {
   };
   // Brings witnesses_ to the map's keyframes and poses; appends to `forced` the clusters (at the
   // state before this update) that held samples of witnesses that came, went or moved.
-  void syncWitnesses(const SemanticVoxelMap& map, std::vector<ObjectId>* forced);
+  // `delta`: what syncKeyframes() just found.
+  void syncWitnesses(const SemanticVoxelMap& map, const KeyframeDelta& delta,
+                     std::vector<ObjectId>* forced);
+  // syncWitnesses() after a removal or a move: drops the witnesses of gone and moved keyframes
+  // (their clusters into `forced`), sets reindex, and lists in `added` (ascending) the keyframes
+  // to take witnesses of.
+  void collectWitnessChanges(const SemanticVoxelMap& map, std::vector<ObjectId>* forced,
+                             bool& reindex, std::vector<KeyframeId>& added);
+  void addWitnesses(const SemanticVoxelMap& map, std::vector<ObjectId>* forced, bool reindex,
+                    const std::vector<KeyframeId>& added);
   void indexWitnesses(KeyframeId id, const KeyframeWitnesses& w);
   void lookupClusters(const KeyframeWitnesses& w, std::vector<ObjectId>& out) const;
   // Cuts the components of `vox` (clusterSorted's comp_) with witnesses; renumbers comp_ in
