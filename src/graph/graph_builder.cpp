@@ -283,14 +283,34 @@ void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
   r.visible.erase(std::unique(r.visible.begin(), r.visible.end()), r.visible.end());
 }
 
+bool GraphBuilder::ObjectViews::insert(KeyframeId k, const Vec2& camera) {
+  const auto at = std::lower_bound(keyframes.begin(), keyframes.end(), k);
+  if (at != keyframes.end() && *at == k) return false;
+  const auto pos = at - keyframes.begin();
+  keyframes.insert(at, k);
+  camera_xy.insert(camera_xy.begin() + pos, camera);
+  front_known = false;
+  return true;
+}
+
+bool GraphBuilder::ObjectViews::erase(KeyframeId k) {
+  const auto at = std::lower_bound(keyframes.begin(), keyframes.end(), k);
+  if (at == keyframes.end() || *at != k) return false;
+  const auto pos = at - keyframes.begin();
+  keyframes.erase(at);
+  camera_xy.erase(camera_xy.begin() + pos);
+  front_known = false;
+  return true;
+}
+
 void GraphBuilder::contribute(const KeyframeRecord& r, int sign) {
+  const Vec2 camera_xy = r.T_world_sensor.translation().head<2>();
   for (std::size_t i = 0; i < r.visible.size(); ++i) {
-    auto& v = views_[r.visible[i]];
     if (sign > 0) {
-      v.keyframes.insert(r.id);
-    } else {
-      v.keyframes.erase(r.id);
-      if (v.keyframes.empty()) views_.erase(r.visible[i]);
+      views_[r.visible[i]].insert(r.id, camera_xy);
+    } else if (const auto it = views_.find(r.visible[i]); it != views_.end()) {
+      it->second.erase(r.id);
+      if (it->second.keyframes.empty()) views_.erase(it);
     }
     for (std::size_t j = i + 1; j < r.visible.size(); ++j) {
       const std::pair<ObjectId, ObjectId> key{r.visible[i], r.visible[j]};
@@ -583,12 +603,23 @@ std::uint32_t GraphBuilder::smallObjectSupport(ObjectId object, ClassId small_cl
 std::optional<Vec2> GraphBuilder::frontOf(const Object3D& o) const {
   const auto it = views_.find(o.id);
   if (it == views_.end() || it->second.keyframes.empty()) return std::nullopt;
+  const ObjectViews& v = it->second;
+  const Vec2 at = o.centroid.head<2>();
+  if (!v.front_known || v.front_at != at) {
+    v.front = computeFront(v, at);
+    v.front_at = at;
+    v.front_known = true;
+  }
+  return v.front;
+}
+
+std::optional<Vec2> GraphBuilder::computeFront(const ObjectViews& v, const Vec2& at) const {
+  // Every keyframe listed in views_ has a record when this runs (refreshGraph() comes after the
+  // new record is stored), at the pose contribute() saw: camera_xy is its position.
   Vec2 sum = Vec2::Zero();
   std::size_t n = 0;
-  for (const KeyframeId k : it->second.keyframes) {
-    const auto r = records_.find(k);
-    if (r == records_.end()) continue;
-    const Vec2 d = r->second.T_world_sensor.translation().head<2>() - o.centroid.head<2>();
+  for (const Vec2& camera : v.camera_xy) {
+    const Vec2 d = camera - at;
     if (d.norm() < 0.1) continue;
     sum += d.normalized();
     ++n;
@@ -597,12 +628,6 @@ std::optional<Vec2> GraphBuilder::frontOf(const Object3D& o) const {
   const double concentration = sum.norm() / static_cast<double>(n);
   if (concentration < config_.front_min_concentration || sum.norm() < 1e-9) return std::nullopt;
   return Vec2(sum / sum.norm());
-}
-
-std::optional<Vec2> GraphBuilder::memoFrontOf(const Object3D& o) const {
-  const auto [it, inserted] = front_memo_.try_emplace(o.id);
-  if (inserted) it->second = frontOf(o);
-  return it->second;
 }
 
 const Aabb& GraphBuilder::boxOf(const Object3D& o) const {
@@ -733,8 +758,8 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
     return out;
   }
 
-  GeometricBox a{boxOf(s), s.centroid, memoFrontOf(s), s.class_id};
-  GeometricBox b{boxOf(o), o.centroid, memoFrontOf(o), o.class_id};
+  GeometricBox a{boxOf(s), s.centroid, frontOf(s), s.class_id};
+  GeometricBox b{boxOf(o), o.centroid, frontOf(o), o.class_id};
   const GeometricVerdict verdict = geometry_.evaluate(a, b);
   // beside is symmetric: geometry states it once, with the smaller object as subject.
   const double vs = boxVolume(a.aabb), vo = boxVolume(b.aabb);
@@ -794,7 +819,6 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
 
 void GraphBuilder::refreshGraph(const ObjectIndex& index, const std::set<ObjectId>& dirty,
                                 bool all) {
-  front_memo_.clear();
   const auto& objects = index.objects();
   auto inGraph = [&](const Object3D& o) {
     return o.observation_count >= config_.min_observations && views(o.id) >= config_.min_views;
@@ -850,14 +874,20 @@ void GraphBuilder::refreshGraph(const ObjectIndex& index, const std::set<ObjectI
     }
   }
   std::set<std::pair<ObjectId, ObjectId>> done;
+  // The objects' boxes, flat (ascending id), for the near-enough scan of each dirty object.
+  scratch_boxes_.clear();
+  if (config_.relations != RelationSource::k2d && !todo.empty()) {
+    scratch_boxes_.reserve(objects.size());
+    for (const auto& [oid, o] : objects) scratch_boxes_.emplace_back(oid, o.aabb);
+  }
   for (const auto id : todo) {
     const auto it = objects.find(id);
     if (it == objects.end() || !inGraph(it->second)) continue;
     const Object3D& x = it->second;
     std::set<ObjectId> partners;
     if (config_.relations != RelationSource::k2d) {
-      for (const auto& [oid, o] : objects) {
-        if (oid != id && geometry_.nearEnough(x.aabb, o.aabb)) partners.insert(oid);
+      for (const auto& [oid, box] : scratch_boxes_) {
+        if (oid != id && geometry_.nearEnough(x.aabb, box)) partners.insert(oid);
       }
     }
     if (const auto pit = partners_.find(id); pit != partners_.end()) {

@@ -234,8 +234,19 @@ class GraphBuilder {
     PredicateId predicate;
     friend auto operator<=>(const SmallKey&, const SmallKey&) = default;
   };
+  // The keyframes that viewed an object, ascending, with each one's camera position (x, y) at
+  // the pose it was contributed with: frontOf() reads them in place, without a records_ lookup
+  // per view, and its answer is kept until the views or the object's centroid change (views grow
+  // with the run; a refresh needs the front of every partner of every dirty object).
   struct ObjectViews {
-    std::set<KeyframeId> keyframes;
+    std::vector<KeyframeId> keyframes;
+    std::vector<Vec2> camera_xy;  // parallel to keyframes
+    // frontOf() cache: valid while front_known and the centroid's (x, y) equals front_at.
+    mutable bool front_known = false;
+    mutable Vec2 front_at = Vec2::Zero();
+    mutable std::optional<Vec2> front;
+    bool insert(KeyframeId k, const Vec2& camera);  // false: already listed
+    bool erase(KeyframeId k);                       // false: not listed
   };
 
   // Per segment: (object, samples in it), objects in first-seen order.
@@ -271,7 +282,9 @@ class GraphBuilder {
   // The small-object votes of one keyframe (small_object_evidence), added (+1) or taken out (-1).
   void contributeSmallObjects(const KeyframeRecord& r, int sign);
   std::vector<SmallObjectEvidence> smallObjectsOf(ObjectId id) const;
+  // Cached in the object's ObjectViews (see there).
   std::optional<Vec2> frontOf(const Object3D& o) const;
+  std::optional<Vec2> computeFront(const ObjectViews& v, const Vec2& centroid_xy) const;
   // trimmedBox(o), cached per object until its voxels change.
   const Aabb& boxOf(const Object3D& o) const;
   // The amodal estimate for the object (amodal_centroids), from the keyframes that viewed it.
@@ -300,10 +313,8 @@ class GraphBuilder {
     Aabb box;
   };
   mutable std::map<ObjectId, CachedBox> boxes_;
-  // frontOf() of the objects met during one refreshGraph() (nothing it reads changes there;
-  // each object is in many pairs, and its views grow with the run). Cleared at each refresh.
-  mutable std::unordered_map<ObjectId, std::optional<Vec2>> front_memo_;
-  std::optional<Vec2> memoFrontOf(const Object3D& o) const;
+  // Scratch of refreshGraph(): the objects' ids and boxes, flat, for the near-enough scan.
+  std::vector<std::pair<ObjectId, Aabb>> scratch_boxes_;
   // Vote caches (see VoteCache); used only with an index that tracks voxel changes.
   bool tracking_ = false;
   std::optional<std::uint64_t> seen_serial_;
