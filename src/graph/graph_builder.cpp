@@ -613,6 +613,35 @@ std::optional<Vec2> GraphBuilder::frontOf(const Object3D& o) const {
   return v.front;
 }
 
+bool GraphBuilder::viewsConsistent() const {
+  for (const auto& [id, v] : views_) {
+    if (v.keyframes.empty() || v.keyframes.size() != v.camera_xy.size()) return false;
+    if (!std::is_sorted(v.keyframes.begin(), v.keyframes.end()) ||
+        std::adjacent_find(v.keyframes.begin(), v.keyframes.end()) != v.keyframes.end())
+      return false;
+    Vec2 sum = Vec2::Zero();
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < v.keyframes.size(); ++i) {
+      const auto r = records_.find(v.keyframes[i]);
+      if (r == records_.end()) return false;
+      const Vec2 camera = r->second.T_world_sensor.translation().head<2>();
+      if (camera != v.camera_xy[i]) return false;
+      const Vec2 d = camera - v.front_at;
+      if (d.norm() < 0.1) continue;
+      sum += d.normalized();
+      ++n;
+    }
+    if (!v.front_known) continue;
+    std::optional<Vec2> front;
+    if (n > 0 && sum.norm() / static_cast<double>(n) >= config_.front_min_concentration &&
+        sum.norm() >= 1e-9) {
+      front = Vec2(sum / sum.norm());
+    }
+    if (front != v.front) return false;
+  }
+  return true;
+}
+
 std::optional<Vec2> GraphBuilder::computeFront(const ObjectViews& v, const Vec2& at) const {
   // Every keyframe listed in views_ has a record when this runs (refreshGraph() comes after the
   // new record is stored), at the pose contribute() saw: camera_xy is its position.

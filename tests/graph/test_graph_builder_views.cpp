@@ -83,5 +83,70 @@ TEST(GraphBuilderViews, SegmentPrefersAnObjectOfItsOwnClass) {
   EXPECT_EQ(*seg2.object, 1u);
 }
 
+// The views' camera positions and the cached fronts (frontOf) against the records, after many
+// keyframes, object moves (centroid changes) and pose updates.
+TEST(GraphBuilderViews, CachedFrontsMatchTheRecordsAfterManyUpdates) {
+  const auto& labels = LabelSpace::psg();
+  const ClassId chair = labels.requireClass("chair");
+  const ClassId table = labels.requireClass("table-merged");
+  GraphBuilderConfig cfg;
+  cfg.min_views = 1;
+  GraphBuilder b(cfg, labels);
+  BoxIndex index;
+  index.add(1, table, Vec3(0, 0, 0), Vec3(1.5, 1, 0.75));
+  index.add(2, chair, Vec3(1.6, 0, 0), Vec3(2.1, 0.5, 1));
+  index.add(3, chair, Vec3(0, 1.1, 0), Vec3(0.5, 1.6, 1));
+  std::vector<ObjectId> added{1, 2, 3};
+  std::map<KeyframeId, Isometry3> poses;
+  for (KeyframeId k = 1; k <= 240; ++k) {
+    // Cameras on a circle around the objects, most of them on one side (a front).
+    const double a = 0.3 * std::sin(0.37 * static_cast<double>(k)) + (k % 7 == 0 ? 3.0 : 0.0);
+    Isometry3 T = Isometry3::Identity();
+    T.translation() = Vec3(1.0 + 3.0 * std::cos(a), 0.8 + 3.0 * std::sin(a), 1.2);
+    poses[k] = T;
+    // Two segments: the table and one of the chairs (their points in the sensor frame).
+    const ObjectId chair_id = k % 2 == 0 ? 2 : 3;
+    const Object3D& t = index.objects().at(1);
+    const Object3D& c = index.objects().at(chair_id);
+    PanopticGraph2D psg;
+    psg.segments.push_back(Segment{1, table, 0.9f, false});
+    psg.segments.push_back(Segment{2, chair, 0.8f, true});
+    psg.relations.push_back(Relation2D{1, 0, labels.requirePredicate("beside"), 0.7f});
+    LabeledCloud cloud;
+    for (const Vec3& p :
+         grid(t.aabb.min + Vec3(0.05, 0.05, 0.05), t.aabb.max - Vec3(0.05, 0.05, 0.05), 30))
+      cloud.points.push_back({(T.inverse() * p).cast<float>(), 1, table, 0.9f});
+    for (const Vec3& p :
+         grid(c.aabb.min + Vec3(0.05, 0.05, 0.05), c.aabb.max - Vec3(0.05, 0.05, 0.05), 30))
+      cloud.points.push_back({(T.inverse() * p).cast<float>(), 2, chair, 0.8f});
+    std::vector<ObjectId> updated;
+    if (k % 10 == 0) {  // a chair moves a little: its centroid (the front's origin) changes
+      const Object3D moved = index.objects().at(chair_id);
+      const Vec3 d(0.01 * static_cast<double>(k % 3), 0.02, 0.0);
+      index.add(chair_id, chair, moved.aabb.min + d, moved.aabb.max + d);
+      updated.push_back(chair_id);
+    }
+    b.addKeyframe(b.makeRecord(k, 0.1 * static_cast<double>(k), T, cloud, psg), index, added,
+                  updated, {});
+    added.clear();
+    ASSERT_TRUE(b.viewsConsistent()) << "after keyframe " << k;
+    if (k % 25 == 0) {  // a pose-update batch moves some earlier keyframes
+      std::map<KeyframeId, Isometry3> update;
+      for (KeyframeId j = k - 20; j <= k; j += 4) {
+        Isometry3 T2 = poses.at(j);
+        T2.translation() += Vec3(0.05 * std::cos(static_cast<double>(j)), 0.1, 0.0);
+        poses[j] = T2;
+        update[j] = T2;
+      }
+      b.applyPoseUpdates(update, index, {}, {}, {});
+      ASSERT_TRUE(b.viewsConsistent()) << "after the pose update at keyframe " << k;
+    }
+  }
+  EXPECT_GT(b.viewCount(1), 200u);
+  EXPECT_FALSE(b.graph().relations().empty());
+  b.finalize(index);
+  EXPECT_TRUE(b.viewsConsistent());
+}
+
 }  // namespace
 }  // namespace g2n

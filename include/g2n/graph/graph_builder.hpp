@@ -217,6 +217,10 @@ class GraphBuilder {
   std::uint32_t covisibility(ObjectId a, ObjectId b) const;
   // Keyframes in which a segment was associated with the object.
   std::uint32_t viewCount(ObjectId id) const { return views(id); }
+  // Tests: every object's views list its keyframes ascending with the camera (x, y) of their
+  // records now, and every cached front equals the front recomputed from the records (by the
+  // records_ lookups the cache replaces) at the centroid it was cached for.
+  bool viewsConsistent() const;
   std::uint32_t support(ObjectId subject, PredicateId p, ObjectId object) const;
   // Keyframes whose 2D graph put a segment of `small_class` in relation `p` to the object
   // (small_object_evidence; 0 when off).
