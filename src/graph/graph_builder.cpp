@@ -606,7 +606,7 @@ std::optional<Vec2> GraphBuilder::frontOf(const Object3D& o) const {
   const ObjectViews& v = it->second;
   const Vec2 at = o.centroid.head<2>();
   if (!v.front_known || v.front_at != at) {
-    v.front = computeFront(v, at);
+    v.front = computeFront(v.camera_xy, at);
     v.front_at = at;
     v.front_known = true;
   }
@@ -614,40 +614,31 @@ std::optional<Vec2> GraphBuilder::frontOf(const Object3D& o) const {
 }
 
 bool GraphBuilder::viewsConsistent() const {
+  std::vector<Vec2> record_cameras;
   for (const auto& [id, v] : views_) {
     if (v.keyframes.empty() || v.keyframes.size() != v.camera_xy.size()) return false;
     if (!std::is_sorted(v.keyframes.begin(), v.keyframes.end()) ||
         std::adjacent_find(v.keyframes.begin(), v.keyframes.end()) != v.keyframes.end())
       return false;
-    Vec2 sum = Vec2::Zero();
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < v.keyframes.size(); ++i) {
-      const auto r = records_.find(v.keyframes[i]);
+    record_cameras.clear();
+    for (const KeyframeId k : v.keyframes) {
+      const auto r = records_.find(k);
       if (r == records_.end()) return false;
-      const Vec2 camera = r->second.T_world_sensor.translation().head<2>();
-      if (camera != v.camera_xy[i]) return false;
-      const Vec2 d = camera - v.front_at;
-      if (d.norm() < 0.1) continue;
-      sum += d.normalized();
-      ++n;
+      record_cameras.push_back(r->second.T_world_sensor.translation().head<2>());
     }
-    if (!v.front_known) continue;
-    std::optional<Vec2> front;
-    if (n > 0 && sum.norm() / static_cast<double>(n) >= config_.front_min_concentration &&
-        sum.norm() >= 1e-9) {
-      front = Vec2(sum / sum.norm());
-    }
-    if (front != v.front) return false;
+    if (record_cameras != v.camera_xy) return false;
+    if (v.front_known && computeFront(record_cameras, v.front_at) != v.front) return false;
   }
   return true;
 }
 
-std::optional<Vec2> GraphBuilder::computeFront(const ObjectViews& v, const Vec2& at) const {
+std::optional<Vec2> GraphBuilder::computeFront(const std::vector<Vec2>& cameras_xy,
+                                               const Vec2& at) const {
   // Every keyframe listed in views_ has a record when this runs (refreshGraph() comes after the
   // new record is stored), at the pose contribute() saw: camera_xy is its position.
   Vec2 sum = Vec2::Zero();
   std::size_t n = 0;
-  for (const Vec2& camera : v.camera_xy) {
+  for (const Vec2& camera : cameras_xy) {
     const Vec2 d = camera - at;
     if (d.norm() < 0.1) continue;
     sum += d.normalized();

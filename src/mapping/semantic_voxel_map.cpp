@@ -511,11 +511,7 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
   std::vector<std::uint32_t>& weights = segment_weights_;
   weights.resize(log.segments.size());
   for (std::size_t s = 0; s < log.segments.size(); ++s) weights[s] = log.segments[s].weight;
-  if (frame_coords_.size() < n * point_log::kMaxBytesPerPoint) {
-    frame_coords_.resize(n * point_log::kMaxBytesPerPoint);
-  }
-  log.runs.clear();
-  point_log::Encoder<std::vector<SegmentRun>> encoder(frame_coords_.data(), log.runs);
+  point_log::Encoder<std::vector<SegmentRun>> encoder(frameCoordsFor(log, n), log.runs);
   AggregateCursor cur;
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint64_t key = keys[k];
@@ -556,12 +552,16 @@ SemanticVoxelMap::KeyframeLog SemanticVoxelMap::makeLog(const Isometry3& T_world
   return log;
 }
 
-std::size_t SemanticVoxelMap::encodeFramePoints(KeyframeLog& log, std::size_t n) const {
+std::uint8_t* SemanticVoxelMap::frameCoordsFor(KeyframeLog& log, std::size_t n) const {
   if (frame_coords_.size() < n * point_log::kMaxBytesPerPoint) {
     frame_coords_.resize(n * point_log::kMaxBytesPerPoint);
   }
   log.runs.clear();
-  return point_log::encode(frame_points_.data(), n, frame_coords_.data(), log.runs);
+  return frame_coords_.data();
+}
+
+std::size_t SemanticVoxelMap::encodeFramePoints(KeyframeLog& log, std::size_t n) const {
+  return point_log::encode(frame_points_.data(), n, frameCoordsFor(log, n), log.runs);
 }
 
 void SemanticVoxelMap::storeFrameCoords(KeyframeLog& log, std::size_t n, std::size_t bytes) const {

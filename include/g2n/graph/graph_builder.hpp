@@ -288,7 +288,9 @@ class GraphBuilder {
   std::vector<SmallObjectEvidence> smallObjectsOf(ObjectId id) const;
   // Cached in the object's ObjectViews (see there).
   std::optional<Vec2> frontOf(const Object3D& o) const;
-  std::optional<Vec2> computeFront(const ObjectViews& v, const Vec2& centroid_xy) const;
+  // The front seen from cameras at these (x, y) positions, of an object centred at centroid_xy.
+  std::optional<Vec2> computeFront(const std::vector<Vec2>& cameras_xy,
+                                   const Vec2& centroid_xy) const;
   // trimmedBox(o), cached per object until its voxels change.
   const Aabb& boxOf(const Object3D& o) const;
   // The amodal estimate for the object (amodal_centroids), from the keyframes that viewed it.

@@ -470,6 +470,8 @@ class SemanticVoxelMap {
   // A frame's stored points before encoding, and its encoding (then copied to the log).
   mutable std::vector<StoredPoint> frame_points_;
   mutable std::vector<std::uint8_t> frame_coords_;
+  // frame_coords_ with room for n points' code, and log.runs emptied: where an encoding starts.
+  std::uint8_t* frameCoordsFor(KeyframeLog& log, std::size_t n) const;
   // Encodes frame_points_[0, n) into frame_coords_ and log.runs; returns the bytes used.
   std::size_t encodeFramePoints(KeyframeLog& log, std::size_t n) const;
   // Copies the first `bytes` of frame_coords_ (n points) into the log's arena buffer.
