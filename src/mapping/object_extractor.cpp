@@ -486,6 +486,31 @@ bool ObjectExtractor::makeRecordOverflow(const SemanticVoxelMap& map, std::uint6
 
 ObjectExtractor::KeyframeDelta ObjectExtractor::syncKeyframes(const SemanticVoxelMap& map) {
   KeyframeDelta delta;
+  const std::vector<KeyframeId>& journal = map.keyframesAdded();
+  if (synced_map_ == &map && synced_instance_ == map.instanceId() &&
+      synced_edits_ == map.keyframeEdits() && synced_added_ <= journal.size() &&
+      known_keyframes_.size() + (journal.size() - synced_added_) == map.numKeyframes()) {
+    // Nothing removed or moved since the last sync: the keyframes are the known ones plus the
+    // journal's new entries. (The walk below looked up every keyframe's pose on each step.)
+    delta.added.assign(journal.begin() + static_cast<std::ptrdiff_t>(synced_added_), journal.end());
+    std::sort(delta.added.begin(), delta.added.end());
+    const std::size_t old_size = known_keyframes_.size();
+    for (const KeyframeId id : delta.added)
+      known_keyframes_.push_back(KnownKeyframe{id, *map.pose(id)});
+    const auto byId = [](const KnownKeyframe& a, const KnownKeyframe& b) { return a.id < b.id; };
+    if (old_size > 0 && !delta.added.empty() &&
+        delta.added.front() < known_keyframes_[old_size - 1].id) {
+      std::inplace_merge(known_keyframes_.begin(),
+                         known_keyframes_.begin() + static_cast<std::ptrdiff_t>(old_size),
+                         known_keyframes_.end(), byId);
+    }
+    synced_added_ = journal.size();
+    return delta;
+  }
+  synced_map_ = &map;
+  synced_instance_ = map.instanceId();
+  synced_edits_ = map.keyframeEdits();
+  synced_added_ = journal.size();
   const std::vector<KeyframeId> ids = map.keyframes();  // ascending
   std::vector<KnownKeyframe> now;
   now.reserve(ids.size());

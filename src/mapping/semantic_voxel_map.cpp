@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstddef>
@@ -114,6 +115,8 @@ SemanticVoxelMap::SemanticVoxelMap(const SemanticVoxelMapConfig& config, const L
       fusion_(config.p_correct, labels.numClasses(), config.scale_by_score),
       inv_voxel_size_(1.0 / config.voxel_size_m),
       quantum_(config.pointQuantum()) {
+  static std::atomic<std::uint64_t> next_instance{1};
+  instance_id_ = next_instance.fetch_add(1, std::memory_order_relaxed);
   if (labels.numClasses() >= kNoSlotClass) {
     throw std::invalid_argument("voxel map: label space has " +
                                 std::to_string(labels.numClasses()) +
@@ -944,6 +947,7 @@ void SemanticVoxelMap::integrate(KeyframeId id, const Isometry3& T_world_sensor,
     throw;
   }
   keyframes_.emplace(id, std::move(log));
+  keyframes_added_.push_back(id);
 }
 
 void SemanticVoxelMap::deintegrate(KeyframeId id) {
@@ -951,6 +955,7 @@ void SemanticVoxelMap::deintegrate(KeyframeId id) {
   if (it == keyframes_.end()) {
     throw std::invalid_argument("voxel map: cannot de-integrate unknown " + kfName(id));
   }
+  ++keyframe_edits_;
   deintegrateLog(it->second);
   releaseObserverSlot(it->second.observer_slot);
   keyframes_.erase(it);
@@ -968,6 +973,7 @@ void SemanticVoxelMap::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T
     if (!(keyframes_.at(id).T_world_sensor.matrix() == T.matrix())) ++changed;
   }
   if (changed == 0) return;
+  ++keyframe_edits_;  // before any move: even a failed update may have moved some and back
   // Moving a keyframe costs two passes over its points (out at the old pose, in at the new);
   // rebuilding costs one pass per keyframe of the map. A loop closure that corrects most of the
   // map (the SLAM emulator's correct every keyframe so far) is cheaper rebuilt: empty the map

@@ -262,7 +262,13 @@ class ObjectExtractor {
   // Packed voxel key -> its cluster and clustered state; blocked like the map, so the full pass
   // reads the old states and writes the new ones a block at a time.
   VoxelBlockTable<VoxelState> voxel_state_;
-  std::vector<KnownKeyframe> known_keyframes_;
+  std::vector<KnownKeyframe> known_keyframes_;  // ascending id
+  // Where known_keyframes_ last matched the map's keyframe journal (keyframesAdded(),
+  // keyframeEdits()): lets syncKeyframes() take only the new entries instead of every keyframe.
+  const SemanticVoxelMap* synced_map_ = nullptr;
+  std::uint64_t synced_instance_ = 0;
+  std::uint64_t synced_edits_ = 0;
+  std::size_t synced_added_ = 0;
   ObjectId next_id_ = 1;
   std::uint64_t step_serial_ = 0;
   std::vector<std::uint64_t> changed_voxels_;

@@ -154,6 +154,16 @@ class SemanticVoxelMap {
   std::optional<Isometry3> pose(KeyframeId id) const;
   std::vector<KeyframeId> keyframes() const;  // ascending
   std::size_t numKeyframes() const { return keyframes_.size(); }
+  // Keyframe journal, for callers that mirror the keyframe set (the object extractor) without a
+  // walk over every keyframe per step: the ids integrate() added, in the order it added them
+  // (removed ones stay listed), and a count of de-integrations and pose changes. While the count
+  // stands still, the keyframes now are those of any earlier moment, at the same poses, plus the
+  // journal's entries after it.
+  const std::vector<KeyframeId>& keyframesAdded() const { return keyframes_added_; }
+  std::uint64_t keyframeEdits() const { return keyframe_edits_; }
+  // Unique per constructed map (copies keep it): with the address, tells a journal reader that a
+  // map now at an address it knew is another map.
+  std::uint64_t instanceId() const { return instance_id_; }
   std::size_t storedPoints(KeyframeId id) const;  // 0 for unknown ids
   const IntegrationStats& lastIntegrationStats() const { return last_stats_; }
 
@@ -412,6 +422,9 @@ class SemanticVoxelMap {
   // Where the keyframe logs' buffers live (shared with their allocators).
   std::shared_ptr<HugePageArena> log_arena_ = std::make_shared<HugePageArena>();
   std::map<KeyframeId, KeyframeLog> keyframes_;
+  std::vector<KeyframeId> keyframes_added_;
+  std::uint64_t keyframe_edits_ = 0;
+  std::uint64_t instance_id_ = 0;
   mutable DirtyVoxelSet dirty_;
   // Current dirty epoch (see VoxelData::flags), in [1, kMaxEpoch]; after kMaxEpoch, clearDirty()
   // resets every voxel's epoch to 0 (one pass over the map every 32767 calls) and starts at 1.
