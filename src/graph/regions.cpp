@@ -38,6 +38,13 @@ RegionSegmenter::RegionSegmenter(const RegionConfig& config, const LabelSpace& l
       if (const auto c = labels_.classId(n)) class_kind_[static_cast<std::size_t>(*c)] = kind;
     }
   };
+  // Per class once, not a short-name string per voxel of every region update.
+  for (std::size_t c = 0; c < class_kind_.size(); ++c) {
+    const auto id = static_cast<ClassId>(c);
+    if (!labels_.validClass(id)) continue;
+    const std::string name = labels_.shortName(id);
+    if (name == "ceiling" || name == "sky") class_kind_[c] = CellKind::kOverhead;
+  }
   mark(config_.indoor_floor_classes, CellKind::kIndoor);
   mark(config_.outdoor_ground_classes, CellKind::kOutdoor);
   mark(config_.road_classes, CellKind::kRoad);
@@ -93,6 +100,11 @@ struct Cell {
   bool door = false;
   bool other = false;  // furniture or other non-ground voxels stand here
   ClassId ground = kNoClass;
+  // Ground votes while the cell has seen one ground class only (nearly every cell): the vote
+  // map below is filled only once a second class shows up.
+  bool mixed = false;
+  ClassId vote_class = kNoClass;
+  int vote_count = 0;
   std::uint16_t ground_count = 0;
   float ground_z_sum = 0.0f;
 };
@@ -150,7 +162,7 @@ RegionSegmentation RegionSegmenter::segment(const std::vector<RegionVoxel>& voxe
   }
   const auto N = static_cast<std::size_t>(W * H);
   std::vector<Cell> cells(N);
-  // Per ground class count in a cell: keep the most frequent (ties: lower id) with a small map.
+  // Per ground class count in a cell of several: keep the most frequent (ties: lower id).
   std::unordered_map<std::size_t, std::map<ClassId, int>> ground_votes;
   auto idx = [&](std::int64_t i, std::int64_t j) {
     return static_cast<std::size_t>((j - min_j) * W + (i - min_i));
@@ -169,16 +181,30 @@ RegionSegmentation RegionSegmenter::segment(const std::vector<RegionVoxel>& voxe
       case CellKind::kIndoor:
       case CellKind::kOutdoor:
       case CellKind::kRoad:
-        ++ground_votes[idx(i, j)][v.class_id];
+        if (cell.mixed) {
+          ++ground_votes[idx(i, j)][v.class_id];
+        } else if (cell.vote_count == 0 || cell.vote_class == v.class_id) {
+          cell.vote_class = v.class_id;
+          ++cell.vote_count;
+        } else {
+          cell.mixed = true;
+          auto& votes = ground_votes[idx(i, j)];
+          votes[cell.vote_class] = cell.vote_count;
+          ++votes[v.class_id];
+        }
         cell.ground_z_sum += static_cast<float>(c.z());
         ++cell.ground_count;
         break;
+      case CellKind::kOverhead:
+        break;
       case CellKind::kUnknown:
-        if (labels_.shortName(v.class_id) != "ceiling" && labels_.shortName(v.class_id) != "sky") {
-          cell.other = true;
-        }
+        if (!labels_.validClass(v.class_id)) (void)labels_.className(v.class_id);  // throws
+        cell.other = true;
         break;
     }
+  }
+  for (Cell& cell : cells) {
+    if (!cell.mixed && cell.vote_count > 0) cell.ground = cell.vote_class;
   }
   for (auto& [k, votes] : ground_votes) {
     int best = 0;

@@ -107,6 +107,31 @@ TEST(Regions, RoadCutsAreasAndConnectsAcross) { expectRoadCutsAreas(kVoxel); }
 // open to the map's edge, which left no free space and no region at all.
 TEST(Regions, VoxelsCoarserThanTheGridGiveTheSameAreas) { expectRoadCutsAreas(0.2); }
 
+// A cell whose columns hold several ground classes takes the most frequent one (ties: the lower
+// class id): a strip of stacked road and grass voxels is a road, cutting the grass in two, only
+// where road wins the cell.
+std::size_t regionsWithMixedStrip(int road_layers, int grass_layers) {
+  const auto& labels = LabelSpace::psg();
+  VoxelWorld w;
+  w.fill(labels, "grass-merged", {0, 0, -0.1}, {10, 8, 0});
+  w.fill(labels, "grass-merged", {0, 12, -0.1}, {10, 20, 0});
+  double z = 0.0;
+  for (int i = 0; i < road_layers; ++i, z -= kVoxel)
+    w.fill(labels, "road", {0, 8, z - kVoxel}, {10, 12, z});
+  for (int i = 0; i < grass_layers; ++i, z -= kVoxel)
+    w.fill(labels, "grass-merged", {0, 8, z - kVoxel}, {10, 12, z});
+  return RegionSegmenter(RegionConfig{}, labels).segment(w.voxels, kVoxel, {}).regions.size();
+}
+
+TEST(Regions, MixedGroundCellsTakeTheMostFrequentClass) {
+  const auto& labels = LabelSpace::psg();
+  ASSERT_LT(labels.requireClass("road"), labels.requireClass("grass-merged"));
+  EXPECT_EQ(regionsWithMixedStrip(1, 0), 3u);  // grass, road, grass
+  EXPECT_EQ(regionsWithMixedStrip(2, 1), 3u);
+  EXPECT_EQ(regionsWithMixedStrip(1, 2), 1u);  // grass wins: one area
+  EXPECT_EQ(regionsWithMixedStrip(2, 2), 3u);  // a tie goes to the lower id, road
+}
+
 TEST(Regions, EmptyAndBadConfig) {
   const auto& labels = LabelSpace::psg();
   EXPECT_TRUE(RegionSegmenter(RegionConfig{}, labels).segment({}, 0.05, {}).regions.empty());

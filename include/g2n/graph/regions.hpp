@@ -67,7 +67,16 @@ class RegionSegmenter {
   const RegionConfig& config() const { return config_; }
 
  private:
-  enum class CellKind : std::uint8_t { kUnknown, kIndoor, kOutdoor, kRoad, kSeparator, kDoor };
+  // kOverhead: ceiling and sky, which stand over a cell without blocking it.
+  enum class CellKind : std::uint8_t {
+    kUnknown,
+    kIndoor,
+    kOutdoor,
+    kRoad,
+    kSeparator,
+    kDoor,
+    kOverhead
+  };
   CellKind kindOf(ClassId c) const;
 
   RegionConfig config_;
