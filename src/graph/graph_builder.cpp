@@ -146,13 +146,21 @@ KeyframeRecord GraphBuilder::makeRecord(KeyframeId id, double stamp,
 }
 
 namespace {
-void addVote(std::vector<std::pair<ObjectId, std::size_t>>& votes, ObjectId id) {
+void addVote(std::vector<std::pair<ObjectId, std::size_t>>& votes, ObjectId id, std::size_t n = 1) {
   auto it = std::find_if(votes.begin(), votes.end(), [&](const auto& v) { return v.first == id; });
   if (it == votes.end()) {
-    votes.emplace_back(id, 1);
+    votes.emplace_back(id, n);
   } else {
-    ++it->second;
+    it->second += n;
   }
+}
+void removeVotes(std::vector<std::pair<ObjectId, std::size_t>>& votes, ObjectId id, std::size_t n) {
+  auto it = std::find_if(votes.begin(), votes.end(), [&](const auto& v) { return v.first == id; });
+  if (it == votes.end() || it->second < n) {
+    throw std::logic_error("GraphBuilder: vote cache lost count of object " + std::to_string(id));
+  }
+  it->second -= n;
+  if (it->second == 0) votes.erase(it);
 }
 }  // namespace
 
@@ -172,14 +180,22 @@ void GraphBuilder::syncVoxelChanges(const ObjectIndex& index) {
     for (const std::uint64_t v : *changes->voxels) {
       const auto it = voxel_keyframes_.find(v);
       if (it == voxel_keyframes_.end()) continue;
-      for (const KeyframeId k : it->second) vote_cache_.at(k).valid = false;
+      for (const KeyframeId k : it->second) {
+        VoteCache& c = vote_cache_.at(k);
+        c.valid = false;
+        if (!c.recount) c.pending.push_back(v);
+      }
     }
   }
   seen_serial_ = changes->serial;
 }
 
 void GraphBuilder::invalidateAllVotes() {
-  for (auto& [id, c] : vote_cache_) c.valid = false;
+  for (auto& [id, c] : vote_cache_) {
+    c.valid = false;
+    c.recount = true;
+    c.pending.clear();
+  }
 }
 
 const std::vector<GraphBuilder::SegmentVotes>& GraphBuilder::votesOf(const KeyframeRecord& r,
@@ -202,19 +218,46 @@ const std::vector<GraphBuilder::SegmentVotes>& GraphBuilder::votesOf(const Keyfr
     ++stats_.associations_from_cache;
     return c.votes;
   }
-  // Count again, by voxel (the same lookups objectAt() makes).
-  c.votes.resize(r.segments.size());
-  scratch_voxels_.clear();
+  if (moved || c.recount) {
+    countVotes(r, index, c, moved);
+    return c.votes;
+  }
+  // Only the logged voxels changed object: move their samples' votes.
+  std::sort(c.pending.begin(), c.pending.end());
+  c.pending.erase(std::unique(c.pending.begin(), c.pending.end()), c.pending.end());
+  for (const std::uint64_t v : c.pending) {
+    const auto at = std::lower_bound(c.voxels.begin(), c.voxels.end(), v);
+    if (at == c.voxels.end() || *at != v) {
+      throw std::logic_error("GraphBuilder: vote cache lists a voxel the keyframe lacks");
+    }
+    const auto i = static_cast<std::size_t>(at - c.voxels.begin());
+    const ObjectId now = index.objectOfVoxel(v).value_or(kNoOwner);
+    if (now == c.owner[i]) continue;
+    for (std::uint32_t e = c.seg_start[i]; e < c.seg_start[i + 1]; ++e) {
+      const auto [segment, n] = c.seg_samples[e];
+      if (c.owner[i] != kNoOwner) removeVotes(c.votes[segment], c.owner[i], n);
+      if (now != kNoOwner) addVote(c.votes[segment], now, n);
+    }
+    c.owner[i] = now;
+  }
+  c.pending.clear();
+  c.valid = true;
+  return c.votes;
+}
+
+void GraphBuilder::countVotes(const KeyframeRecord& r, const ObjectIndex& index, VoteCache& c,
+                              bool moved) {
+  // Every sample's voxel (the same lookups objectAt() makes), grouped by voxel and segment.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>>& hits = scratch_hits_;
+  hits.clear();
   for (std::size_t i = 0; i < r.segments.size(); ++i) {
-    auto& votes = c.votes[i];
-    votes.clear();
     for (const auto& q : r.segments[i].samples_S) {
       const auto voxel = index.voxelAt(r.T_world_sensor * q.cast<double>());
       if (!voxel) continue;  // can never hold an object
-      if (moved) scratch_voxels_.push_back(*voxel);
-      if (const auto id = index.objectOfVoxel(*voxel)) addVote(votes, *id);
+      hits.emplace_back(*voxel, static_cast<std::uint32_t>(i));
     }
   }
+  std::sort(hits.begin(), hits.end());
   if (moved) {
     // The samples sit in other voxels now: list the keyframe under those.
     for (const std::uint64_t v : c.voxels) {
@@ -222,16 +265,38 @@ const std::vector<GraphBuilder::SegmentVotes>& GraphBuilder::votesOf(const Keyfr
       ks.erase(std::find(ks.begin(), ks.end(), r.id));
       if (ks.empty()) voxel_keyframes_.erase(v);
     }
-    std::sort(scratch_voxels_.begin(), scratch_voxels_.end());
-    scratch_voxels_.erase(std::unique(scratch_voxels_.begin(), scratch_voxels_.end()),
-                          scratch_voxels_.end());
-    c.voxels.assign(scratch_voxels_.begin(), scratch_voxels_.end());
+  }
+  c.voxels.clear();
+  c.owner.clear();
+  c.seg_start.assign(1, 0);
+  c.seg_samples.clear();
+  c.votes.assign(r.segments.size(), {});
+  for (std::size_t h0 = 0; h0 < hits.size();) {
+    const std::uint64_t v = hits[h0].first;
+    const ObjectId owner = index.objectOfVoxel(v).value_or(kNoOwner);
+    std::size_t h1 = h0;
+    while (h1 < hits.size() && hits[h1].first == v) {
+      const std::uint32_t segment = hits[h1].second;
+      std::size_t h2 = h1;
+      while (h2 < hits.size() && hits[h2] == hits[h1]) ++h2;
+      const auto n = static_cast<std::uint32_t>(h2 - h1);
+      c.seg_samples.emplace_back(segment, n);
+      if (owner != kNoOwner) addVote(c.votes[segment], owner, n);
+      h1 = h2;
+    }
+    c.voxels.push_back(v);
+    c.owner.push_back(owner);
+    c.seg_start.push_back(static_cast<std::uint32_t>(c.seg_samples.size()));
+    h0 = h1;
+  }
+  if (moved) {
     for (const std::uint64_t v : c.voxels) voxel_keyframes_[v].push_back(r.id);
     c.T_world_sensor = r.T_world_sensor;
     c.registered = true;
   }
+  c.pending.clear();
+  c.recount = false;
   c.valid = true;
-  return c.votes;
 }
 
 void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {

@@ -5,6 +5,8 @@
 
 #include <map>
 #include <optional>
+#include <random>
+#include <set>
 #include <vector>
 
 #include "g2n/graph/graph_builder.hpp"
@@ -133,6 +135,111 @@ TEST(GraphBuilderVoteCache, UnchangedVoxelsReuseTheVotes) {
   b.addKeyframe(singleSegmentRecord(b, 2, chair, {Vec3(9, 9, 9)}), index, {}, {1}, {});
   EXPECT_EQ(b.stats().associations_from_cache, before + 1);
   EXPECT_EQ(b.keyframes().at(1).segments.at(0).object, std::optional<ObjectId>(1));
+}
+
+// The same objects without the change log: every association counts every sample.
+class PlainView final : public ObjectIndex {
+ public:
+  explicit PlainView(const ObjectIndex& index) : index_(index) {}
+  const std::map<ObjectId, Object3D>& objects() const override { return index_.objects(); }
+  std::optional<ObjectId> objectAt(const Vec3& p_W) const override { return index_.objectAt(p_W); }
+
+ private:
+  const ObjectIndex& index_;
+};
+
+// Random owner changes of a few voxels per step (logged), new keyframes of three segments
+// sharing voxels, and keyframes moved by whole voxels: the builder that moves cached votes per
+// changed voxel associates every segment as the one that counts every sample each time.
+TEST(GraphBuilderVoteCache, MovedVotesEqualRecountsUnderRandomChanges) {
+  const auto& labels = LabelSpace::psg();
+  const ClassId chair = labels.requireClass("chair");
+  const ClassId table = labels.requireClass("dining table");
+  const std::map<ObjectId, ClassId> class_of{{1, chair}, {2, chair}, {3, table}, {4, chair}};
+  GraphBuilderConfig cfg;
+  cfg.min_views = 1;
+  cfg.min_overlap_points = 2;
+  GraphBuilder tracked(cfg, labels), plain(cfg, labels);
+  TrackingIndex index;
+  const PlainView plain_index(index);
+  std::mt19937 rng(5);
+  const auto grid = test::voxelBlock({0, 0, 0}, 6, 6, 3);
+  std::map<VoxelKey, ObjectId> owner;  // 0: none
+  for (const auto& k : grid) owner[k] = 1 + static_cast<ObjectId>(k.x / 2 + (k.y >= 3 ? 1 : 0));
+  for (auto& [k, o] : owner) o = std::min<ObjectId>(o, 4);
+  // Each object keeps one voxel, so none disappears.
+  const std::map<ObjectId, VoxelKey> anchor{
+      {1, {0, 0, 0}}, {2, {2, 0, 0}}, {3, {4, 0, 0}}, {4, {4, 4, 0}}};
+  std::map<ObjectId, std::size_t> size_before;
+  auto publish = [&](const std::vector<VoxelKey>& changed) {
+    std::map<ObjectId, std::vector<VoxelKey>> voxels;
+    for (const auto& [k, o] : owner) {
+      if (o == 0) {
+        index.forget(k);
+      } else {
+        voxels[o].push_back(k);
+      }
+    }
+    for (const auto& [o, v] : voxels) index.set(test::objectOfVoxels(o, class_of.at(o), v));
+    index.step(changed);
+    std::vector<ObjectId> updated;
+    for (const auto& [o, v] : voxels) {
+      if (size_before[o] != v.size()) updated.push_back(o);
+      size_before[o] = v.size();
+    }
+    return updated;
+  };
+  auto centre = [](const VoxelKey& k) {
+    return (Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * test::kTestVoxel;
+  };
+  std::map<KeyframeId, Isometry3> poses;
+  publish({});
+  for (KeyframeId id = 1; id <= 40; ++id) {
+    std::vector<VoxelKey> changed;
+    for (int i = 0; i < 6; ++i) {
+      const VoxelKey k = grid[rng() % grid.size()];
+      if (k == anchor.at(1) || k == anchor.at(2) || k == anchor.at(3) || k == anchor.at(4))
+        continue;
+      owner[k] = rng() % 5;
+      changed.push_back(k);
+    }
+    const std::vector<ObjectId> updated = publish(changed);
+    // A keyframe of three segments (chair, chair, table) over random voxels, at a pose shifted
+    // by whole voxels.
+    Isometry3 T = Isometry3::Identity();
+    T.translation() = Vec3(static_cast<double>(rng() % 3), 0, 0) * test::kTestVoxel;
+    PanopticGraph2D psg;
+    psg.segments = {Segment{1, chair, 0.9f, true}, Segment{2, chair, 0.9f, true},
+                    Segment{3, table, 0.9f, true}};
+    LabeledCloud cloud;
+    for (int s = 0; s < 3; ++s) {
+      for (int n = 0; n < 24; ++n) {
+        const Vec3 p_W = centre(grid[rng() % grid.size()]) - T.translation();
+        cloud.points.push_back({p_W.cast<float>(), static_cast<SegmentId>(s + 1),
+                                psg.segments[static_cast<std::size_t>(s)].class_id, 0.9f});
+      }
+    }
+    const auto record = tracked.makeRecord(id, 0.1 * static_cast<double>(id), T, cloud, psg);
+    tracked.addKeyframe(record, index, {}, updated, {});
+    plain.addKeyframe(record, plain_index, {}, updated, {});
+    poses[id] = T;
+    if (id % 5 == 0) {
+      // Move an earlier keyframe one voxel along y.
+      const KeyframeId k = 1 + rng() % id;
+      poses[k].translation().y() += test::kTestVoxel;
+      tracked.applyPoseUpdates({{k, poses[k]}}, index, {}, {}, {});
+      plain.applyPoseUpdates({{k, poses[k]}}, plain_index, {}, {}, {});
+    }
+    SCOPED_TRACE("keyframe " + std::to_string(id));
+    for (const auto& [k, r] : plain.keyframes()) {
+      const KeyframeRecord& t = tracked.keyframes().at(k);
+      ASSERT_EQ(t.visible, r.visible) << "keyframe " << k;
+      for (std::size_t i = 0; i < r.segments.size(); ++i)
+        EXPECT_EQ(t.segments[i].object, r.segments[i].object) << "keyframe " << k << " seg " << i;
+    }
+  }
+  // The test is only as good as the work it makes: re-associations from moved votes happened.
+  EXPECT_GT(tracked.stats().reassociated_keyframes, 40u);
 }
 
 }  // namespace

@@ -253,16 +253,28 @@ class GraphBuilder {
     bool erase(KeyframeId k);                       // false: not listed
   };
 
-  // Per segment: (object, samples in it), objects in first-seen order.
+  // Per segment: (object, samples in it), objects in no particular order (association takes the
+  // largest count, ties to the lower id).
   using SegmentVotes = std::vector<std::pair<ObjectId, std::size_t>>;
   // What association counted for a keyframe, kept while it stays true (tracking indexes only).
+  // Each voxel's samples are kept per segment with the object the voxel had when counted, so a
+  // logged change of a few voxels moves their samples' votes instead of counting every sample
+  // again (a shrinking object sends all its viewing keyframes back to association).
   struct VoteCache {
     Isometry3 T_world_sensor = Isometry3::Identity();  // the pose the voxels were taken at
-    std::vector<std::uint64_t> voxels;  // its samples' voxels, unique, listed in voxel_keyframes_
-    std::vector<SegmentVotes> votes;    // per segment
-    bool registered = false;            // voxels are listed in voxel_keyframes_
-    bool valid = false;                 // no voxel of `voxels` changed object since counted
+    std::vector<std::uint64_t> voxels;                 // its samples' voxels, ascending, listed in
+                                                       // voxel_keyframes_
+    std::vector<ObjectId> owner;           // per voxel: its object when counted (kNoOwner: none)
+    std::vector<std::uint32_t> seg_start;  // per voxel: its range in seg_samples (CSR)
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> seg_samples;  // (segment, samples)
+    std::vector<SegmentVotes> votes;                                   // per segment
+    std::vector<std::uint64_t> pending;  // logged changes of its voxels since counted
+    bool registered = false;             // voxels are listed in voxel_keyframes_
+    bool valid = false;                  // no voxel of `voxels` changed object since counted
+    bool recount = true;                 // a change may have been missed: count every sample again
   };
+  static constexpr ObjectId kNoOwner = ~ObjectId{0};
+  void countVotes(const KeyframeRecord& r, const ObjectIndex& index, VoteCache& c, bool moved);
 
   void associate(KeyframeRecord& r, const ObjectIndex& index);
   // The votes of r's segments: from the cache when still valid, else counted (and cached).
@@ -327,7 +339,7 @@ class GraphBuilder {
   std::unordered_map<KeyframeId, VoteCache> vote_cache_;
   std::unordered_map<std::uint64_t, std::vector<KeyframeId>> voxel_keyframes_;
   std::vector<SegmentVotes> scratch_votes_;
-  std::vector<std::uint64_t> scratch_voxels_;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> scratch_hits_;  // (voxel, segment)
   RegionSegmentation last_regions_;
   bool have_regions_ = false;
   SceneGraph graph_;
