@@ -14,38 +14,77 @@ namespace {
 
 constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
 
-// The component's links as adjacency lists (CSR): voxels within tolerance (all of one class).
-void buildAdjacency(const std::vector<std::uint64_t>& keys, int tol,
-                    std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& adj) {
-  FlatKeyMap<std::uint32_t> index;
-  index.reserve(keys.size());
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    *index.findOrInsert(keys[i]).first = static_cast<std::uint32_t>(i);
-  }
-  start.assign(keys.size() + 1, 0);
-  adj.clear();
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    const VoxelKey c = PackedVoxelKey::unpack(keys[i]);
-    for (int dx = -tol; dx <= tol; ++dx) {
-      for (int dy = -tol; dy <= tol; ++dy) {
-        for (int dz = -tol; dz <= tol; ++dz) {
-          if (dx == 0 && dy == 0 && dz == 0) continue;
-          const VoxelKey n{c.x + dx, c.y + dy, c.z + dz};
-          if (!PackedVoxelKey::representable(n)) continue;
-          if (const std::uint32_t* j = index.find(PackedVoxelKey::pack(n))) adj.push_back(*j);
-        }
-      }
-    }
-    start[i + 1] = static_cast<std::uint32_t>(adj.size());
-  }
-}
-
 struct Candidate {
   std::size_t witness;
   std::size_t smaller;  // samples of the pair's smaller segment inside the part
 };
 
 }  // namespace
+
+void splitAdjacency(const std::vector<std::uint64_t>& keys, int tol,
+                    std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& adj) {
+  // The keys are sorted, so each (x, y) row is a run and the rows within tolerance of a row are
+  // found by cursors that only move forward (no hash probes: 26 random probes per voxel were
+  // most of the split's cost on large objects). Offsets in (dx, dy) order and z ascending within
+  // a row give each list in ascending key order, i.e. ascending index.
+  const std::size_t n = keys.size();
+  start.assign(n + 1, 0);
+  adj.clear();
+  if (n == 0) return;
+  constexpr std::uint64_t kAxis = (1ULL << 21) - 1;
+  struct Row {
+    std::uint64_t xy;  // key >> 21
+    std::uint32_t begin, end;
+  };
+  std::vector<Row> rows;
+  for (std::size_t i = 0; i < n;) {
+    const std::uint64_t xy = keys[i] >> 21;
+    std::size_t j = i + 1;
+    while (j < n && (keys[j] >> 21) == xy) ++j;
+    rows.push_back(Row{xy, static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+    i = j;
+  }
+  const int side = 2 * tol + 1;
+  std::vector<std::size_t> cursor(static_cast<std::size_t>(side * side), 0);
+  std::vector<const Row*> near(cursor.size());
+  std::vector<std::uint32_t> lo(cursor.size());
+  adj.reserve(n * 8);
+  for (const Row& row : rows) {
+    const std::int64_t x = static_cast<std::int64_t>(row.xy >> 21);
+    const std::int64_t y = static_cast<std::int64_t>(row.xy & kAxis);
+    std::size_t num_near = 0;
+    for (int dx = -tol; dx <= tol; ++dx) {
+      for (int dy = -tol; dy <= tol; ++dy) {
+        const std::size_t o = static_cast<std::size_t>((dx + tol) * side + (dy + tol));
+        const std::int64_t nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx > static_cast<std::int64_t>(kAxis) ||
+            ny > static_cast<std::int64_t>(kAxis))
+          continue;
+        const std::uint64_t want =
+            (static_cast<std::uint64_t>(nx) << 21) | static_cast<std::uint64_t>(ny);
+        std::size_t& c = cursor[o];
+        while (c < rows.size() && rows[c].xy < want) ++c;
+        if (c >= rows.size() || rows[c].xy != want) continue;
+        near[num_near] = &rows[c];
+        lo[num_near] = rows[c].begin;
+        ++num_near;
+      }
+    }
+    for (std::uint32_t i = row.begin; i < row.end; ++i) {
+      const std::int64_t z = static_cast<std::int64_t>(keys[i] & kAxis);
+      for (std::size_t r = 0; r < num_near; ++r) {
+        const Row& nr = *near[r];
+        std::uint32_t& l = lo[r];
+        while (l < nr.end && static_cast<std::int64_t>(keys[l] & kAxis) < z - tol) ++l;
+        for (std::uint32_t j = l; j < nr.end; ++j) {
+          if (static_cast<std::int64_t>(keys[j] & kAxis) > z + tol) break;
+          if (j != i) adj.push_back(j);
+        }
+      }
+      start[i + 1] = static_cast<std::uint32_t>(adj.size());
+    }
+  }
+}
 
 bool samplesApart(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b,
                   int gap_voxels) {
@@ -106,7 +145,7 @@ std::size_t splitComponent(const std::vector<std::uint64_t>& keys,
       return x.witness < y.witness;
     });
     if (!adjacency_built) {
-      buildAdjacency(keys, rule.tolerance_voxels, start, adj);
+      splitAdjacency(keys, rule.tolerance_voxels, start, adj);
       adjacency_built = true;
     }
     const std::size_t attempts = std::min(candidates.size(), rule.max_attempts);

@@ -45,6 +45,11 @@ std::size_t splitComponent(const std::vector<std::uint64_t>& keys,
                            const std::vector<SplitWitness>& witnesses, const SegmentSplitRule& rule,
                            std::vector<std::uint32_t>& part);
 
+// The growth's links (CSR): for each voxel of `keys` (packed, ascending, unique), the indices of
+// the other voxels within Chebyshev distance tol, ascending, in adj[start[i], start[i + 1]).
+void splitAdjacency(const std::vector<std::uint64_t>& keys, int tol,
+                    std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& adj);
+
 // Whether two sample sets (packed keys, any order) are more than gap_voxels apart (Chebyshev).
 bool samplesApart(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b,
                   int gap_voxels);
