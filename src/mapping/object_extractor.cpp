@@ -1338,7 +1338,11 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
         addHits(head, static_cast<std::size_t>(it - vox.begin()));
     });
   } else {
+    // One probe per voxel into a table of every sample of the run: prefetched ahead (each probe
+    // was a cache miss on a long tour).
+    constexpr std::size_t kAhead = 16;
     for (std::size_t i = 0; i < n; ++i) {
+      if (i + kAhead < n) sample_head_.prefetch(vox[i + kAhead].key);
       if (const std::uint32_t* head = sample_head_.find(vox[i].key)) addHits(*head, i);
     }
   }
@@ -1355,10 +1359,22 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
   const SegmentSplitRule rule = splitRule();
   std::vector<std::vector<std::uint32_t>> part_of_comp(num_comp);  // empty: not cut
   std::vector<std::uint32_t> part;
-  std::vector<std::uint64_t> keys;
   std::vector<SplitWitness> witnesses;
-  std::vector<std::uint32_t> members;
-  std::map<std::uint32_t, std::vector<std::uint32_t>> seg_samples;
+  // The hits of one keyframe in a component come sorted by segment: one run per segment.
+  struct SegmentRun {
+    std::uint32_t segment;
+    std::size_t begin, end;  // into hits
+  };
+  std::vector<SegmentRun> runs;
+  auto samplesOf = [&](const SegmentRun& r) {
+    std::vector<std::uint32_t> out;
+    out.reserve(r.end - r.begin);
+    for (std::size_t h = r.begin; h < r.end; ++h) out.push_back(local[hits[h].voxel]);
+    return out;
+  };
+  // Components to cut, with their witnesses (one pass over vox gathers all their keys below).
+  std::vector<std::uint32_t> split_comps;
+  std::vector<std::vector<SplitWitness>> split_witnesses;
   for (std::size_t h0 = 0; h0 < hits.size();) {
     const std::uint32_t c = hits[h0].comp;
     std::size_t h1 = h0;
@@ -1367,31 +1383,53 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
     for (std::size_t k0 = h0; k0 < h1;) {
       const KeyframeId kf = hits[k0].keyframe;
       std::size_t k1 = k0;
-      seg_samples.clear();
+      runs.clear();
       while (k1 < h1 && hits[k1].keyframe == kf) {
-        seg_samples[hits[k1].segment].push_back(local[hits[k1].voxel]);
-        ++k1;
+        if (runs.empty() || runs.back().segment != hits[k1].segment) {
+          runs.push_back(SegmentRun{hits[k1].segment, k1, k1});
+        }
+        runs.back().end = ++k1;
       }
+      auto find = [&](std::uint32_t segment) -> const SegmentRun* {
+        const auto it =
+            std::lower_bound(runs.begin(), runs.end(), segment,
+                             [](const SegmentRun& r, std::uint32_t s) { return r.segment < s; });
+        return it != runs.end() && it->segment == segment ? &*it : nullptr;
+      };
       const KeyframeWitnesses& w = witnesses_.at(kf);
       for (const auto& [a, b] : w.pairs) {
-        const auto ia = seg_samples.find(a);
-        const auto ib = seg_samples.find(b);
-        if (ia == seg_samples.end() || ib == seg_samples.end()) continue;
-        if (ia->second.size() < rule.min_samples || ib->second.size() < rule.min_samples) continue;
-        witnesses.push_back(SplitWitness{kf, ia->second, ib->second});
+        const SegmentRun* ra = find(a);
+        const SegmentRun* rb = find(b);
+        if (ra == nullptr || rb == nullptr) continue;
+        if (ra->end - ra->begin < rule.min_samples || rb->end - rb->begin < rule.min_samples)
+          continue;
+        witnesses.push_back(SplitWitness{kf, samplesOf(*ra), samplesOf(*rb)});
       }
       k0 = k1;
     }
     h0 = h1;
     if (witnesses.size() < rule.min_support) continue;
-    keys.clear();
-    members.clear();
+    split_comps.push_back(c);
+    split_witnesses.push_back(std::move(witnesses));
+    witnesses = {};
+  }
+  if (!split_comps.empty()) {
+    // The keys of each component to cut, in key order, from one pass over vox (a pass per
+    // component was O(n) each).
+    std::vector<std::uint32_t> slot(num_comp, kNone);
+    std::vector<std::vector<std::uint64_t>> comp_keys(split_comps.size());
+    for (std::size_t t = 0; t < split_comps.size(); ++t) {
+      slot[split_comps[t]] = static_cast<std::uint32_t>(t);
+      comp_keys[t].reserve(comp_size[split_comps[t]]);
+    }
     for (std::size_t i = 0; i < n; ++i) {
-      if (comp_[i] == c) {
-        keys.push_back(vox[i].key);
+      if (slot[comp_[i]] != kNone) comp_keys[slot[comp_[i]]].push_back(vox[i].key);
+    }
+    for (std::size_t t = 0; t < split_comps.size(); ++t) {
+      if (splitComponent(comp_keys[t], split_witnesses[t], rule, part) > 1) {
+        part_of_comp[split_comps[t]] = part;
       }
     }
-    if (splitComponent(keys, witnesses, rule, part) > 1) part_of_comp[c] = part;
   }
   // Renumber: components (and parts) in order of their first voxel.
   std::vector<std::uint32_t> renumber(num_comp, kNone);
