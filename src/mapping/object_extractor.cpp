@@ -726,11 +726,19 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // walk over every edge of the map: that walk grew with the map.
   resetScratch(cut_candidates_, 64);
   if (config_.split_instances && map.numSplitEdges() > 0) {
+    // The edges met here are kept: they are all the edges of the dirty candidates, which the
+    // second walk below then need not look up in the map again (a hash probe per edge).
+    struct Edge {
+      VoxelKey a, b;
+      std::uint32_t count;
+    };
+    std::vector<Edge> dirty_edges;
     for (const DirtyRecord& r : dirty_) {
       map.forEachSplitEdgeOf(PackedVoxelKey::unpack(r.rec.key),
-                             [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t) {
+                             [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
                                cut_candidates_.findOrInsert(PackedVoxelKey::pack(a));
                                cut_candidates_.findOrInsert(PackedVoxelKey::pack(b));
+                               dirty_edges.push_back(Edge{a, b, count});
                              });
     }
     if (!cut_candidates_.empty()) {
@@ -763,9 +771,13 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
         if (ca) *ca = 1;
         if (cb) *cb = 1;
       };
+      // (The flags are ORs over edges, so the order of the edges and repeats do not matter.)
       std::vector<std::uint64_t> candidates;
       candidates.reserve(cut_candidates_.size());
-      cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t) { candidates.push_back(k); });
+      cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t) {
+        if (dirty_index_.find(k) == nullptr) candidates.push_back(k);
+      });
+      for (const Edge& e : dirty_edges) edge(e.a, e.b, e.count);
       for (const std::uint64_t k : candidates)
         map.forEachSplitEdgeOf(PackedVoxelKey::unpack(k), edge);
     }
@@ -844,15 +856,44 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
       region_.findOrInsert(seeds[i].key);
       if (seed_takes_part[i]) vox.push_back(seeds[i]);
     }
+    // The states of the old clusters' voxels through a small direct-mapped cache of state blocks:
+    // a cluster's voxels come in key order, so each block is met once per (x, y) column of it -
+    // up to 16 times - and one table probe per block replaces one per voxel. The table does not
+    // change during this gather, so the cached runs stay valid. The cache also lets the state of
+    // a voxel some iterations ahead be prefetched (re-clustered large objects: a miss each).
+    struct StateBlock {
+      std::uint64_t key = ~0ULL;
+      std::uint64_t mask = 0;
+      const VoxelState* run = nullptr;
+    };
+    constexpr std::size_t kCacheBits = 8;
+    std::vector<StateBlock> block_cache(std::size_t{1} << kCacheBits);
+    using StateTable = VoxelBlockTable<VoxelState>;
+    auto stateOf = [&](std::uint64_t k) -> const VoxelState* {
+      const std::uint64_t block = StateTable::blockOf(k);
+      StateBlock& b = block_cache[PackedVoxelKey::hash(block) >> (64 - kCacheBits)];
+      if (b.key != block) {
+        b.key = block;
+        b.run = voxel_state_.findBlock(block, b.mask);
+      }
+      const unsigned local = StateTable::localOf(k);
+      if (((b.mask >> local) & 1) == 0) return nullptr;
+      return b.run + rankBelow(b.mask, local);
+    };
+    constexpr std::size_t kStateAhead = 8;
     for (const ObjectId id : old_ids) {
       const std::vector<VoxelKey>& keys =
           (id & kFragmentBit) ? fragments_.at(id).voxels : objects_.at(id).voxels;
-      for (const VoxelKey& vk : keys) {
-        const std::uint64_t k = PackedVoxelKey::pack(vk);
+      for (std::size_t j = 0; j < keys.size(); ++j) {
+        if (j + kStateAhead < keys.size()) {
+          if (const VoxelState* ahead = stateOf(PackedVoxelKey::pack(keys[j + kStateAhead])))
+            __builtin_prefetch(ahead);
+        }
+        const std::uint64_t k = PackedVoxelKey::pack(keys[j]);
         // Every voxel of a cluster has a state; seeds and dirty voxels carry this step's mark
         // (step 1, step 3), so an unmarked one is neither and needs no probe of region_ and
         // dirty_index_ (hash tables the size of the dirty set: a cache miss each).
-        const VoxelState* st = voxel_state_.find(k);
+        const VoxelState* st = stateOf(k);
         if (st == nullptr || st->mark == mark) {
           if (region_.find(k) != nullptr) continue;  // a seed, in already (or gone)
           if (const std::uint32_t* di = dirty_index_.find(k)) {
