@@ -112,6 +112,39 @@ inline unsigned rankBelow(std::uint64_t mask, unsigned local) {
   return bitCount(mask & ((1ULL << local) - 1));
 }
 
+// Lookups of many voxels in key order through a small direct-mapped cache of blocks: voxels in
+// key order meet each 4x4x4 block once per (x, y) column of it (up to 16 times), so one table
+// probe per block replaces one per voxel. Valid only while the table's layout does not change
+// (no insertion or erasure between lookups); values may be written through the pointers.
+template <typename V>
+class BlockCache {
+ public:
+  explicit BlockCache(VoxelBlockTable<V>& table)
+      : table_(&table), slots_(std::size_t{1} << kBits) {}
+  V* find(std::uint64_t packed) {
+    const std::uint64_t block = VoxelBlockTable<V>::blockOf(packed);
+    Slot& s = slots_[PackedVoxelKey::hash(block) >> (64 - kBits)];
+    if (s.key != block) {
+      s.key = block;
+      // (findBlock is const; the table itself is not.)
+      s.run = const_cast<V*>(table_->findBlock(block, s.mask));
+    }
+    const unsigned local = VoxelBlockTable<V>::localOf(packed);
+    if (((s.mask >> local) & 1) == 0) return nullptr;
+    return s.run + rankBelow(s.mask, local);
+  }
+
+ private:
+  static constexpr int kBits = 8;
+  struct Slot {
+    std::uint64_t key = ~0ULL;  // never a block key (those have the local bits clear)
+    std::uint64_t mask = 0;
+    V* run = nullptr;
+  };
+  VoxelBlockTable<V>* table_;
+  std::vector<Slot> slots_;
+};
+
 // Connected components over voxels sorted by key: the component index per voxel in `comp`;
 // components are numbered in order of their first (smallest) voxel. Returns their number.
 template <typename R>
@@ -856,30 +889,11 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
       region_.findOrInsert(seeds[i].key);
       if (seed_takes_part[i]) vox.push_back(seeds[i]);
     }
-    // The states of the old clusters' voxels through a small direct-mapped cache of state blocks:
-    // a cluster's voxels come in key order, so each block is met once per (x, y) column of it -
-    // up to 16 times - and one table probe per block replaces one per voxel. The table does not
-    // change during this gather, so the cached runs stay valid. The cache also lets the state of
-    // a voxel some iterations ahead be prefetched (re-clustered large objects: a miss each).
-    struct StateBlock {
-      std::uint64_t key = ~0ULL;
-      std::uint64_t mask = 0;
-      const VoxelState* run = nullptr;
-    };
-    constexpr std::size_t kCacheBits = 8;
-    std::vector<StateBlock> block_cache(std::size_t{1} << kCacheBits);
-    using StateTable = VoxelBlockTable<VoxelState>;
-    auto stateOf = [&](std::uint64_t k) -> const VoxelState* {
-      const std::uint64_t block = StateTable::blockOf(k);
-      StateBlock& b = block_cache[PackedVoxelKey::hash(block) >> (64 - kCacheBits)];
-      if (b.key != block) {
-        b.key = block;
-        b.run = voxel_state_.findBlock(block, b.mask);
-      }
-      const unsigned local = StateTable::localOf(k);
-      if (((b.mask >> local) & 1) == 0) return nullptr;
-      return b.run + rankBelow(b.mask, local);
-    };
+    // The states of the old clusters' voxels through a block cache (the table does not change
+    // during this gather), which also lets the state of a voxel some iterations ahead be
+    // prefetched (re-clustered large objects: a cache miss each).
+    BlockCache<VoxelState> states(voxel_state_);
+    auto stateOf = [&](std::uint64_t k) -> const VoxelState* { return states.find(k); };
     constexpr std::size_t kStateAhead = 8;
     for (const ObjectId id : old_ids) {
       const std::vector<VoxelKey>& keys =
@@ -1163,11 +1177,22 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   } else {
     // In place: most of vox had a state already (erasing the old clusters' states and inserting
     // them again moved every run twice). Then the voxels of the old clusters not in vox go.
-    constexpr std::size_t kAhead = 32;
+    // Those that have one are written through a block cache first (vox is in key order; no
+    // insertion moves a run meanwhile), then the rest inserted.
+    constexpr std::size_t kAhead = 8;
+    BlockCache<VoxelState> states(voxel_state_);
+    std::vector<std::uint32_t> missing;
     for (std::size_t i = 0; i < n; ++i) {
-      if (i + kAhead < n) voxel_state_.prefetch(vox[i + kAhead].key);
-      *voxel_state_.findOrInsert(vox[i].key).first = stateOf(i);
+      if (i + kAhead < n) {
+        if (VoxelState* ahead = states.find(vox[i + kAhead].key)) __builtin_prefetch(ahead, 1);
+      }
+      if (VoxelState* st = states.find(vox[i].key)) {
+        *st = stateOf(i);
+      } else {
+        missing.push_back(static_cast<std::uint32_t>(i));
+      }
     }
+    for (const std::uint32_t i : missing) *voxel_state_.findOrInsert(vox[i].key).first = stateOf(i);
     for (const std::uint64_t k : left) voxel_state_.erase(k);
   }
 
