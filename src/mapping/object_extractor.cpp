@@ -757,6 +757,8 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // change their flag. Their new flag is the OR over all their edges.
   // The edges are found from their ends (the map indexes the voxels that end an edge), not by a
   // walk over every edge of the map: that walk grew with the map.
+  // cut_candidates_ values: bit 0 the new flag, kDirtyEnd a candidate that is dirty itself.
+  constexpr std::uint8_t kDirtyEnd = 2;
   resetScratch(cut_candidates_, 64);
   if (config_.split_instances && map.numSplitEdges() > 0) {
     // The edges met here are kept: they are all the edges of the dirty candidates, which the
@@ -767,12 +769,14 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
     };
     std::vector<Edge> dirty_edges;
     for (const DirtyRecord& r : dirty_) {
+      const std::size_t before = dirty_edges.size();
       map.forEachSplitEdgeOf(PackedVoxelKey::unpack(r.rec.key),
                              [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
                                cut_candidates_.findOrInsert(PackedVoxelKey::pack(a));
                                cut_candidates_.findOrInsert(PackedVoxelKey::pack(b));
                                dirty_edges.push_back(Edge{a, b, count});
                              });
+      if (dirty_edges.size() != before) *cut_candidates_.find(r.rec.key) |= kDirtyEnd;
     }
     if (!cut_candidates_.empty()) {
       // Class and keyframe count of a voxel now; false when it takes no part.
@@ -801,14 +805,14 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
         std::uint32_t kf_a = 0, kf_b = 0;
         if (!current(pa, cls_a, kf_a) || !current(pb, cls_b, kf_b) || cls_a != cls_b) return;
         if (static_cast<double>(count) < config_.split_fraction * std::min(kf_a, kf_b)) return;
-        if (ca) *ca = 1;
-        if (cb) *cb = 1;
+        if (ca) *ca |= 1;
+        if (cb) *cb |= 1;
       };
       // (The flags are ORs over edges, so the order of the edges and repeats do not matter.)
       std::vector<std::uint64_t> candidates;
       candidates.reserve(cut_candidates_.size());
-      cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t) {
-        if (dirty_index_.find(k) == nullptr) candidates.push_back(k);
+      cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t c) {
+        if (!(c & kDirtyEnd)) candidates.push_back(k);
       });
       for (const Edge& e : dirty_edges) edge(e.a, e.b, e.count);
       for (const std::uint64_t k : candidates)
@@ -816,7 +820,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
     }
   }
   auto newCut = [&](std::uint64_t k, bool is_dirty, std::uint8_t cached) -> std::uint8_t {
-    if (const std::uint8_t* c = cut_candidates_.find(k)) return *c;
+    if (const std::uint8_t* c = cut_candidates_.find(k)) return *c & 1;
     return is_dirty ? 0 : cached;
   };
 
@@ -840,8 +844,11 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   for (std::size_t i = 0; i < dirty_.size(); ++i) {
     if (is_seed[i]) seed_takes_part.push_back(dirty_[i].takes_part ? 1 : 0);
   }
-  cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t cut) {
-    if (dirty_index_.find(k) != nullptr) return;
+  // (A candidate is dirty exactly when it has kDirtyEnd: a dirty voxel is a candidate only as
+  // an end of one of its own edges.)
+  cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t value) {
+    if (value & kDirtyEnd) return;
+    const std::uint8_t cut = value & 1;
     VoxelState* st = voxel_state_.find(k);
     if (st == nullptr || st->cut == cut) return;
     st->mark = mark;  // a seed
