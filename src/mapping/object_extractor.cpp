@@ -722,6 +722,10 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // cluster before cannot change any link (most dirty floor and wall voxels): dropped.
   resetScratch(dirty_index_, dirty.size());
   dirty_.clear();
+  // Each dirty record's state (nullptr: none), for step 3: the state table does not change
+  // structurally before step 4, so the pointers stay valid and step 3 needs no second probe.
+  std::vector<VoxelState*> dirty_state;
+  dirty_state.reserve(dirty.size());
   const std::vector<VoxelKey>& dirty_keys = dirty.keys();
   // Two-stage prefetch, as the map's applyAggregate: a key's block headers 16 ahead, then (the
   // headers cached by now) its records 8 ahead. Prefetching the headers alone left a cache miss
@@ -750,6 +754,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
     r.rec.grew = (r.takes_part && st && r.rec.keyframes > st->keyframes) ? 1 : 0;
     *dirty_index_.findOrInsert(k).first = static_cast<std::uint32_t>(dirty_.size());
     dirty_.push_back(r);
+    dirty_state.push_back(st);
   }
 
   // 2. Cut flags. An edge's state depends on its split count and on both ends (class, keyframe
@@ -829,7 +834,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   std::vector<std::uint8_t> is_seed(dirty_.size(), 0);
   for (std::size_t i = 0; i < dirty_.size(); ++i) {
     DirtyRecord& r = dirty_[i];
-    const VoxelState* st = voxel_state_.find(r.rec.key);
+    const VoxelState* st = dirty_state[i];
     if (r.takes_part) r.rec.cut = newCut(r.rec.key, true, 0);
     if (!r.takes_part || st == nullptr || st->class_id != r.rec.class_id || st->cut != r.rec.cut) {
       is_seed[i] = 1;
@@ -862,6 +867,10 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // they already shared a cluster: the region is closed under links).
   std::vector<ObjectId> old_ids = forced;
   if (!seeds.empty() || !forced.empty()) {
+    // A seed's neighbours lie in at most 8 state blocks: probed through a block cache (the
+    // table does not change here). A neighbour's id equal to the last one pushed is not pushed
+    // again (old_ids is sorted and made unique below).
+    BlockCache<VoxelState> neighbour_states(voxel_state_);
     for (std::size_t i = 0; i < seeds.size(); ++i) {
       if (seeds[i].old_id) old_ids.push_back(seeds[i].old_id);
       if (!seed_takes_part[i]) continue;
@@ -871,8 +880,9 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
           for (int dz = -tol; dz <= tol; ++dz) {
             const VoxelKey nk{c.x + dx, c.y + dy, c.z + dz};
             if (!PackedVoxelKey::representable(nk)) continue;
-            if (const VoxelState* st = voxel_state_.find(PackedVoxelKey::pack(nk)))
-              old_ids.push_back(st->id);
+            if (const VoxelState* st = neighbour_states.find(PackedVoxelKey::pack(nk))) {
+              if (old_ids.empty() || old_ids.back() != st->id) old_ids.push_back(st->id);
+            }
           }
         }
       }
