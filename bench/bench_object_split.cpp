@@ -3,7 +3,12 @@
 // split) and on (/1, the default), in one binary and one run.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <random>
+
+#include "g2n/mapping/flat_key_map.hpp"
 #include "g2n/mapping/object_extractor.hpp"
+#include "g2n/mapping/object_split.hpp"
 #include "g2n/mapping/semantic_voxel_map.hpp"
 #include "peer/mapping_world.hpp"
 
@@ -43,5 +48,97 @@ void BM_ExtractObjectsSegmentSplitDirty(benchmark::State& state) {
   state.counters["objects"] = static_cast<double>(ex.objects().size());
 }
 BENCHMARK(BM_ExtractObjectsSegmentSplitDirty)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// A table-top-sized component: a 140 x 70 x 3 slab, 70 % filled (~20,700 voxels, packed keys
+// ascending), the size of the large objects a long tour re-clusters every keyframe.
+const std::vector<std::uint64_t>& slabKeys() {
+  static const std::vector<std::uint64_t> keys = [] {
+    std::mt19937 rng(1);
+    std::vector<std::uint64_t> k;
+    for (int x = 0; x < 140; ++x) {
+      for (int y = 0; y < 70; ++y) {
+        for (int z = 0; z < 3; ++z) {
+          if (rng() % 10 < 7) k.push_back(PackedVoxelKey::pack(x + 1000, y - 500, z + 20));
+        }
+      }
+    }
+    std::sort(k.begin(), k.end());
+    return k;
+  }();
+  return keys;
+}
+
+// The adjacency as the split built it before session 11: a hash index and 26 probes per voxel.
+void hashAdjacency(const std::vector<std::uint64_t>& keys, int tol,
+                   std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& adj) {
+  FlatKeyMap<std::uint32_t> index;
+  index.reserve(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    *index.findOrInsert(keys[i]).first = static_cast<std::uint32_t>(i);
+  }
+  start.assign(keys.size() + 1, 0);
+  adj.clear();
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const VoxelKey c = PackedVoxelKey::unpack(keys[i]);
+    for (int dx = -tol; dx <= tol; ++dx) {
+      for (int dy = -tol; dy <= tol; ++dy) {
+        for (int dz = -tol; dz <= tol; ++dz) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const VoxelKey n{c.x + dx, c.y + dy, c.z + dz};
+          if (const std::uint32_t* j = index.find(PackedVoxelKey::pack(n))) adj.push_back(*j);
+        }
+      }
+    }
+    start[i + 1] = static_cast<std::uint32_t>(adj.size());
+  }
+}
+
+// /0: the hash-probe adjacency (before), /1: splitAdjacency's row runs (now).
+void BM_SplitAdjacency(benchmark::State& state) {
+  const auto& keys = slabKeys();
+  std::vector<std::uint32_t> start, adj;
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      hashAdjacency(keys, 1, start, adj);
+    } else {
+      splitAdjacency(keys, 1, start, adj);
+    }
+    benchmark::DoNotOptimize(adj.data());
+  }
+  state.counters["voxels"] = static_cast<double>(keys.size());
+  state.counters["links"] = static_cast<double>(adj.size());
+}
+BENCHMARK(BM_SplitAdjacency)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// splitComponent on the slab with witnesses that never agree (each keyframe's pair straddles
+// the others' cuts): the adjacency and all max_attempts growths, and no cut - the common case of
+// a large object re-clustered with its evidence.
+void BM_SplitComponentNoCut(benchmark::State& state) {
+  const auto& keys = slabKeys();
+  const std::uint32_t n = static_cast<std::uint32_t>(keys.size());
+  std::vector<SplitWitness> witnesses;
+  for (std::uint32_t w = 0; w < 8; ++w) {
+    SplitWitness sw;
+    sw.keyframe = w;
+    const std::uint32_t a = (w * n) / 8, b = ((w * n) / 8 + n / 2) % n;
+    for (std::uint32_t i = 0; i < 32; ++i) {
+      sw.a.push_back(std::min(n - 1, a + i * 7));
+      sw.b.push_back(std::min(n - 1, b + i * 7));
+    }
+    std::sort(sw.a.begin(), sw.a.end());
+    sw.a.erase(std::unique(sw.a.begin(), sw.a.end()), sw.a.end());
+    std::sort(sw.b.begin(), sw.b.end());
+    sw.b.erase(std::unique(sw.b.begin(), sw.b.end()), sw.b.end());
+    witnesses.push_back(std::move(sw));
+  }
+  std::vector<std::uint32_t> part;
+  std::size_t parts = 0;
+  for (auto _ : state) {
+    parts = splitComponent(keys, witnesses, SegmentSplitRule{}, part);
+    benchmark::DoNotOptimize(part.data());
+  }
+  state.counters["parts"] = static_cast<double>(parts);
+}
+BENCHMARK(BM_SplitComponentNoCut)->Unit(benchmark::kMillisecond);
 
 }  // namespace
