@@ -110,10 +110,10 @@ void BM_SplitAdjacency(benchmark::State& state) {
 }
 BENCHMARK(BM_SplitAdjacency)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-// splitComponent on the slab with witnesses that never agree (each keyframe's pair straddles
-// the others' cuts): the adjacency and all max_attempts growths, and no cut - the common case of
-// a large object re-clustered with its evidence.
-void BM_SplitComponentNoCut(benchmark::State& state) {
+// splitComponent on the slab with eight witness keyframes, each pairing two sample runs half the
+// slab apart (the cuts they agree on leave 3 parts): the adjacency, the growths and the
+// agreement tests on a component the size of a tour's large objects.
+void BM_SplitComponentSlab(benchmark::State& state) {
   const auto& keys = slabKeys();
   const std::uint32_t n = static_cast<std::uint32_t>(keys.size());
   std::vector<SplitWitness> witnesses;
@@ -139,6 +139,6 @@ void BM_SplitComponentNoCut(benchmark::State& state) {
   }
   state.counters["parts"] = static_cast<double>(parts);
 }
-BENCHMARK(BM_SplitComponentNoCut)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SplitComponentSlab)->Unit(benchmark::kMillisecond);
 
 }  // namespace
