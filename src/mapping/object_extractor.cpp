@@ -112,6 +112,39 @@ inline unsigned rankBelow(std::uint64_t mask, unsigned local) {
   return bitCount(mask & ((1ULL << local) - 1));
 }
 
+// Lookups of many voxels in key order through a small direct-mapped cache of blocks: voxels in
+// key order meet each 4x4x4 block once per (x, y) column of it (up to 16 times), so one table
+// probe per block replaces one per voxel. Valid only while the table's layout does not change
+// (no insertion or erasure between lookups); values may be written through the pointers.
+template <typename V>
+class BlockCache {
+ public:
+  explicit BlockCache(VoxelBlockTable<V>& table)
+      : table_(&table), slots_(std::size_t{1} << kBits) {}
+  V* find(std::uint64_t packed) {
+    const std::uint64_t block = VoxelBlockTable<V>::blockOf(packed);
+    Slot& s = slots_[PackedVoxelKey::hash(block) >> (64 - kBits)];
+    if (s.key != block) {
+      s.key = block;
+      // (findBlock is const; the table itself is not.)
+      s.run = const_cast<V*>(table_->findBlock(block, s.mask));
+    }
+    const unsigned local = VoxelBlockTable<V>::localOf(packed);
+    if (((s.mask >> local) & 1) == 0) return nullptr;
+    return s.run + rankBelow(s.mask, local);
+  }
+
+ private:
+  static constexpr int kBits = 8;
+  struct Slot {
+    std::uint64_t key = ~0ULL;  // never a block key (those have the local bits clear)
+    std::uint64_t mask = 0;
+    V* run = nullptr;
+  };
+  VoxelBlockTable<V>* table_;
+  std::vector<Slot> slots_;
+};
+
 // Connected components over voxels sorted by key: the component index per voxel in `comp`;
 // components are numbered in order of their first (smallest) voxel. Returns their number.
 template <typename R>
@@ -714,6 +747,10 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // cluster before cannot change any link (most dirty floor and wall voxels): dropped.
   resetScratch(dirty_index_, dirty.size());
   dirty_.clear();
+  // Each dirty record's state (nullptr: none), for step 3: the state table does not change
+  // structurally before step 4, so the pointers stay valid and step 3 needs no second probe.
+  std::vector<VoxelState*> dirty_state;
+  dirty_state.reserve(dirty.size());
   const std::vector<VoxelKey>& dirty_keys = dirty.keys();
   // Two-stage prefetch, as the map's applyAggregate: a key's block headers 16 ahead, then (the
   // headers cached by now) its records 8 ahead. Prefetching the headers alone left a cache miss
@@ -742,6 +779,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
     r.rec.grew = (r.takes_part && st && r.rec.keyframes > st->keyframes) ? 1 : 0;
     *dirty_index_.findOrInsert(k).first = static_cast<std::uint32_t>(dirty_.size());
     dirty_.push_back(r);
+    dirty_state.push_back(st);
   }
 
   // 2. Cut flags. An edge's state depends on its split count and on both ends (class, keyframe
@@ -749,14 +787,26 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // change their flag. Their new flag is the OR over all their edges.
   // The edges are found from their ends (the map indexes the voxels that end an edge), not by a
   // walk over every edge of the map: that walk grew with the map.
+  // cut_candidates_ values: bit 0 the new flag, kDirtyEnd a candidate that is dirty itself.
+  constexpr std::uint8_t kDirtyEnd = 2;
   resetScratch(cut_candidates_, 64);
   if (config_.split_instances && map.numSplitEdges() > 0) {
+    // The edges met here are kept: they are all the edges of the dirty candidates, which the
+    // second walk below then need not look up in the map again (a hash probe per edge).
+    struct Edge {
+      VoxelKey a, b;
+      std::uint32_t count;
+    };
+    std::vector<Edge> dirty_edges;
     for (const DirtyRecord& r : dirty_) {
+      const std::size_t before = dirty_edges.size();
       map.forEachSplitEdgeOf(PackedVoxelKey::unpack(r.rec.key),
-                             [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t) {
+                             [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
                                cut_candidates_.findOrInsert(PackedVoxelKey::pack(a));
                                cut_candidates_.findOrInsert(PackedVoxelKey::pack(b));
+                               dirty_edges.push_back(Edge{a, b, count});
                              });
+      if (dirty_edges.size() != before) *cut_candidates_.find(r.rec.key) |= kDirtyEnd;
     }
     if (!cut_candidates_.empty()) {
       // Class and keyframe count of a voxel now; false when it takes no part.
@@ -785,18 +835,22 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
         std::uint32_t kf_a = 0, kf_b = 0;
         if (!current(pa, cls_a, kf_a) || !current(pb, cls_b, kf_b) || cls_a != cls_b) return;
         if (static_cast<double>(count) < config_.split_fraction * std::min(kf_a, kf_b)) return;
-        if (ca) *ca = 1;
-        if (cb) *cb = 1;
+        if (ca) *ca |= 1;
+        if (cb) *cb |= 1;
       };
+      // (The flags are ORs over edges, so the order of the edges and repeats do not matter.)
       std::vector<std::uint64_t> candidates;
       candidates.reserve(cut_candidates_.size());
-      cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t) { candidates.push_back(k); });
+      cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t c) {
+        if (!(c & kDirtyEnd)) candidates.push_back(k);
+      });
+      for (const Edge& e : dirty_edges) edge(e.a, e.b, e.count);
       for (const std::uint64_t k : candidates)
         map.forEachSplitEdgeOf(PackedVoxelKey::unpack(k), edge);
     }
   }
   auto newCut = [&](std::uint64_t k, bool is_dirty, std::uint8_t cached) -> std::uint8_t {
-    if (const std::uint8_t* c = cut_candidates_.find(k)) return *c;
+    if (const std::uint8_t* c = cut_candidates_.find(k)) return *c & 1;
     return is_dirty ? 0 : cached;
   };
 
@@ -805,7 +859,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   std::vector<std::uint8_t> is_seed(dirty_.size(), 0);
   for (std::size_t i = 0; i < dirty_.size(); ++i) {
     DirtyRecord& r = dirty_[i];
-    const VoxelState* st = voxel_state_.find(r.rec.key);
+    const VoxelState* st = dirty_state[i];
     if (r.takes_part) r.rec.cut = newCut(r.rec.key, true, 0);
     if (!r.takes_part || st == nullptr || st->class_id != r.rec.class_id || st->cut != r.rec.cut) {
       is_seed[i] = 1;
@@ -820,8 +874,11 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   for (std::size_t i = 0; i < dirty_.size(); ++i) {
     if (is_seed[i]) seed_takes_part.push_back(dirty_[i].takes_part ? 1 : 0);
   }
-  cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t cut) {
-    if (dirty_index_.find(k) != nullptr) return;
+  // (A candidate is dirty exactly when it has kDirtyEnd: a dirty voxel is a candidate only as
+  // an end of one of its own edges.)
+  cut_candidates_.forEach([&](std::uint64_t k, std::uint8_t value) {
+    if (value & kDirtyEnd) return;
+    const std::uint8_t cut = value & 1;
     VoxelState* st = voxel_state_.find(k);
     if (st == nullptr || st->cut == cut) return;
     st->mark = mark;  // a seed
@@ -835,6 +892,10 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // they already shared a cluster: the region is closed under links).
   std::vector<ObjectId> old_ids = forced;
   if (!seeds.empty() || !forced.empty()) {
+    // A seed's neighbours lie in at most 8 state blocks: probed through a block cache (the
+    // table does not change here). A neighbour's id equal to the last one pushed is not pushed
+    // again (old_ids is sorted and made unique below).
+    BlockCache<VoxelState> neighbour_states(voxel_state_);
     for (std::size_t i = 0; i < seeds.size(); ++i) {
       if (seeds[i].old_id) old_ids.push_back(seeds[i].old_id);
       if (!seed_takes_part[i]) continue;
@@ -844,8 +905,9 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
           for (int dz = -tol; dz <= tol; ++dz) {
             const VoxelKey nk{c.x + dx, c.y + dy, c.z + dz};
             if (!PackedVoxelKey::representable(nk)) continue;
-            if (const VoxelState* st = voxel_state_.find(PackedVoxelKey::pack(nk)))
-              old_ids.push_back(st->id);
+            if (const VoxelState* st = neighbour_states.find(PackedVoxelKey::pack(nk))) {
+              if (old_ids.empty() || old_ids.back() != st->id) old_ids.push_back(st->id);
+            }
           }
         }
       }
@@ -869,15 +931,25 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
       region_.findOrInsert(seeds[i].key);
       if (seed_takes_part[i]) vox.push_back(seeds[i]);
     }
+    // The states of the old clusters' voxels through a block cache (the table does not change
+    // during this gather), which also lets the state of a voxel some iterations ahead be
+    // prefetched (re-clustered large objects: a cache miss each).
+    BlockCache<VoxelState> states(voxel_state_);
+    auto stateOf = [&](std::uint64_t k) -> const VoxelState* { return states.find(k); };
+    constexpr std::size_t kStateAhead = 8;
     for (const ObjectId id : old_ids) {
       const std::vector<VoxelKey>& keys =
           (id & kFragmentBit) ? fragments_.at(id).voxels : objects_.at(id).voxels;
-      for (const VoxelKey& vk : keys) {
-        const std::uint64_t k = PackedVoxelKey::pack(vk);
+      for (std::size_t j = 0; j < keys.size(); ++j) {
+        if (j + kStateAhead < keys.size()) {
+          if (const VoxelState* ahead = stateOf(PackedVoxelKey::pack(keys[j + kStateAhead])))
+            __builtin_prefetch(ahead);
+        }
+        const std::uint64_t k = PackedVoxelKey::pack(keys[j]);
         // Every voxel of a cluster has a state; seeds and dirty voxels carry this step's mark
         // (step 1, step 3), so an unmarked one is neither and needs no probe of region_ and
         // dirty_index_ (hash tables the size of the dirty set: a cache miss each).
-        const VoxelState* st = voxel_state_.find(k);
+        const VoxelState* st = stateOf(k);
         if (st == nullptr || st->mark == mark) {
           if (region_.find(k) != nullptr) continue;  // a seed, in already (or gone)
           if (const std::uint32_t* di = dirty_index_.find(k)) {
@@ -1147,11 +1219,22 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   } else {
     // In place: most of vox had a state already (erasing the old clusters' states and inserting
     // them again moved every run twice). Then the voxels of the old clusters not in vox go.
-    constexpr std::size_t kAhead = 32;
+    // Those that have one are written through a block cache first (vox is in key order; no
+    // insertion moves a run meanwhile), then the rest inserted.
+    constexpr std::size_t kAhead = 8;
+    BlockCache<VoxelState> states(voxel_state_);
+    std::vector<std::uint32_t> missing;
     for (std::size_t i = 0; i < n; ++i) {
-      if (i + kAhead < n) voxel_state_.prefetch(vox[i + kAhead].key);
-      *voxel_state_.findOrInsert(vox[i].key).first = stateOf(i);
+      if (i + kAhead < n) {
+        if (VoxelState* ahead = states.find(vox[i + kAhead].key)) __builtin_prefetch(ahead, 1);
+      }
+      if (VoxelState* st = states.find(vox[i].key)) {
+        *st = stateOf(i);
+      } else {
+        missing.push_back(static_cast<std::uint32_t>(i));
+      }
     }
+    for (const std::uint32_t i : missing) *voxel_state_.findOrInsert(vox[i].key).first = stateOf(i);
     for (const std::uint64_t k : left) voxel_state_.erase(k);
   }
 
@@ -1363,7 +1446,11 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
         addHits(head, static_cast<std::size_t>(it - vox.begin()));
     });
   } else {
+    // One probe per voxel into a table of every sample of the run: prefetched ahead (each probe
+    // was a cache miss on a long tour).
+    constexpr std::size_t kAhead = 16;
     for (std::size_t i = 0; i < n; ++i) {
+      if (i + kAhead < n) sample_head_.prefetch(vox[i + kAhead].key);
       if (const std::uint32_t* head = sample_head_.find(vox[i].key)) addHits(*head, i);
     }
   }
@@ -1380,10 +1467,22 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
   const SegmentSplitRule rule = splitRule();
   std::vector<std::vector<std::uint32_t>> part_of_comp(num_comp);  // empty: not cut
   std::vector<std::uint32_t> part;
-  std::vector<std::uint64_t> keys;
   std::vector<SplitWitness> witnesses;
-  std::vector<std::uint32_t> members;
-  std::map<std::uint32_t, std::vector<std::uint32_t>> seg_samples;
+  // The hits of one keyframe in a component come sorted by segment: one run per segment.
+  struct SegmentRun {
+    std::uint32_t segment;
+    std::size_t begin, end;  // into hits
+  };
+  std::vector<SegmentRun> runs;
+  auto samplesOf = [&](const SegmentRun& r) {
+    std::vector<std::uint32_t> out;
+    out.reserve(r.end - r.begin);
+    for (std::size_t h = r.begin; h < r.end; ++h) out.push_back(local[hits[h].voxel]);
+    return out;
+  };
+  // Components to cut, with their witnesses (one pass over vox gathers all their keys below).
+  std::vector<std::uint32_t> split_comps;
+  std::vector<std::vector<SplitWitness>> split_witnesses;
   for (std::size_t h0 = 0; h0 < hits.size();) {
     const std::uint32_t c = hits[h0].comp;
     std::size_t h1 = h0;
@@ -1392,31 +1491,53 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
     for (std::size_t k0 = h0; k0 < h1;) {
       const KeyframeId kf = hits[k0].keyframe;
       std::size_t k1 = k0;
-      seg_samples.clear();
+      runs.clear();
       while (k1 < h1 && hits[k1].keyframe == kf) {
-        seg_samples[hits[k1].segment].push_back(local[hits[k1].voxel]);
-        ++k1;
+        if (runs.empty() || runs.back().segment != hits[k1].segment) {
+          runs.push_back(SegmentRun{hits[k1].segment, k1, k1});
+        }
+        runs.back().end = ++k1;
       }
+      auto find = [&](std::uint32_t segment) -> const SegmentRun* {
+        const auto it =
+            std::lower_bound(runs.begin(), runs.end(), segment,
+                             [](const SegmentRun& r, std::uint32_t s) { return r.segment < s; });
+        return it != runs.end() && it->segment == segment ? &*it : nullptr;
+      };
       const KeyframeWitnesses& w = witnesses_.at(kf);
       for (const auto& [a, b] : w.pairs) {
-        const auto ia = seg_samples.find(a);
-        const auto ib = seg_samples.find(b);
-        if (ia == seg_samples.end() || ib == seg_samples.end()) continue;
-        if (ia->second.size() < rule.min_samples || ib->second.size() < rule.min_samples) continue;
-        witnesses.push_back(SplitWitness{kf, ia->second, ib->second});
+        const SegmentRun* ra = find(a);
+        const SegmentRun* rb = find(b);
+        if (ra == nullptr || rb == nullptr) continue;
+        if (ra->end - ra->begin < rule.min_samples || rb->end - rb->begin < rule.min_samples)
+          continue;
+        witnesses.push_back(SplitWitness{kf, samplesOf(*ra), samplesOf(*rb)});
       }
       k0 = k1;
     }
     h0 = h1;
     if (witnesses.size() < rule.min_support) continue;
-    keys.clear();
-    members.clear();
+    split_comps.push_back(c);
+    split_witnesses.push_back(std::move(witnesses));
+    witnesses = {};
+  }
+  if (!split_comps.empty()) {
+    // The keys of each component to cut, in key order, from one pass over vox (a pass per
+    // component was O(n) each).
+    std::vector<std::uint32_t> slot(num_comp, kNone);
+    std::vector<std::vector<std::uint64_t>> comp_keys(split_comps.size());
+    for (std::size_t t = 0; t < split_comps.size(); ++t) {
+      slot[split_comps[t]] = static_cast<std::uint32_t>(t);
+      comp_keys[t].reserve(comp_size[split_comps[t]]);
+    }
     for (std::size_t i = 0; i < n; ++i) {
-      if (comp_[i] == c) {
-        keys.push_back(vox[i].key);
+      if (slot[comp_[i]] != kNone) comp_keys[slot[comp_[i]]].push_back(vox[i].key);
+    }
+    for (std::size_t t = 0; t < split_comps.size(); ++t) {
+      if (splitComponent(comp_keys[t], split_witnesses[t], rule, part) > 1) {
+        part_of_comp[split_comps[t]] = part;
       }
     }
-    if (splitComponent(keys, witnesses, rule, part) > 1) part_of_comp[c] = part;
   }
   // Renumber: components (and parts) in order of their first voxel.
   std::vector<std::uint32_t> renumber(num_comp, kNone);
