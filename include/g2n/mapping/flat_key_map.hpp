@@ -198,4 +198,121 @@ class FlatKeyMap {
   std::size_t size_ = 0;
 };
 
+// Pairs of packed voxel keys -> V, with FlatKeyMap's scheme (linear probing, multiply-shift
+// buckets, growth by 1.5x at load 0.8, backward-shift deletion): the voxel map's split-evidence
+// edges. A lookup is one probe of a flat array; std::unordered_map took a bucket and a node, two
+// cache misses in a table that grows along a tour.
+template <typename V>
+class FlatPairMap {
+ public:
+  struct Slot {
+    std::uint64_t a = PackedVoxelKey::kEmpty;  // kEmpty: free slot
+    std::uint64_t b = 0;
+    V value{};
+  };
+
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  std::size_t memoryBytes() const { return slots_.capacity() * sizeof(Slot); }
+
+  void clear() {
+    slots_.clear();
+    slots_.shrink_to_fit();
+    size_ = 0;
+  }
+
+  V* find(std::uint64_t a, std::uint64_t b) {
+    if (size_ == 0) return nullptr;
+    std::size_t i = bucketOf(a, b);
+    while (true) {
+      Slot& s = slots_[i];
+      if (s.a == a && s.b == b) return &s.value;
+      if (s.a == PackedVoxelKey::kEmpty) return nullptr;
+      if (++i == slots_.size()) i = 0;
+    }
+  }
+  const V* find(std::uint64_t a, std::uint64_t b) const {
+    return const_cast<FlatPairMap*>(this)->find(a, b);
+  }
+
+  // Value for (a, b), value-initialised and inserted when missing; second = inserted. `a` must
+  // not be kEmpty.
+  std::pair<V*, bool> findOrInsert(std::uint64_t a, std::uint64_t b) {
+    if (static_cast<double>(size_ + 1) > kMaxLoad * static_cast<double>(slots_.size())) {
+      rehash(slots_.empty() ? 64 : slots_.size() + slots_.size() / 2);
+    }
+    std::size_t i = bucketOf(a, b);
+    while (true) {
+      Slot& s = slots_[i];
+      if (s.a == a && s.b == b) return {&s.value, false};
+      if (s.a == PackedVoxelKey::kEmpty) {
+        s.a = a;
+        s.b = b;
+        s.value = V{};
+        ++size_;
+        return {&s.value, true};
+      }
+      if (++i == slots_.size()) i = 0;
+    }
+  }
+
+  bool erase(std::uint64_t a, std::uint64_t b) {
+    if (size_ == 0) return false;
+    const std::size_t n = slots_.size();
+    std::size_t i = bucketOf(a, b);
+    while (!(slots_[i].a == a && slots_[i].b == b)) {
+      if (slots_[i].a == PackedVoxelKey::kEmpty) return false;
+      if (++i == n) i = 0;
+    }
+    std::size_t hole = i;
+    std::size_t j = i;
+    while (true) {
+      if (++j == n) j = 0;
+      Slot& s = slots_[j];
+      if (s.a == PackedVoxelKey::kEmpty) break;
+      const std::size_t home = bucketOf(s.a, s.b);
+      if ((j + n - home) % n >= (j + n - hole) % n) {
+        slots_[hole] = std::move(s);
+        hole = j;
+      }
+    }
+    slots_[hole] = Slot{};
+    --size_;
+    return true;
+  }
+
+  // f(a, b, const V&) for every entry, in table order.
+  template <typename F>
+  void forEach(F&& f) const {
+    for (const Slot& s : slots_) {
+      if (s.a != PackedVoxelKey::kEmpty) f(s.a, s.b, s.value);
+    }
+  }
+
+ private:
+  static constexpr double kMaxLoad = 0.8;
+
+  std::size_t bucketOf(std::uint64_t a, std::uint64_t b) const {
+    const std::uint64_t h = PackedVoxelKey::hash(a ^ (b * 0x9E3779B97F4A7C15ULL));
+    return static_cast<std::size_t>(((h >> 32) * slots_.size()) >> 32);
+  }
+
+  void rehash(std::size_t new_capacity) {
+    std::vector<Slot, HugePageAllocator<Slot>> old;
+    old.swap(slots_);
+    slots_.assign(new_capacity, Slot{});
+    for (Slot& s : old) {
+      if (s.a == PackedVoxelKey::kEmpty) continue;
+      std::size_t i = bucketOf(s.a, s.b);
+      while (slots_[i].a != PackedVoxelKey::kEmpty) {
+        if (++i == slots_.size()) i = 0;
+      }
+      slots_[i] = std::move(s);
+    }
+  }
+
+  std::vector<Slot, HugePageAllocator<Slot>> slots_;
+  std::size_t size_ = 0;
+};
+
 }  // namespace g2n
