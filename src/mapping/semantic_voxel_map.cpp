@@ -607,6 +607,30 @@ void SemanticVoxelMap::aggregate(const KeyframeLog& log, std::size_t* out_of_ran
   if (out_of_range != nullptr) *out_of_range = dropped;
 }
 
+void SemanticVoxelMap::OverflowClasses::insert(std::size_t pos, const ClassWeight& cw) {
+  if (n_ < kSmall) {
+    std::copy_backward(small_ + pos, small_ + n_, small_ + n_ + 1);
+    small_[pos] = cw;
+  } else {
+    if (n_ == kSmall) big_.assign(small_, small_ + kSmall);
+    big_.insert(big_.begin() + static_cast<std::ptrdiff_t>(pos), cw);
+  }
+  ++n_;
+}
+
+void SemanticVoxelMap::OverflowClasses::erase(std::size_t pos) {
+  if (n_ <= kSmall) {
+    std::copy(small_ + pos + 1, small_ + n_, small_ + pos);
+  } else {
+    big_.erase(big_.begin() + static_cast<std::ptrdiff_t>(pos));
+    if (n_ - 1 == kSmall) {
+      std::copy(big_.begin(), big_.end(), small_);
+      std::vector<ClassWeight>().swap(big_);  // back inline: give the heap block back
+    }
+  }
+  --n_;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Per-voxel label slots: inline = the (up to) kInlineLabels lowest class ids, ascending; the rest
 // in overflow_, ascending. The layout is a function of the weights alone.
@@ -626,10 +650,9 @@ bool SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c,
     // New class goes inline at k; the largest inline class moves to the overflow front if full.
     if (d.cls[kInlineLabels - 1] != kNoSlotClass) {
       auto& ov = *overflow_.findOrInsert(packed).first;
-      const ClassWeight moved{static_cast<ClassId>(d.cls[kInlineLabels - 1]),
-                              d.w[kInlineLabels - 1]};
-      ov.push_back(moved);  // then rotate to the front: keeps the overflow ascending
-      std::rotate(ov.begin(), ov.end() - 1, ov.end());
+      // At the front: keeps the overflow ascending.
+      ov.insert(
+          0, ClassWeight{static_cast<ClassId>(d.cls[kInlineLabels - 1]), d.w[kInlineLabels - 1]});
       d.flags |= VoxelData::kOverflow;
     }
     for (int j = kInlineLabels - 1; j > k; --j) {
@@ -644,13 +667,13 @@ bool SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c,
   // the class is in it, so a refusal below changes nothing.
   auto& ov = *overflow_.findOrInsert(packed).first;
   d.flags |= VoxelData::kOverflow;
-  auto it = std::lower_bound(ov.begin(), ov.end(), c,
-                             [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
+  ClassWeight* it = std::lower_bound(
+      ov.begin(), ov.end(), c, [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
   if (it != ov.end() && it->class_id == c) {
     if (it->weight > kMaxWeight - w) return false;
     it->weight += w;
   } else {
-    ov.insert(it, ClassWeight{c, w});
+    ov.insert(static_cast<std::size_t>(it - ov.begin()), ClassWeight{c, w});
   }
   return true;
 }
@@ -673,7 +696,7 @@ void SemanticVoxelMap::subtractFromVoxel(std::uint64_t packed, VoxelData& d, Cla
       auto& ov = overflowOf(overflow_, packed);
       d.cls[kInlineLabels - 1] = static_cast<std::uint16_t>(ov.front().class_id);
       d.w[kInlineLabels - 1] = ov.front().weight;
-      ov.erase(ov.begin());
+      ov.erase(0);
       if (ov.empty()) {
         overflow_.erase(packed);
         d.flags &= static_cast<std::uint16_t>(~VoxelData::kOverflow);
@@ -683,12 +706,12 @@ void SemanticVoxelMap::subtractFromVoxel(std::uint64_t packed, VoxelData& d, Cla
   }
   if (d.flags & VoxelData::kOverflow) {
     auto& ov = overflowOf(overflow_, packed);
-    auto cw = std::lower_bound(ov.begin(), ov.end(), c,
-                               [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
+    ClassWeight* cw = std::lower_bound(
+        ov.begin(), ov.end(), c, [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
     if (cw != ov.end() && cw->class_id == c) {
       if (cw->weight < w) throw std::logic_error("voxel map: de-integration below zero");
       cw->weight -= w;
-      if (cw->weight == 0) ov.erase(cw);
+      if (cw->weight == 0) ov.erase(static_cast<std::size_t>(cw - ov.begin()));
       if (ov.empty()) {
         overflow_.erase(packed);
         d.flags &= static_cast<std::uint16_t>(~VoxelData::kOverflow);
@@ -829,21 +852,21 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
       if (jj == kNone || dominant[jj] == kNone || dominant[jj] == dominant[i]) continue;
       const StoredSegment& sj = log.segments[dominant[jj]];
       if (sj.class_id != si.class_id || sj.id == si.id) continue;
-      const EdgeKey e{local_voxels_[i].key, np};  // key(i) < np: forward offsets
+      const std::uint64_t ea = local_voxels_[i].key, eb = np;  // ea < eb: forward offsets
       // Direction bits of the edge at each end (see split_ends_): b is a + o, a is b - o.
       const std::uint32_t bit_a = 1u << ((o[0] + 1) * 9 + (o[1] + 1) * 3 + (o[2] + 1));
       const std::uint32_t bit_b = 1u << ((1 - o[0]) * 9 + (1 - o[1]) * 3 + (1 - o[2]));
       if (sign > 0) {
-        if (++split_edges_[e] == 1) {
-          *split_ends_.findOrInsert(e.a).first |= bit_a;
-          *split_ends_.findOrInsert(e.b).first |= bit_b;
+        if (++*split_edges_.findOrInsert(ea, eb).first == 1) {
+          *split_ends_.findOrInsert(ea).first |= bit_a;
+          *split_ends_.findOrInsert(eb).first |= bit_b;
         }
       } else {
-        auto it = split_edges_.find(e);
-        if (it == split_edges_.end()) throw std::logic_error("voxel map: missing split edge");
-        if (--it->second == 0) {
-          split_edges_.erase(it);
-          for (const auto& [end, bit] : {std::pair{e.a, bit_a}, std::pair{e.b, bit_b}}) {
+        std::uint32_t* count = split_edges_.find(ea, eb);
+        if (count == nullptr) throw std::logic_error("voxel map: missing split edge");
+        if (--*count == 0) {
+          split_edges_.erase(ea, eb);
+          for (const auto& [end, bit] : {std::pair{ea, bit_a}, std::pair{eb, bit_b}}) {
             std::uint32_t* directions = split_ends_.find(end);
             if (directions == nullptr || (*directions & bit) == 0)
               throw std::logic_error("voxel map: split edge end not indexed");
@@ -1077,16 +1100,23 @@ VoxelLabel SemanticVoxelMap::labelOf(std::uint64_t packed, const VoxelData& d) c
 }
 
 ClassId SemanticVoxelMap::classOf(std::uint64_t packed, const VoxelData& d) const {
+  // LabelFusion::argmax over inline + overflow classes, in that (ascending) order, without
+  // copying them into one list first.
+  ClassId best = kNoClass;
+  std::uint32_t best_w = 0;
+  auto consider = [&](ClassId c, std::uint32_t w) {
+    if (w != 0 && (w > best_w || (w == best_w && c < best))) {
+      best_w = w;
+      best = c;
+    }
+  };
+  for (int k = 0; k < kInlineLabels && d.cls[k] != kNoSlotClass; ++k) {
+    consider(static_cast<ClassId>(d.cls[k]), d.w[k]);
+  }
   if (d.flags & VoxelData::kOverflow) {
-    gatherWeights(packed, d, scratch_weights_);
-    return LabelFusion::argmax(scratch_weights_);
+    for (const ClassWeight& cw : overflowOf(overflow_, packed)) consider(cw.class_id, cw.weight);
   }
-  std::array<ClassWeight, kInlineLabels> inline_w{};
-  std::size_t n = 0;
-  for (; n < kInlineLabels && d.cls[n] != kNoSlotClass; ++n) {
-    inline_w[n] = ClassWeight{static_cast<ClassId>(d.cls[n]), d.w[n]};
-  }
-  return LabelFusion::argmax(std::span<const ClassWeight>(inline_w.data(), n));
+  return best;
 }
 
 std::optional<VoxelLabel> SemanticVoxelMap::label(const VoxelKey& key) const {
@@ -1109,8 +1139,8 @@ std::uint32_t SemanticVoxelMap::splitEvidence(const VoxelKey& a, const VoxelKey&
   if (!PackedVoxelKey::representable(a) || !PackedVoxelKey::representable(b)) return 0;
   std::uint64_t pa = PackedVoxelKey::pack(a), pb = PackedVoxelKey::pack(b);
   if (pb < pa) std::swap(pa, pb);
-  auto it = split_edges_.find(EdgeKey{pa, pb});
-  return it == split_edges_.end() ? 0 : it->second;
+  const std::uint32_t* count = split_edges_.find(pa, pb);
+  return count == nullptr ? 0 : *count;
 }
 
 std::vector<KeyframeId> SemanticVoxelMap::keyframesObserving(
@@ -1193,9 +1223,7 @@ std::size_t SemanticVoxelMap::voxelMemoryBytes() const {
   std::size_t bytes = voxels_.memoryBytes();
   // The overflow table's slots (key + list header each), then every list's heap storage.
   bytes += overflow_.memoryBytes();
-  overflow_.forEach([&](std::uint64_t, const std::vector<ClassWeight>& v) {
-    bytes += v.capacity() * sizeof(ClassWeight);
-  });
+  overflow_.forEach([&](std::uint64_t, const OverflowClasses& v) { bytes += v.heapBytes(); });
   return bytes;
 }
 
@@ -1219,8 +1247,7 @@ std::size_t SemanticVoxelMap::keyframeMemoryBytes() const {
 
 std::size_t SemanticVoxelMap::memoryBytes() const {
   std::size_t bytes = sizeof(*this) + voxelMemoryBytes() + keyframeMemoryBytes();
-  bytes += split_edges_.size() * (sizeof(EdgeKey) + sizeof(std::uint32_t) + 2 * sizeof(void*));
-  bytes += split_edges_.bucket_count() * sizeof(void*) + split_ends_.memoryBytes();
+  bytes += split_edges_.memoryBytes() + split_ends_.memoryBytes();
   bytes += dirty_.keys_.capacity() * sizeof(VoxelKey);
   bytes += dirty_.removed_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));
   bytes += point_keys_.capacity() * sizeof(std::uint64_t) +

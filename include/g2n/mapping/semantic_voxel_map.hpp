@@ -189,9 +189,9 @@ class SemanticVoxelMap {
   // f(const VoxelKey& a, const VoxelKey& b, std::uint32_t count) for every recorded pair (a < b).
   template <typename F>
   void forEachSplitEdge(F&& f) const {
-    for (const auto& [edge, count] : split_edges_) {
-      f(PackedVoxelKey::unpack(edge.a), PackedVoxelKey::unpack(edge.b), count);
-    }
+    split_edges_.forEach([&](std::uint64_t a, std::uint64_t b, std::uint32_t count) {
+      f(PackedVoxelKey::unpack(a), PackedVoxelKey::unpack(b), count);
+    });
   }
   std::size_t numSplitEdges() const { return split_edges_.size(); }
   // f(a, b, count) as forEachSplitEdge, for the recorded pairs that have `v` as an end: a probe of
@@ -207,9 +207,11 @@ class SemanticVoxelMap {
       const int d = std::countr_zero(m);  // (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1)
       const VoxelKey n{v.x + d / 9 - 1, v.y + (d / 3) % 3 - 1, v.z + d % 3 - 1};
       const std::uint64_t q = PackedVoxelKey::pack(n);
-      const EdgeKey e = p < q ? EdgeKey{p, q} : EdgeKey{q, p};
-      const auto it = split_edges_.find(e);
-      f(PackedVoxelKey::unpack(e.a), PackedVoxelKey::unpack(e.b), it->second);
+      const std::uint64_t a = p < q ? p : q, b = p < q ? q : p;
+      // Present whenever its bit is set (the two tables change together).
+      if (const std::uint32_t* count = split_edges_.find(a, b)) {
+        f(PackedVoxelKey::unpack(a), PackedVoxelKey::unpack(b), *count);
+      }
     }
   }
 
@@ -312,15 +314,30 @@ class SemanticVoxelMap {
   // Entries for the frame's footprint (local_blocks_ after applying it) / kills them.
   void addObservers(KeyframeLog& log);
   void removeObservers(KeyframeLog& log);
-  struct EdgeKey {
-    std::uint64_t a, b;
-    friend bool operator==(const EdgeKey&, const EdgeKey&) = default;
+  // A voxel's classes beyond the inline ones, ascending: up to kSmall held in the overflow
+  // table's slot itself (key + list = one 64-byte slot, so a lookup is one cache miss and no heap
+  // block), more in a heap array. Voxels seen by many keyframes collect stray classes, so this
+  // table and its lookups grow along a tour.
+  class OverflowClasses {
+   public:
+    static constexpr std::uint32_t kSmall = 3;
+    std::size_t size() const { return n_; }
+    bool empty() const { return n_ == 0; }
+    ClassWeight* begin() { return n_ <= kSmall ? small_ : big_.data(); }
+    ClassWeight* end() { return begin() + n_; }
+    const ClassWeight* begin() const { return n_ <= kSmall ? small_ : big_.data(); }
+    const ClassWeight* end() const { return begin() + n_; }
+    const ClassWeight& front() const { return *begin(); }
+    void insert(std::size_t pos, const ClassWeight& cw);
+    void erase(std::size_t pos);
+    std::size_t heapBytes() const { return big_.capacity() * sizeof(ClassWeight); }
+
+   private:
+    std::uint32_t n_ = 0;
+    ClassWeight small_[kSmall];     // the classes while n_ <= kSmall
+    std::vector<ClassWeight> big_;  // all of them while n_ > kSmall
   };
-  struct EdgeKeyHash {
-    std::size_t operator()(const EdgeKey& e) const noexcept {
-      return static_cast<std::size_t>(PackedVoxelKey::hash(e.a) ^ (PackedVoxelKey::hash(e.b) * 31));
-    }
-  };
+  static_assert(sizeof(OverflowClasses) == 56);  // + the 8-byte key: one 64-byte slot
   // One voxel's contribution from one keyframe, before it is applied to the map.
   struct LocalVoxel {
     std::uint64_t key;
@@ -404,8 +421,9 @@ class SemanticVoxelMap {
   VoxelBlockTable<VoxelData> voxels_;
   // Classes 4.. of a voxel, by id. Open addressing: a lookup is one miss for the slot and one for
   // the list (a node-based map took three or four: bucket, node before, node, list).
-  FlatKeyMap<std::vector<ClassWeight>> overflow_;
-  std::unordered_map<EdgeKey, std::uint32_t, EdgeKeyHash> split_edges_;
+  FlatKeyMap<OverflowClasses> overflow_;
+  // (a, b) with a < b (packed keys) -> number of keyframes whose evidence separates them.
+  FlatPairMap<std::uint32_t> split_edges_;
   // Packed key -> bit (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1) set for each neighbour it shares a
   // split_edges_ entry with; absent when it ends none.
   FlatKeyMap<std::uint32_t> split_ends_;
