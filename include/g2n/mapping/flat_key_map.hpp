@@ -3,7 +3,7 @@
 // voxel map and the extractor's voxel -> object index. Linear probing over one array of
 // {key, value} slots (one cache miss per lookup), bucket by multiply-shift so the capacity need
 // not be a power of two (grows by 1.5x, max load 0.8: the load stays in [0.53, 0.8]), deletion by
-// backward shift (no tombstones).
+// backward shift (no tombstones). FlatPairMap (below): the same, keyed by pairs of keys.
 
 #include <algorithm>
 #include <cstddef>

@@ -186,7 +186,8 @@ class SemanticVoxelMap {
 
   // Number of keyframes whose instance evidence separates voxels a and b (26-neighbours).
   std::uint32_t splitEvidence(const VoxelKey& a, const VoxelKey& b) const;
-  // f(const VoxelKey& a, const VoxelKey& b, std::uint32_t count) for every recorded pair (a < b).
+  // f(const VoxelKey& a, const VoxelKey& b, std::uint32_t count) for every recorded pair (a < b),
+  // in unspecified order.
   template <typename F>
   void forEachSplitEdge(F&& f) const {
     split_edges_.forEach([&](std::uint64_t a, std::uint64_t b, std::uint32_t count) {
@@ -419,8 +420,8 @@ class SemanticVoxelMap {
   double quantum_;
 
   VoxelBlockTable<VoxelData> voxels_;
-  // Classes 4.. of a voxel, by id. Open addressing: a lookup is one miss for the slot and one for
-  // the list (a node-based map took three or four: bucket, node before, node, list).
+  // Classes 4.. of a voxel, by id. Open addressing: a lookup is one miss for the slot, which holds
+  // the first three (a node-based map took three or four: bucket, node before, node, list).
   FlatKeyMap<OverflowClasses> overflow_;
   // (a, b) with a < b (packed keys) -> number of keyframes whose evidence separates them.
   FlatPairMap<std::uint32_t> split_edges_;
