@@ -189,7 +189,8 @@ TEST(GraphBuilderVoteCache, MovedVotesEqualRecountsUnderRandomChanges) {
     }
     return updated;
   };
-  auto centre = [](const VoxelKey& k) {
+  // (Returns a Vec3, not an Eigen expression that would refer to the temporary inside.)
+  auto centre = [](const VoxelKey& k) -> Vec3 {
     return (Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * test::kTestVoxel;
   };
   std::map<KeyframeId, Isometry3> poses;
