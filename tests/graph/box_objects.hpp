@@ -38,6 +38,18 @@ class BoxObjectIndex final : public ObjectIndex {
   std::map<ObjectId, Object3D> objects_;
 };
 
+// Another index's objects and lookups without its change log (voxelChanges() stays nullopt):
+// a builder fed this counts every association afresh, the reference for the vote cache.
+class UntrackedIndex final : public ObjectIndex {
+ public:
+  explicit UntrackedIndex(const ObjectIndex& inner) : inner_(inner) {}
+  const std::map<ObjectId, Object3D>& objects() const override { return inner_.objects(); }
+  std::optional<ObjectId> objectAt(const Vec3& p_W) const override { return inner_.objectAt(p_W); }
+
+ private:
+  const ObjectIndex& inner_;
+};
+
 // A keyframe with one segment of class `c` whose points are `points_W` (identity pose: sensor =
 // world).
 inline KeyframeRecord singleSegmentRecord(const GraphBuilder& b, KeyframeId id, ClassId c,

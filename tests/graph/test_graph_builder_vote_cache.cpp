@@ -137,17 +137,6 @@ TEST(GraphBuilderVoteCache, UnchangedVoxelsReuseTheVotes) {
   EXPECT_EQ(b.keyframes().at(1).segments.at(0).object, std::optional<ObjectId>(1));
 }
 
-// The same objects without the change log: every association counts every sample.
-class PlainView final : public ObjectIndex {
- public:
-  explicit PlainView(const ObjectIndex& index) : index_(index) {}
-  const std::map<ObjectId, Object3D>& objects() const override { return index_.objects(); }
-  std::optional<ObjectId> objectAt(const Vec3& p_W) const override { return index_.objectAt(p_W); }
-
- private:
-  const ObjectIndex& index_;
-};
-
 // Random owner changes of a few voxels per step (logged), new keyframes of three segments
 // sharing voxels, and keyframes moved by whole voxels: the builder that moves cached votes per
 // changed voxel associates every segment as the one that counts every sample each time.
@@ -161,7 +150,7 @@ TEST(GraphBuilderVoteCache, MovedVotesEqualRecountsUnderRandomChanges) {
   cfg.min_overlap_points = 2;
   GraphBuilder tracked(cfg, labels), plain(cfg, labels);
   TrackingIndex index;
-  const PlainView plain_index(index);
+  const test::UntrackedIndex plain_index(index);
   std::mt19937 rng(5);
   const auto grid = test::voxelBlock({0, 0, 0}, 6, 6, 3);
   std::map<VoxelKey, ObjectId> owner;  // 0: none

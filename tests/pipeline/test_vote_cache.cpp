@@ -16,21 +16,11 @@
 #include "g2n/mapping/object_extractor.hpp"
 #include "g2n/mapping/semantic_voxel_map.hpp"
 #include "g2n/pipeline/graph2nav.hpp"
+#include "graph/box_objects.hpp"
 #include "pipeline/synthetic_scene.hpp"
 
 namespace g2n {
 namespace {
-
-// The same objects and lookups, without change tracking: every association counts afresh.
-class UntrackedIndex final : public ObjectIndex {
- public:
-  explicit UntrackedIndex(const ObjectIndex& inner) : inner_(inner) {}
-  const std::map<ObjectId, Object3D>& objects() const override { return inner_.objects(); }
-  std::optional<ObjectId> objectAt(const Vec3& p_W) const override { return inner_.objectAt(p_W); }
-
- private:
-  const ObjectIndex& inner_;
-};
 
 void expectSameRecords(const GraphBuilder& a, const GraphBuilder& b, const std::string& when) {
   ASSERT_EQ(a.keyframes().size(), b.keyframes().size()) << when;
@@ -84,7 +74,7 @@ TEST(VoteCache, TrackedAndUntrackedBuildersAgreeThroughKeyframesPoseUpdatesAndFi
   SemanticVoxelMap map(config.map, labels);
   ObjectExtractor extractor(config.objects, labels);
   const MapObjectIndex tracked(map, extractor);
-  const UntrackedIndex untracked(tracked);
+  const test::UntrackedIndex untracked(tracked);
   ASSERT_TRUE(tracked.voxelChanges().has_value());
   ASSERT_FALSE(untracked.voxelChanges().has_value());
   GraphBuilder a(config.graph, labels), b(config.graph, labels);
