@@ -149,6 +149,36 @@ json latencyWindowsJson(const std::vector<KeyframeTrace>& trace, const Graph2Nav
   return out;
 }
 
+// Keyframe indices [begin, end) of a source with `size` keyframes from --frames BEGIN:END.
+struct FrameRange {
+  std::size_t begin = 0, end = 0;
+};
+
+FrameRange parseFrameRange(const std::optional<std::string>& text, std::size_t size) {
+  if (!text) return {0, size};
+  const auto bad = [&](const std::string& why) {
+    return std::invalid_argument("--frames: " + why + ", got '" + *text + "'");
+  };
+  const std::size_t colon = text->find(':');
+  if (colon == std::string::npos) throw bad("expected BEGIN:END (keyframe indices, END optional)");
+  const auto number = [&](const std::string& s, const char* what) {
+    if (s.empty() || s.size() > 18 ||
+        !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      throw bad(std::string(what) + " must be a non-negative integer");
+    }
+    return static_cast<std::size_t>(std::stoull(s));
+  };
+  FrameRange r;
+  r.begin = number(text->substr(0, colon), "BEGIN");
+  const std::string end = text->substr(colon + 1);
+  r.end = end.empty() ? size : number(end, "END");
+  if (r.begin >= r.end) throw bad("BEGIN must be below END");
+  if (r.end > size) {
+    throw bad("END is past the sequence's " + std::to_string(size) + " keyframes");
+  }
+  return r;
+}
+
 }  // namespace
 
 RunSummary runSequence(const RunOptions& opt) {
@@ -173,20 +203,38 @@ RunSummary runSequence(const RunOptions& opt) {
       std::fprintf(stderr, "graph2nav run: note: %s\n", note.c_str());
   }
   const auto psg_of = opt.psg_provider ? opt.psg_provider : precomputedPsg;
+  const FrameRange frames = parseFrameRange(opt.frames, source->size());
+  const bool sliced = frames.begin != 0 || frames.end != source->size();
 
-  // Loop-closure batches, applied once their frame has been processed.
+  // Loop-closure batches, applied once their frame has been processed. In a slice, the batches
+  // before its first keyframe belong to a past the run never saw, and poses of frames before the
+  // slice are not in the map: both are dropped (a batch left empty too).
   std::multimap<KeyframeId, io::PoseUpdateBatch> pending;
-  for (auto& b : source->poseUpdates()) pending.emplace(b.after_frame, std::move(b));
+  std::size_t batches_dropped = 0;
+  {
+    const KeyframeId first_id = sliced ? source->keyframe(frames.begin).id : 0;
+    for (auto& b : source->poseUpdates()) {
+      if (sliced) {
+        std::erase_if(b.poses, [&](const io::StampedPose& p) { return p.frame < first_id; });
+        if (b.after_frame < first_id || b.poses.empty()) {
+          ++batches_dropped;
+          continue;
+        }
+      }
+      pending.emplace(b.after_frame, std::move(b));
+    }
+  }
 
   Graph2Nav pipeline(config, source->rig(), labels);
+  const std::size_t count = frames.end - frames.begin;
   std::optional<io::ProgressBar> bar;
-  if (!opt.quiet) bar.emplace("run", source->size());
+  if (!opt.quiet) bar.emplace("run", count);
   std::vector<Vec3> trajectory;
   std::vector<KeyframeTrace> trace;
-  trace.reserve(source->size());
+  trace.reserve(count);
   std::size_t regions_before = 0;
   std::size_t batches = 0;
-  for (std::size_t i = 0; i < source->size(); ++i) {
+  for (std::size_t i = frames.begin; i < frames.end; ++i) {
     const Keyframe kf = source->keyframe(i);
     const PanopticGraph2D psg = psg_of(*source, i, kf);
     KeyframeResult result;
@@ -203,13 +251,13 @@ RunSummary runSequence(const RunOptions& opt) {
     }
     trajectory.push_back(kf.T_world_sensor.translation());
     // memoryBytes() walks every keyframe log: only at the end of each latency window.
-    const bool window_end = (i + 1) % kLatencyWindow == 0 || i + 1 == source->size();
+    const bool window_end = (i + 1 - frames.begin) % kLatencyWindow == 0 || i + 1 == frames.end;
     trace.push_back(
         KeyframeTrace{kf.id, pipeline.latency().samples("regions").size() > regions_before,
                       pipeline.map().numVoxels(), window_end ? pipeline.map().memoryBytes() : 0});
     regions_before = pipeline.latency().samples("regions").size();
     for (const auto& cb : opt.on_keyframe) {
-      cb(KeyframeEvent{i, source->size(), &kf, &psg, &result, &pipeline});
+      cb(KeyframeEvent{i - frames.begin, count, &kf, &psg, &result, &pipeline});
     }
     // Batches whose frame is this one or an earlier one that the source skipped.
     while (!pending.empty() && pending.begin()->first <= kf.id) {
@@ -246,7 +294,7 @@ RunSummary runSequence(const RunOptions& opt) {
                           : opt.sequence.filename().string();
   fs::create_directories(opt.out_dir);
   RunSummary summary;
-  summary.keyframes = source->size();
+  summary.keyframes = count;
   summary.objects = graph.objects().size();
   for (const auto& [id, o] : graph.objects()) summary.large_objects += o.is_large ? 1 : 0;
   summary.relations = graph.relations().size();
@@ -309,6 +357,11 @@ RunSummary runSequence(const RunOptions& opt) {
                     {"amodal_centroids", config.graph.amodal_centroids},
                     {"voxel_size_m", config.map.voxel_size_m},
                     {"voxel_size_from", voxel_size_auto ? "sensor" : "config"},
+                    {"frames",
+                     {{"begin", frames.begin},
+                      {"end", frames.end},
+                      {"of", source->size()},
+                      {"pose_update_batches_dropped", batches_dropped}}},
                     {"counts", counts},
                     {"latency_ms", latencyJson(pipeline.latency())},
                     {"latency_cpu_ms", latencyJson(pipeline.cpuLatency())},
@@ -387,6 +440,12 @@ const bool registered = registerCommand(
              "typical size (config/graph/class_sizes.yaml; docs/amodal_centroids.md). Overrides "
              "the config's graph.amodal_centroids (default off)")
           ->check(CLI::IsMember({"on", "off"}));
+      sub.add_option("--frames", opts->frames,
+                     "BEGIN:END: run only keyframes [BEGIN, END) of the source (0-based; END "
+                     "empty = to the last), as if the sequence started at BEGIN - e.g. to replay "
+                     "the end of a long log into a fresh map. Pose updates for frames before "
+                     "BEGIN are dropped")
+          ->type_name("BEGIN:END");
       sub.add_flag("--quiet,-q", opts->quiet, "No progress bar or summary");
       sub.add_option("--format", opts->format,
                      "Input layout: auto (detect from the files), g2n-seq, tum, redwood, replica, "

@@ -19,8 +19,8 @@ namespace g2n::cli {
 
 // Called after the graph was updated with each keyframe (viewer live updates, logging).
 struct KeyframeEvent {
-  std::size_t index = 0;  // position in the source
-  std::size_t total = 0;
+  std::size_t index = 0;  // position in this run (a --frames slice counts from its BEGIN)
+  std::size_t total = 0;  // keyframes this run processes
   const Keyframe* keyframe = nullptr;
   const PanopticGraph2D* psg = nullptr;
   const KeyframeResult* result = nullptr;
@@ -35,8 +35,11 @@ struct RunOptions {
   std::optional<std::string> relations;  // 2d | 3d | fused (overrides the config)
   bool no_fusion = false;
   std::optional<bool> amodal_centroids;  // --amodal-centroids on|off (overrides the config)
-  std::string format = "auto";  // KeyframeSource format
-  bool quiet = false;           // no progress bar / summary (tests, demo's own output)
+  std::string format = "auto";           // KeyframeSource format
+  bool quiet = false;                    // no progress bar / summary (tests, demo's own output)
+  // --frames BEGIN:END: only the source's keyframes [BEGIN, END) (END empty: to the last one), as
+  // if the sequence started at BEGIN; pose updates for frames outside the slice are dropped.
+  std::optional<std::string> frames;
   std::vector<KeyframeCallback> on_keyframe;
   // Where a keyframe's 2D graph comes from; default: the source's precomputed psg/ frame (an error
   // naming the keyframe when it has none). Other providers (a PSG model) replace this.

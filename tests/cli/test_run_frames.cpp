@@ -1,0 +1,145 @@
+// `graph2nav run --frames BEGIN:END`: a slice of the source runs as if the sequence started at
+// BEGIN; pose updates before the slice are dropped; bad ranges are one clear error.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "g2n/io/atomic_file.hpp"
+#include "g2n/io/sequence.hpp"
+#include "support/test_support.hpp"
+#include "two_room_sequence.hpp"
+
+namespace g2n {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string quoted(const fs::path& p) {
+  std::string q = "'";
+  q += p.string();
+  q += "'";
+  return q;
+}
+
+// A sequence of `frames` frames (the scene has 38) with a loop-closure batch after frame 10
+// (re-stating frames 3 and 4, moved by 2 cm) and, when it is that long, one after frame 30
+// (frame 28).
+void writeSequence(const fs::path& seq, std::size_t frames) {
+  const auto poses = test::writeTwoRoomSequence(seq, 96, 72, frames);
+  std::vector<io::PoseUpdateBatch> batches(frames > 30 ? 2 : 1);
+  batches[0].after_frame = 10;
+  for (const std::size_t f : {3u, 4u}) {
+    auto p = poses[f];
+    p.T_world_sensor.translation().x() += 0.02;
+    batches[0].poses.push_back(p);
+  }
+  if (frames > 30) {
+    batches[1].after_frame = 30;
+    batches[1].poses = {poses[28]};
+  }
+  io::writePoseUpdates(seq / "pose_updates.jsonl", batches);
+}
+
+std::set<std::uint64_t> observedKeyframes(const fs::path& observations) {
+  std::set<std::uint64_t> ids;
+  std::ifstream in(observations);
+  for (std::string line; std::getline(in, line);) {
+    ids.insert(json::parse(line).at("keyframe").get<std::uint64_t>());
+  }
+  return ids;
+}
+
+TEST(RunFrames, PrefixSliceEqualsTheShorterSequence) {
+  test::TempDir dir;
+  writeSequence(dir / "long" / "seq", 38);
+  // Same frames 0..23 and the batch after frame 10; the slice never reaches the long one's
+  // batch after frame 30.
+  writeSequence(dir / "short" / "seq", 24);
+  auto r = test::runCli("run " + quoted(dir / "long" / "seq") + " --out " +
+                        quoted(dir / "out-slice") + " --frames 0:24 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  r = test::runCli("run " + quoted(dir / "short" / "seq") + " --out " + quoted(dir / "out-short") +
+                   " -q");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  for (const char* f : {"graph.json", "graph.spark_dsg.json", "prompt.txt", "observations.jsonl"}) {
+    EXPECT_EQ(io::readFile(dir / "out-slice" / f), io::readFile(dir / "out-short" / f)) << f;
+  }
+  const json run = json::parse(io::readFile(dir / "out-slice" / "run.json"));
+  EXPECT_EQ(run["frames"]["begin"], 0);
+  EXPECT_EQ(run["frames"]["end"], 24);
+  EXPECT_EQ(run["frames"]["of"], 38);
+  EXPECT_EQ(run["counts"]["keyframes"], 24);
+  EXPECT_EQ(run["counts"]["pose_update_batches"], 1);
+}
+
+TEST(RunFrames, LaterSliceStartsAFreshMapAndDropsPastPoseUpdates) {
+  test::TempDir dir;
+  writeSequence(dir / "seq", 38);
+  const auto r = test::runCli("run " + quoted(dir / "seq") + " --out " + quoted(dir / "out") +
+                              " --frames 20:");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  EXPECT_NE(r.stdout_text.find("18 keyframes ->"), std::string::npos) << r.stdout_text;
+  const json run = json::parse(io::readFile(dir / "out" / "run.json"));
+  EXPECT_EQ(run["frames"]["begin"], 20);
+  EXPECT_EQ(run["frames"]["end"], 38);
+  EXPECT_EQ(run["counts"]["keyframes"], 18);
+  // The batch after frame 10 lies before the slice; the one after 30 moves frame 28, inside it.
+  EXPECT_EQ(run["frames"]["pose_update_batches_dropped"], 1);
+  EXPECT_EQ(run["counts"]["pose_update_batches"], 1);
+  const auto ids = observedKeyframes(dir / "out" / "observations.jsonl");
+  ASSERT_FALSE(ids.empty());
+  EXPECT_EQ(*ids.begin(), 20u);
+  EXPECT_EQ(*ids.rbegin(), 37u);
+  // latency.csv: one row per keyframe of the slice, indices from 0, ids from BEGIN.
+  std::ifstream csv(dir / "out" / "latency.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::size_t rows = 0;
+  while (std::getline(csv, line)) {
+    EXPECT_EQ(line.rfind(std::to_string(rows) + "," + std::to_string(20 + rows) + ",", 0), 0u)
+        << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 18u);
+}
+
+TEST(RunFrames, PoseUpdateEntriesBeforeTheSliceAreDropped) {
+  test::TempDir dir;
+  writeSequence(dir / "seq", 38);
+  // Slice from frame 4: of the batch after frame 10, frame 3 is dropped and frame 4 is applied.
+  const auto r = test::runCli("run " + quoted(dir / "seq") + " --out " + quoted(dir / "out") +
+                              " --frames 4:20 -q");
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  const json run = json::parse(io::readFile(dir / "out" / "run.json"));
+  EXPECT_EQ(run["frames"]["pose_update_batches_dropped"], 0);
+  EXPECT_EQ(run["counts"]["pose_update_batches"], 1);
+  const json graph = json::parse(io::readFile(dir / "out" / "graph.json"));
+  ASSERT_TRUE(graph.contains("trajectory")) << "graph.json lacks the trajectory";
+  EXPECT_EQ(graph["trajectory"].size(), 16u);
+}
+
+TEST(RunFrames, BadRangesAreOneClearError) {
+  test::TempDir dir;
+  writeSequence(dir / "seq", 38);
+  for (const char* range : {"5", "a:9", "3:b", "-1:4", "9:3", "4:4", "0:39", ":", "1:2:3"}) {
+    const auto r = test::runCli("run " + quoted(dir / "seq") + " --out " + quoted(dir / "out") +
+                                " -q --frames='" + range + "'");
+    EXPECT_EQ(r.exit_code, 1) << range;
+    EXPECT_EQ(r.stderr_text.rfind("graph2nav run: error: --frames: ", 0), 0u)
+        << range << ": " << r.stderr_text;
+    EXPECT_NE(r.stderr_text.find(std::string("'") + range + "'"), std::string::npos)
+        << range << ": " << r.stderr_text;
+    EXPECT_FALSE(fs::exists(dir / "out" / "graph.json")) << range;
+  }
+  const auto r = test::runCli("run " + quoted(dir / "seq") + " --out " + quoted(dir / "out") +
+                              " -q --frames 0:39");
+  EXPECT_NE(r.stderr_text.find("past the sequence's 38 keyframes"), std::string::npos)
+      << r.stderr_text;
+}
+
+}  // namespace
+}  // namespace g2n
