@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
 #include <stdexcept>
 
 #include "g2n/graph/object_box.hpp"
@@ -65,6 +67,52 @@ TEST(ObjectBox, BoxStaysInsideTheHull) {
     EXPECT_TRUE((b.min.array() >= o.aabb.min.array() - 1e-12).all()) << t;
     EXPECT_TRUE((b.max.array() <= o.aabb.max.array() + 1e-12).all()) << t;
     EXPECT_TRUE((b.max.array() > b.min.array()).all()) << t;
+  }
+}
+
+// The definition, by sorting each axis's coordinates.
+Aabb sortedReferenceBox(const Object3D& o, double trim_fraction) {
+  const std::size_t n = o.voxels.size();
+  const auto trim = static_cast<std::size_t>(trim_fraction * static_cast<double>(n));
+  if (trim == 0 || n < 20 || o.voxels.empty()) return o.aabb;
+  Aabb box;
+  for (int a = 0; a < 3; ++a) {
+    std::vector<std::int32_t> c(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const VoxelKey& k = o.voxels[i];
+      c[i] = a == 0 ? k.x : a == 1 ? k.y : k.z;
+    }
+    std::sort(c.begin(), c.end());
+    const auto [first_it, last_it] = std::minmax_element(c.begin(), c.end());
+    const std::int32_t first = *first_it, last = *last_it;
+    const double voxel = (o.aabb.max[a] - o.aabb.min[a]) / static_cast<double>(last - first + 1);
+    box.min[a] = o.aabb.min[a] + voxel * (c[trim] - first);
+    box.max[a] = o.aabb.min[a] + voxel * (c[n - 1 - trim] - first + 1);
+  }
+  return box;
+}
+
+TEST(ObjectBox, EqualsTheSortedQuantilesOnDenseAndSparseObjects) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<VoxelKey> v;
+    const int n = 20 + static_cast<int>(rng() % 600);
+    // Dense blobs (histogram path) and, every fourth trial, a few voxels far away (the spans
+    // exceed a few times n: selection path).
+    const int side = 3 + static_cast<int>(rng() % 12);
+    for (int i = 0; i < n; ++i) {
+      v.push_back({static_cast<int>(rng() % side) - 40, static_cast<int>(rng() % side) + 7,
+                   static_cast<int>(rng() % (side / 2 + 1))});
+    }
+    if (trial % 4 == 0) {
+      for (int i = 0; i < 3; ++i) v.push_back({static_cast<int>(rng() % 100000), -5000, 900});
+    }
+    const Object3D o = objectOf(v);
+    for (const double t : {0.01, 0.03, 0.1, 0.25}) {
+      const Aabb b = trimmedBox(o, t), ref = sortedReferenceBox(o, t);
+      ASSERT_EQ(b.min, ref.min) << "trial " << trial << " trim " << t;
+      ASSERT_EQ(b.max, ref.max) << "trial " << trial << " trim " << t;
+    }
   }
 }
 
