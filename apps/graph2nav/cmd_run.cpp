@@ -249,7 +249,7 @@ RunSummary runSequence(const RunOptions& opt) {
       throw std::runtime_error(
           fmt::format("{}: keyframe {} (id {}): {}", where, i, kf.id, e.what()));
     }
-    trajectory.push_back(kf.T_world_sensor.translation());
+    trajectory.emplace_back(kf.T_world_sensor.translation());
     // memoryBytes() walks every keyframe log: only at the end of each latency window.
     const bool window_end = (i + 1 - frames.begin) % kLatencyWindow == 0 || i + 1 == frames.end;
     trace.push_back(
@@ -285,7 +285,7 @@ RunSummary runSequence(const RunOptions& opt) {
   // Trajectory with final poses.
   trajectory.clear();
   for (const auto& [id, r] : pipeline.builder().keyframes()) {
-    trajectory.push_back(r.T_world_sensor.translation());
+    trajectory.emplace_back(r.T_world_sensor.translation());
   }
 
   SceneGraph graph = pipeline.graph();

@@ -689,7 +689,7 @@ bool GraphBuilder::viewsConsistent() const {
     for (const KeyframeId k : v.keyframes) {
       const auto r = records_.find(k);
       if (r == records_.end()) return false;
-      record_cameras.push_back(r->second.T_world_sensor.translation().head<2>());
+      record_cameras.emplace_back(r->second.T_world_sensor.translation().head<2>());
     }
     if (record_cameras != v.camera_xy) return false;
     if (v.front_known && computeFront(record_cameras, v.front_at) != v.front) return false;
@@ -738,7 +738,7 @@ AmodalCentroid GraphBuilder::amodalCentroidOf(const Object3D& o,
   if (const auto it = views_.find(o.id); it != views_.end()) {
     for (const KeyframeId k : it->second.keyframes) {
       if (const auto r = records_.find(k); r != records_.end()) {
-        sensors.push_back(r->second.T_world_sensor.translation());
+        sensors.emplace_back(r->second.T_world_sensor.translation());
       }
     }
   }

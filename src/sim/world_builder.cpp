@@ -81,7 +81,7 @@ Vec2 sidePoint(const Side& s, double along, double across) {
   return s.axis == 0 ? Vec2(along, s.c + s.inward * across) : Vec2(s.c + s.inward * across, along);
 }
 
-std::vector<std::pair<double, double>> subtract(std::vector<std::pair<double, double>> in,
+std::vector<std::pair<double, double>> subtract(const std::vector<std::pair<double, double>>& in,
                                                 double lo, double hi) {
   std::vector<std::pair<double, double>> out;
   for (const auto& [a, b] : in) {
@@ -727,8 +727,7 @@ World buildWorldImpl(const WorldSpec& spec, std::uint64_t seed, const LabelSpace
         L.floor_rects.push_back(
             mounted ? placedRect(pos, yaw, x0, x1, -0.5 * size.y(), 0.5 * size.y()) : footprint);
         if (mounted && wall_side && spec.indoor) {
-          const Vec2 local = pos;
-          const double along = wall_side->axis == 0 ? local.x() : local.y();
+          const double along = wall_side->axis == 0 ? pos.x() : pos.y();
           const auto wall = L.wallAt(*wall_side, along, z + 0.5 * size.z());
           if (wall != 0) L.relate(inst, "attached to", wall);
         }

@@ -160,7 +160,11 @@ void WorldSpec::validate() const {
       for (const auto& r : regions) {
         if (r.name == n) return &r;
       }
-      throw std::invalid_argument(f + ".between: unknown region '" + n + "'");
+      std::string what = f;
+      what += ".between: unknown region '";
+      what += n;
+      what += "'";
+      throw std::invalid_argument(what);
     };
     const RegionSpec* a = find(d.region_a);
     const RegionSpec* b = find(d.region_b);
@@ -224,9 +228,14 @@ void checkKeys(const YAML::Node& node, const std::set<std::string>& allowed,
   for (const auto& kv : node) {
     const auto key = kv.first.as<std::string>();
     if (!allowed.count(key)) {
-      throw std::invalid_argument(
-          where(source, kv.first, field + (field.empty() ? "" : ".") + key) + ": unknown key '" +
-          key + "'");
+      std::string path = field;
+      if (!path.empty()) path += '.';
+      path += key;
+      std::string what = where(source, kv.first, path);
+      what += ": unknown key '";
+      what += key;
+      what += "'";
+      throw std::invalid_argument(what);
     }
   }
 }

@@ -230,12 +230,15 @@ class GraphBuilder {
   struct Triplet {
     ObjectId subject, object;
     PredicateId predicate;
+    // clang-tidy 14 takes the 0 it synthesises for a defaulted <=> for a null pointer.
+    // NOLINTNEXTLINE(modernize-use-nullptr)
     friend auto operator<=>(const Triplet&, const Triplet&) = default;
   };
   struct SmallKey {
     ObjectId object;
     ClassId small_class;
     PredicateId predicate;
+    // NOLINTNEXTLINE(modernize-use-nullptr)
     friend auto operator<=>(const SmallKey&, const SmallKey&) = default;
   };
   // The keyframes that viewed an object, ascending, with each one's camera position (x, y) at

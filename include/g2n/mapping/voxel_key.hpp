@@ -14,6 +14,8 @@ struct VoxelKey {
   std::int32_t y = 0;
   std::int32_t z = 0;
   friend bool operator==(const VoxelKey&, const VoxelKey&) = default;
+  // clang-tidy 14 takes the 0 it synthesises for a defaulted <=> for a null pointer.
+  // NOLINTNEXTLINE(modernize-use-nullptr)
   friend auto operator<=>(const VoxelKey&, const VoxelKey&) = default;
 };
 
