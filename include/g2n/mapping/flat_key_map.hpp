@@ -1,9 +1,10 @@
 #pragma once
-// Packed voxel keys and a flat open-addressing hash map keyed by them: the storage under the
-// voxel map and the extractor's voxel -> object index. Linear probing over one array of
-// {key, value} slots (one cache miss per lookup), bucket by multiply-shift so the capacity need
-// not be a power of two (grows by 1.5x, max load 0.8: the load stays in [0.53, 0.8]), deletion by
-// backward shift (no tombstones). FlatPairMap (below): the same, keyed by pairs of keys.
+// Packed voxel keys and flat open-addressing hash maps keyed by them: the storage under the voxel
+// map and the extractor's voxel -> object index (FlatKeyMap, one packed key), and the voxel map's
+// split-evidence edges (FlatPairMap, a pair of packed keys). One core (OpenAddressTable) serves
+// both: linear probing over one array of {key, value} slots (one cache miss per lookup), bucket by
+// multiply-shift so the capacity need not be a power of two (grows by 1.5x, max load 0.8: the
+// load stays in [0.53, 0.8]), deletion by backward shift (no tombstones).
 
 #include <algorithm>
 #include <cstddef>
@@ -51,18 +52,43 @@ struct PackedVoxelKey {
   }
 };
 
-template <typename V>
-class FlatKeyMap {
+// Key types of the core: Key (trivially copyable, with ==), kEmpty (the key of a free slot; no
+// entry may have it), isEmpty (a test that may look at part of the key only) and hash.
+struct PackedKeyTraits {
+  using Key = std::uint64_t;
+  static constexpr Key kEmpty = PackedVoxelKey::kEmpty;
+  static bool isEmpty(Key k) { return k == kEmpty; }
+  static std::uint64_t hash(Key k) { return PackedVoxelKey::hash(k); }
+};
+
+struct PackedKeyPair {
+  std::uint64_t a, b;
+  friend bool operator==(const PackedKeyPair&, const PackedKeyPair&) = default;
+};
+struct PackedKeyPairTraits {
+  using Key = PackedKeyPair;
+  static constexpr Key kEmpty{PackedVoxelKey::kEmpty, 0};
+  static bool isEmpty(Key k) { return k.a == PackedVoxelKey::kEmpty; }  // a is never kEmpty
+  static std::uint64_t hash(Key k) {
+    return PackedVoxelKey::hash(k.a ^ (k.b * 0x9E3779B97F4A7C15ULL));
+  }
+};
+
+// The open-addressing core. Insertion or erasure may move values: pointers from find() stay
+// valid only until the next change.
+template <typename KeyTraits, typename V>
+class OpenAddressTable {
  public:
+  using Key = typename KeyTraits::Key;
   struct Slot {
-    std::uint64_t key = PackedVoxelKey::kEmpty;
+    Key key = KeyTraits::kEmpty;
     V value{};
   };
 
-  FlatKeyMap() = default;
+  OpenAddressTable() = default;
   // max_load in (0, 0.9]: a sparser table (a per-frame scratch index) probes fewer slots per
   // lookup, at more memory per entry. Throws std::invalid_argument outside that range.
-  explicit FlatKeyMap(double max_load) : max_load_(max_load) {
+  explicit OpenAddressTable(double max_load) : max_load_(max_load) {
     if (!(max_load > 0.0 && max_load <= 0.9)) {
       throw std::invalid_argument("flat key map: max_load must be in (0, 0.9]");
     }
@@ -82,7 +108,7 @@ class FlatKeyMap {
   // Empties the map but keeps its storage (scratch tables reused per call).
   void clearKeepCapacity() {
     if (size_ == 0) return;
-    for (Slot& s : slots_) s.key = PackedVoxelKey::kEmpty;
+    for (Slot& s : slots_) s.key = KeyTraits::kEmpty;
     size_ = 0;
   }
 
@@ -93,30 +119,31 @@ class FlatKeyMap {
     if (want > slots_.size()) rehash(std::max(want, slots_.size() + slots_.size() / 2));
   }
 
-  std::size_t bucketOf(std::uint64_t key) const {
+  std::size_t bucketOf(Key key) const {
     // Multiply-shift on the top 32 hash bits (capacities stay below 2^32).
-    return static_cast<std::size_t>(((PackedVoxelKey::hash(key) >> 32) * slots_.size()) >> 32);
+    return static_cast<std::size_t>(((KeyTraits::hash(key) >> 32) * slots_.size()) >> 32);
   }
-  void prefetch(std::uint64_t key) const {
+  void prefetch(Key key) const {
     // No emptiness test: GCC 12 drops a prefetch under a branch. An empty table gives
     // data() + 0, and a prefetch never faults.
     __builtin_prefetch(slots_.data() + bucketOf(key));
   }
 
-  V* find(std::uint64_t key) {
+  V* find(Key key) {
     if (size_ == 0) return nullptr;
     std::size_t i = bucketOf(key);
     while (true) {
       Slot& s = slots_[i];
       if (s.key == key) return &s.value;
-      if (s.key == PackedVoxelKey::kEmpty) return nullptr;
+      if (KeyTraits::isEmpty(s.key)) return nullptr;
       if (++i == slots_.size()) i = 0;
     }
   }
-  const V* find(std::uint64_t key) const { return const_cast<FlatKeyMap*>(this)->find(key); }
+  const V* find(Key key) const { return const_cast<OpenAddressTable*>(this)->find(key); }
 
-  // Value for key, default-constructed and inserted when missing; second = inserted.
-  std::pair<V*, bool> findOrInsert(std::uint64_t key) {
+  // Value for key, value-initialised and inserted when missing; second = inserted. The key must
+  // not be empty (KeyTraits::isEmpty).
+  std::pair<V*, bool> findOrInsert(Key key) {
     if (static_cast<double>(size_ + 1) > max_load_ * static_cast<double>(slots_.size())) {
       rehash(slots_.empty() ? 64 : slots_.size() + slots_.size() / 2);
     }
@@ -124,7 +151,7 @@ class FlatKeyMap {
     while (true) {
       Slot& s = slots_[i];
       if (s.key == key) return {&s.value, false};
-      if (s.key == PackedVoxelKey::kEmpty) {
+      if (KeyTraits::isEmpty(s.key)) {
         s.key = key;
         s.value = V{};
         ++size_;
@@ -134,12 +161,12 @@ class FlatKeyMap {
     }
   }
 
-  bool erase(std::uint64_t key) {
+  bool erase(Key key) {
     if (size_ == 0) return false;
     const std::size_t n = slots_.size();
     std::size_t i = bucketOf(key);
-    while (slots_[i].key != key) {
-      if (slots_[i].key == PackedVoxelKey::kEmpty) return false;
+    while (!(slots_[i].key == key)) {
+      if (KeyTraits::isEmpty(slots_[i].key)) return false;
       if (++i == n) i = 0;
     }
     // Backward-shift: pull later entries of the probe run into the hole when their home allows.
@@ -148,7 +175,7 @@ class FlatKeyMap {
     while (true) {
       if (++j == n) j = 0;
       Slot& s = slots_[j];
-      if (s.key == PackedVoxelKey::kEmpty) break;
+      if (KeyTraits::isEmpty(s.key)) break;
       const std::size_t home = bucketOf(s.key);
       const std::size_t dist_home_j = (j + n - home) % n;
       const std::size_t dist_hole_j = (j + n - hole) % n;
@@ -157,23 +184,23 @@ class FlatKeyMap {
         hole = j;
       }
     }
-    slots_[hole].key = PackedVoxelKey::kEmpty;
+    slots_[hole].key = KeyTraits::kEmpty;
     slots_[hole].value = V{};
     --size_;
     return true;
   }
 
-  // f(packed key, V&) / f(packed key, const V&) for every entry, in table order.
+  // f(key, V&) / f(key, const V&) for every entry, in table order.
   template <typename F>
   void forEach(F&& f) {
     for (Slot& s : slots_) {
-      if (s.key != PackedVoxelKey::kEmpty) f(s.key, s.value);
+      if (!KeyTraits::isEmpty(s.key)) f(s.key, s.value);
     }
   }
   template <typename F>
   void forEach(F&& f) const {
     for (const Slot& s : slots_) {
-      if (s.key != PackedVoxelKey::kEmpty) f(s.key, s.value);
+      if (!KeyTraits::isEmpty(s.key)) f(s.key, s.value);
     }
   }
 
@@ -185,9 +212,9 @@ class FlatKeyMap {
     old.swap(slots_);
     slots_.assign(new_capacity, Slot{});
     for (Slot& s : old) {
-      if (s.key == PackedVoxelKey::kEmpty) continue;
+      if (KeyTraits::isEmpty(s.key)) continue;
       std::size_t i = bucketOf(s.key);
-      while (slots_[i].key != PackedVoxelKey::kEmpty) {
+      while (!KeyTraits::isEmpty(slots_[i].key)) {
         if (++i == slots_.size()) i = 0;
       }
       slots_[i] = std::move(s);  // values may own memory (the voxel map's overflow lists)
@@ -198,121 +225,42 @@ class FlatKeyMap {
   std::size_t size_ = 0;
 };
 
-// Pairs of packed voxel keys -> V, with FlatKeyMap's scheme (linear probing, multiply-shift
-// buckets, growth by 1.5x at load 0.8, backward-shift deletion): the voxel map's split-evidence
-// edges. A lookup is one probe of a flat array; std::unordered_map took a bucket and a node, two
-// cache misses in a table that grows along a tour.
+// Packed voxel key -> V: the core as it is.
+template <typename V>
+class FlatKeyMap : public OpenAddressTable<PackedKeyTraits, V> {
+ public:
+  using OpenAddressTable<PackedKeyTraits, V>::OpenAddressTable;
+};
+
+// Pairs of packed voxel keys -> V: the voxel map's split-evidence edges. A lookup is one probe of
+// a flat array; std::unordered_map took a bucket and a node, two cache misses in a table that
+// grows along a tour. `a` must not be PackedVoxelKey::kEmpty.
 template <typename V>
 class FlatPairMap {
  public:
-  struct Slot {
-    std::uint64_t a = PackedVoxelKey::kEmpty;  // kEmpty: free slot
-    std::uint64_t b = 0;
-    V value{};
-  };
+  std::size_t size() const { return table_.size(); }
+  bool empty() const { return table_.empty(); }
+  std::size_t capacity() const { return table_.capacity(); }
+  std::size_t memoryBytes() const { return table_.memoryBytes(); }
+  void clear() { table_.clear(); }
+  // The slot where the probe for (a, b) starts (tests build colliding keys with it).
+  std::size_t bucketOf(std::uint64_t a, std::uint64_t b) const { return table_.bucketOf({a, b}); }
 
-  std::size_t size() const { return size_; }
-  bool empty() const { return size_ == 0; }
-  std::size_t memoryBytes() const { return slots_.capacity() * sizeof(Slot); }
-
-  void clear() {
-    slots_.clear();
-    slots_.shrink_to_fit();
-    size_ = 0;
-  }
-
-  V* find(std::uint64_t a, std::uint64_t b) {
-    if (size_ == 0) return nullptr;
-    std::size_t i = bucketOf(a, b);
-    while (true) {
-      Slot& s = slots_[i];
-      if (s.a == a && s.b == b) return &s.value;
-      if (s.a == PackedVoxelKey::kEmpty) return nullptr;
-      if (++i == slots_.size()) i = 0;
-    }
-  }
-  const V* find(std::uint64_t a, std::uint64_t b) const {
-    return const_cast<FlatPairMap*>(this)->find(a, b);
-  }
-
-  // Value for (a, b), value-initialised and inserted when missing; second = inserted. `a` must
-  // not be kEmpty.
+  V* find(std::uint64_t a, std::uint64_t b) { return table_.find({a, b}); }
+  const V* find(std::uint64_t a, std::uint64_t b) const { return table_.find({a, b}); }
   std::pair<V*, bool> findOrInsert(std::uint64_t a, std::uint64_t b) {
-    if (static_cast<double>(size_ + 1) > kMaxLoad * static_cast<double>(slots_.size())) {
-      rehash(slots_.empty() ? 64 : slots_.size() + slots_.size() / 2);
-    }
-    std::size_t i = bucketOf(a, b);
-    while (true) {
-      Slot& s = slots_[i];
-      if (s.a == a && s.b == b) return {&s.value, false};
-      if (s.a == PackedVoxelKey::kEmpty) {
-        s.a = a;
-        s.b = b;
-        s.value = V{};
-        ++size_;
-        return {&s.value, true};
-      }
-      if (++i == slots_.size()) i = 0;
-    }
+    return table_.findOrInsert({a, b});
   }
-
-  bool erase(std::uint64_t a, std::uint64_t b) {
-    if (size_ == 0) return false;
-    const std::size_t n = slots_.size();
-    std::size_t i = bucketOf(a, b);
-    while (!(slots_[i].a == a && slots_[i].b == b)) {
-      if (slots_[i].a == PackedVoxelKey::kEmpty) return false;
-      if (++i == n) i = 0;
-    }
-    std::size_t hole = i;
-    std::size_t j = i;
-    while (true) {
-      if (++j == n) j = 0;
-      Slot& s = slots_[j];
-      if (s.a == PackedVoxelKey::kEmpty) break;
-      const std::size_t home = bucketOf(s.a, s.b);
-      if ((j + n - home) % n >= (j + n - hole) % n) {
-        slots_[hole] = std::move(s);
-        hole = j;
-      }
-    }
-    slots_[hole] = Slot{};
-    --size_;
-    return true;
-  }
+  bool erase(std::uint64_t a, std::uint64_t b) { return table_.erase({a, b}); }
 
   // f(a, b, const V&) for every entry, in table order.
   template <typename F>
   void forEach(F&& f) const {
-    for (const Slot& s : slots_) {
-      if (s.a != PackedVoxelKey::kEmpty) f(s.a, s.b, s.value);
-    }
+    table_.forEach([&](const PackedKeyPair& k, const V& v) { f(k.a, k.b, v); });
   }
 
  private:
-  static constexpr double kMaxLoad = 0.8;
-
-  std::size_t bucketOf(std::uint64_t a, std::uint64_t b) const {
-    const std::uint64_t h = PackedVoxelKey::hash(a ^ (b * 0x9E3779B97F4A7C15ULL));
-    return static_cast<std::size_t>(((h >> 32) * slots_.size()) >> 32);
-  }
-
-  void rehash(std::size_t new_capacity) {
-    std::vector<Slot, HugePageAllocator<Slot>> old;
-    old.swap(slots_);
-    slots_.assign(new_capacity, Slot{});
-    for (Slot& s : old) {
-      if (s.a == PackedVoxelKey::kEmpty) continue;
-      std::size_t i = bucketOf(s.a, s.b);
-      while (slots_[i].a != PackedVoxelKey::kEmpty) {
-        if (++i == slots_.size()) i = 0;
-      }
-      slots_[i] = std::move(s);
-    }
-  }
-
-  std::vector<Slot, HugePageAllocator<Slot>> slots_;
-  std::size_t size_ = 0;
+  OpenAddressTable<PackedKeyPairTraits, V> table_;
 };
 
 }  // namespace g2n
