@@ -41,12 +41,7 @@ class RunCommand : public ::testing::Test {
 };
 test::TempDir* RunCommand::dir_ = nullptr;
 
-std::string quoted(const fs::path& p) {
-  std::string q = "'";
-  q += p.string();
-  q += "'";
-  return q;
-}
+using test::quoted;
 
 TEST_F(RunCommand, WritesAllOutputs) {
   test::TempDir out;

@@ -16,12 +16,7 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-std::string quoted(const fs::path& p) {
-  std::string q = "'";
-  q += p.string();
-  q += "'";
-  return q;
-}
+using test::quoted;
 
 // A short two-room sequence (first 6 frames).
 fs::path writeSequence(const test::TempDir& dir) {

@@ -18,12 +18,7 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-std::string quoted(const fs::path& p) {
-  std::string q = "'";
-  q += p.string();
-  q += "'";
-  return q;
-}
+using test::quoted;
 
 // A sequence of `frames` frames (the scene has 38) with a loop-closure batch after frame 10
 // (re-stating frames 3 and 4, moved by 2 cm) and, when it is that long, one after frame 30

@@ -34,6 +34,8 @@ struct CommandResult {
 
 // Runs the built `graph2nav` binary with `args` (shell-quoted by the caller), capturing output.
 CommandResult runCli(const std::string& args);
+// A path in single quotes, for runCli() arguments (test paths hold no quote).
+std::string quoted(const std::filesystem::path& p);
 
 void writeText(const std::filesystem::path& path, const std::string& text);
 
