@@ -23,7 +23,8 @@ using test::quoted;
 // A sequence of `frames` frames (the scene has 38) with a loop-closure batch after frame 10
 // (re-stating frames 3 and 4, moved by 2 cm) and, when it is that long, one after frame 30
 // (frame 28).
-void writeSequence(const fs::path& seq, std::size_t frames) {
+// Returns the poses of poses.txt (before the batches).
+std::vector<io::StampedPose> writeSequence(const fs::path& seq, std::size_t frames) {
   const auto poses = test::writeTwoRoomSequence(seq, 96, 72, frames);
   std::vector<io::PoseUpdateBatch> batches(frames > 30 ? 2 : 1);
   batches[0].after_frame = 10;
@@ -37,6 +38,7 @@ void writeSequence(const fs::path& seq, std::size_t frames) {
     batches[1].poses = {poses[28]};
   }
   io::writePoseUpdates(seq / "pose_updates.jsonl", batches);
+  return poses;
 }
 
 std::set<std::uint64_t> observedKeyframes(const fs::path& observations) {
@@ -46,6 +48,17 @@ std::set<std::uint64_t> observedKeyframes(const fs::path& observations) {
     ids.insert(json::parse(line).at("keyframe").get<std::uint64_t>());
   }
   return ids;
+}
+
+// run.json of a slice: its range, the sequence's length, and the keyframes and loop-closure
+// batches the run took, dropped batches included.
+void expectSlice(const json& run, int begin, int end, int of, int batches, int dropped) {
+  EXPECT_EQ(run["frames"]["begin"], begin);
+  EXPECT_EQ(run["frames"]["end"], end);
+  EXPECT_EQ(run["frames"]["of"], of);
+  EXPECT_EQ(run["counts"]["keyframes"], end - begin);
+  EXPECT_EQ(run["counts"]["pose_update_batches"], batches);
+  EXPECT_EQ(run["frames"]["pose_update_batches_dropped"], dropped);
 }
 
 TEST(RunFrames, PrefixSliceEqualsTheShorterSequence) {
@@ -63,12 +76,8 @@ TEST(RunFrames, PrefixSliceEqualsTheShorterSequence) {
   for (const char* f : {"graph.json", "graph.spark_dsg.json", "prompt.txt", "observations.jsonl"}) {
     EXPECT_EQ(io::readFile(dir / "out-slice" / f), io::readFile(dir / "out-short" / f)) << f;
   }
-  const json run = json::parse(io::readFile(dir / "out-slice" / "run.json"));
-  EXPECT_EQ(run["frames"]["begin"], 0);
-  EXPECT_EQ(run["frames"]["end"], 24);
-  EXPECT_EQ(run["frames"]["of"], 38);
-  EXPECT_EQ(run["counts"]["keyframes"], 24);
-  EXPECT_EQ(run["counts"]["pose_update_batches"], 1);
+  // The batch after frame 30 is kept (it lies past the slice's start) but never reached.
+  expectSlice(json::parse(io::readFile(dir / "out-slice" / "run.json")), 0, 24, 38, 1, 0);
 }
 
 TEST(RunFrames, LaterSliceStartsAFreshMapAndDropsPastPoseUpdates) {
@@ -78,13 +87,8 @@ TEST(RunFrames, LaterSliceStartsAFreshMapAndDropsPastPoseUpdates) {
                               " --frames 20:");
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
   EXPECT_NE(r.stdout_text.find("18 keyframes ->"), std::string::npos) << r.stdout_text;
-  const json run = json::parse(io::readFile(dir / "out" / "run.json"));
-  EXPECT_EQ(run["frames"]["begin"], 20);
-  EXPECT_EQ(run["frames"]["end"], 38);
-  EXPECT_EQ(run["counts"]["keyframes"], 18);
   // The batch after frame 10 lies before the slice; the one after 30 moves frame 28, inside it.
-  EXPECT_EQ(run["frames"]["pose_update_batches_dropped"], 1);
-  EXPECT_EQ(run["counts"]["pose_update_batches"], 1);
+  expectSlice(json::parse(io::readFile(dir / "out" / "run.json")), 20, 38, 38, 1, 1);
   const auto ids = observedKeyframes(dir / "out" / "observations.jsonl");
   ASSERT_FALSE(ids.empty());
   EXPECT_EQ(*ids.begin(), 20u);
@@ -104,17 +108,21 @@ TEST(RunFrames, LaterSliceStartsAFreshMapAndDropsPastPoseUpdates) {
 
 TEST(RunFrames, PoseUpdateEntriesBeforeTheSliceAreDropped) {
   test::TempDir dir;
-  writeSequence(dir / "seq", 38);
+  const auto poses = writeSequence(dir / "seq", 38);
   // Slice from frame 4: of the batch after frame 10, frame 3 is dropped and frame 4 is applied.
   const auto r = test::runCli("run " + quoted(dir / "seq") + " --out " + quoted(dir / "out") +
                               " --frames 4:20 -q");
   ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
-  const json run = json::parse(io::readFile(dir / "out" / "run.json"));
-  EXPECT_EQ(run["frames"]["pose_update_batches_dropped"], 0);
-  EXPECT_EQ(run["counts"]["pose_update_batches"], 1);
+  expectSlice(json::parse(io::readFile(dir / "out" / "run.json")), 4, 20, 38, 1, 0);
+  // The trajectory holds the final poses, from frame 4 on: frame 4 moved by the batch.
   const json graph = json::parse(io::readFile(dir / "out" / "graph.json"));
   ASSERT_TRUE(graph.contains("trajectory")) << "graph.json lacks the trajectory";
-  EXPECT_EQ(graph["trajectory"].size(), 16u);
+  ASSERT_EQ(graph["trajectory"].size(), 16u);
+  const Vec3 t4 = poses[4].T_world_sensor.translation();
+  EXPECT_NEAR(graph["trajectory"][0][0].get<double>(), t4.x() + 0.02, 1e-6);
+  EXPECT_NEAR(graph["trajectory"][0][1].get<double>(), t4.y(), 1e-6);
+  const Vec3 t5 = poses[5].T_world_sensor.translation();
+  EXPECT_NEAR(graph["trajectory"][1][0].get<double>(), t5.x(), 1e-6);
 }
 
 TEST(RunFrames, BadRangesAreOneClearError) {
