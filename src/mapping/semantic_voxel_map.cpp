@@ -271,7 +271,7 @@ inline bool storedPointKey(const float* r, const float* c, const std::int64_t* b
                            std::int32_t qx, std::int32_t qy, std::int32_t qz, std::uint64_t& key) {
   const float fx = static_cast<float>(qx), fy = static_cast<float>(qy), fz = static_cast<float>(qz);
   std::int64_t k[3];
-  for (int a = 0; a < 3; ++a) {
+  for (std::size_t a = 0; a < 3; ++a) {
     float v = r[3 * a] * fx;
     v = v + r[3 * a + 1] * fy;
     v = v + r[3 * a + 2] * fz;
@@ -295,6 +295,8 @@ struct SegmentTag {
   ClassId class_id;
   std::uint32_t score_bits;
   friend bool operator==(const SegmentTag&, const SegmentTag&) = default;
+  // clang-tidy 14 takes the 0 it synthesises for a defaulted <=> for a null pointer.
+  // NOLINTNEXTLINE(modernize-use-nullptr)
   friend auto operator<=>(const SegmentTag&, const SegmentTag&) = default;
 };
 
@@ -468,7 +470,7 @@ bool SemanticVoxelMap::quantiseAndAggregateFast(const LabeledCloud& cloud, const
         qi[a] = _mm_cvttps_epi32(rounded);
         qf[a] = _mm_cvtepi32_ps(qi[a]);
       }
-      for (int a = 0; a < 3; ++a) {
+      for (std::size_t a = 0; a < 3; ++a) {
         __m128 v = _mm_mul_ps(r[3 * a], qf[0]);
         v = _mm_add_ps(v, _mm_mul_ps(r[3 * a + 1], qf[1]));
         v = _mm_add_ps(v, _mm_mul_ps(r[3 * a + 2], qf[2]));

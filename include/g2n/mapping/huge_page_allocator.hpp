@@ -28,11 +28,12 @@ namespace g2n {
 inline void prefaultForWrite(void* p, std::size_t bytes) noexcept {
 #if defined(__linux__) && defined(MADV_POPULATE_WRITE)
   constexpr std::uintptr_t kPage = 4096;
-  const auto begin = (reinterpret_cast<std::uintptr_t>(p) + kPage - 1) & ~(kPage - 1);
-  const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kPage - 1);
-  if (end > begin) {
-    (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
-  }
+  const auto at = reinterpret_cast<std::uintptr_t>(p);
+  const auto begin = (at + kPage - 1) & ~(kPage - 1);
+  const auto end = (at + bytes) & ~(kPage - 1);
+  // The page start as an offset from p (no integer-to-pointer cast).
+  if (end > begin)
+    (void)::madvise(static_cast<char*>(p) + (begin - at), end - begin, MADV_POPULATE_WRITE);
 #else
   (void)p;
   (void)bytes;
@@ -45,9 +46,11 @@ inline void prefaultForWrite(void* p, std::size_t bytes) noexcept {
 inline void adviseHugeAndPrefault(void* p, std::size_t bytes) noexcept {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   constexpr std::uintptr_t kPage = 4096;
-  const auto begin = (reinterpret_cast<std::uintptr_t>(p) + kPage - 1) & ~(kPage - 1);
-  const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kPage - 1);
-  if (end > begin) (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  const auto at = reinterpret_cast<std::uintptr_t>(p);
+  const auto begin = (at + kPage - 1) & ~(kPage - 1);
+  const auto end = (at + bytes) & ~(kPage - 1);
+  if (end > begin)
+    (void)::madvise(static_cast<char*>(p) + (begin - at), end - begin, MADV_HUGEPAGE);
 #endif
   prefaultForWrite(p, bytes);
 }
