@@ -208,11 +208,11 @@ RunSummary runSequence(const RunOptions& opt) {
 
   // Loop-closure batches, applied once their frame has been processed. In a slice, the batches
   // before its first keyframe belong to a past the run never saw, and poses of frames before the
-  // slice are not in the map: both are dropped (a batch left empty too).
+  // slice are not in the map: both are dropped (a batch left empty too). Queued when the first
+  // keyframe is read, which gives its id.
   std::multimap<KeyframeId, io::PoseUpdateBatch> pending;
   std::size_t batches_dropped = 0;
-  {
-    const KeyframeId first_id = sliced ? source->keyframe(frames.begin).id : 0;
+  const auto queueBatches = [&](KeyframeId first_id) {
     for (auto& b : source->poseUpdates()) {
       if (sliced) {
         std::erase_if(b.poses, [&](const io::StampedPose& p) { return p.frame < first_id; });
@@ -223,7 +223,7 @@ RunSummary runSequence(const RunOptions& opt) {
       }
       pending.emplace(b.after_frame, std::move(b));
     }
-  }
+  };
 
   Graph2Nav pipeline(config, source->rig(), labels);
   const std::size_t count = frames.end - frames.begin;
@@ -236,6 +236,7 @@ RunSummary runSequence(const RunOptions& opt) {
   std::size_t batches = 0;
   for (std::size_t i = frames.begin; i < frames.end; ++i) {
     const Keyframe kf = source->keyframe(i);
+    if (i == frames.begin) queueBatches(kf.id);
     const PanopticGraph2D psg = psg_of(*source, i, kf);
     KeyframeResult result;
     try {
