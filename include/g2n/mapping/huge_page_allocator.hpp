@@ -21,19 +21,25 @@
 
 namespace g2n {
 
+#if defined(__linux__)
+// madvise(advice) on the whole 4 KiB pages inside [p, p + bytes), if any.
+inline void adviseWholePages(void* p, std::size_t bytes, int advice) noexcept {
+  constexpr std::uintptr_t kPage = 4096;
+  const auto at = reinterpret_cast<std::uintptr_t>(p);
+  const auto begin = (at + kPage - 1) & ~(kPage - 1);
+  const auto end = (at + bytes) & ~(kPage - 1);
+  // The page start as an offset from p (no integer-to-pointer cast).
+  if (end > begin) (void)::madvise(static_cast<char*>(p) + (begin - at), end - begin, advice);
+}
+#endif
+
 // Asks the kernel to map the whole pages inside [p, p + bytes) for writing in one call. A buffer
 // that is new memory and written in full right away would otherwise take one page fault per
 // 4 KiB page, and in a virtual machine each fault costs several microseconds. Advice only:
 // nothing changes where MADV_POPULATE_WRITE (Linux 5.14) is missing or the call fails.
 inline void prefaultForWrite(void* p, std::size_t bytes) noexcept {
 #if defined(__linux__) && defined(MADV_POPULATE_WRITE)
-  constexpr std::uintptr_t kPage = 4096;
-  const auto at = reinterpret_cast<std::uintptr_t>(p);
-  const auto begin = (at + kPage - 1) & ~(kPage - 1);
-  const auto end = (at + bytes) & ~(kPage - 1);
-  // The page start as an offset from p (no integer-to-pointer cast).
-  if (end > begin)
-    (void)::madvise(static_cast<char*>(p) + (begin - at), end - begin, MADV_POPULATE_WRITE);
+  adviseWholePages(p, bytes, MADV_POPULATE_WRITE);
 #else
   (void)p;
   (void)bytes;
@@ -45,12 +51,7 @@ inline void prefaultForWrite(void* p, std::size_t bytes) noexcept {
 // aligned 2 MiB extents then cost one fault each instead of 512). Advice only.
 inline void adviseHugeAndPrefault(void* p, std::size_t bytes) noexcept {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kPage = 4096;
-  const auto at = reinterpret_cast<std::uintptr_t>(p);
-  const auto begin = (at + kPage - 1) & ~(kPage - 1);
-  const auto end = (at + bytes) & ~(kPage - 1);
-  if (end > begin)
-    (void)::madvise(static_cast<char*>(p) + (begin - at), end - begin, MADV_HUGEPAGE);
+  adviseWholePages(p, bytes, MADV_HUGEPAGE);
 #endif
   prefaultForWrite(p, bytes);
 }
