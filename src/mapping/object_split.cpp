@@ -14,11 +14,6 @@ namespace {
 
 constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
 
-struct Candidate {
-  std::size_t witness;
-  std::size_t smaller;  // samples of the pair's smaller segment inside the part
-};
-
 }  // namespace
 
 void splitAdjacency(const std::vector<std::uint64_t>& keys, int tol,
@@ -99,21 +94,120 @@ bool samplesApart(const std::vector<std::uint64_t>& a, const std::vector<std::ui
   return true;
 }
 
-std::size_t splitComponent(const std::vector<std::uint64_t>& keys,
-                           const std::vector<SplitWitness>& witnesses, const SegmentSplitRule& rule,
-                           std::vector<std::uint32_t>& part) {
-  const std::size_t n = keys.size();
-  part.assign(n, 0);
-  if (witnesses.empty() || n < 2) return 1;
-  std::vector<std::uint32_t> start, adj;
-  bool adjacency_built = false;
+namespace {
 
-  // part[] holds provisional part ids; a work list of parts still to examine.
+// Labels of the growth, one byte per node: 0 / 1 (final: the side of a or of b), 2 / 3 (reached
+// in this step from side 0 / 1, provisional), or one of these.
+constexpr std::uint8_t kOpen = 0xFF;  // in the part, not reached (yet)
+constexpr std::uint8_t kOff = 0xFE;   // not in the part (or no voxel there)
+constexpr std::uint8_t kBoth = 0xFD;  // seeding only: a sample of both segments
+
+// Growth nodes on a dense byte grid over the component's bounding box, padded by the tolerance
+// so that every neighbour offset of a voxel's cell stays inside: a voxel's links are then fixed
+// offsets and no adjacency lists are built (building them cost more than the growth itself).
+class GridNodes {
+ public:
+  // Whether the box is small enough (not much larger than the voxels) for the grid.
+  bool plan(const std::vector<std::uint64_t>& keys, int tol) {
+    for (int a = 0; a < 3; ++a) {
+      lo_[a] = kAxis;
+      dim_[a] = 0;
+    }
+    for (const std::uint64_t k : keys) {
+      const std::uint64_t c[3] = {k >> 42, (k >> 21) & kAxis, k & kAxis};
+      for (int a = 0; a < 3; ++a) {
+        lo_[a] = std::min(lo_[a], c[a]);
+        dim_[a] = std::max(dim_[a], c[a]);  // the high corner, for now
+      }
+    }
+    tol_ = tol;
+    const std::uint64_t pad = static_cast<std::uint64_t>(tol);
+    for (int a = 0; a < 3; ++a) dim_[a] = dim_[a] - lo_[a] + 1 + 2 * pad;
+    const std::uint64_t limit = kCellsPerVoxel * keys.size() + kSlackCells;
+    // Staged: each dim is below 2^22, so neither product overflows.
+    return dim_[0] * dim_[1] <= limit && dim_[0] * dim_[1] * dim_[2] <= limit;
+  }
+  void build(const std::vector<std::uint64_t>& keys) {
+    const std::uint64_t pad = static_cast<std::uint64_t>(tol_);
+    const std::uint64_t sy = dim_[2], sx = dim_[1] * dim_[2];
+    cell_.resize(keys.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      const std::uint64_t k = keys[i];
+      cell_[i] = static_cast<std::uint32_t>(((k >> 42) - lo_[0] + pad) * sx +
+                                            (((k >> 21) & kAxis) - lo_[1] + pad) * sy +
+                                            ((k & kAxis) - lo_[2] + pad));
+    }
+    grid_.assign(dim_[0] * sx, kOff);
+    offsets_.clear();
+    for (int dx = -tol_; dx <= tol_; ++dx) {
+      for (int dy = -tol_; dy <= tol_; ++dy) {
+        for (int dz = -tol_; dz <= tol_; ++dz) {
+          if (dx == 0 && dy == 0 && dz == 0) continue;
+          const std::int64_t o =
+              dx * static_cast<std::int64_t>(sx) + dy * static_cast<std::int64_t>(sy) + dz;
+          offsets_.push_back(static_cast<std::uint32_t>(o));  // added modulo 2^32
+        }
+      }
+    }
+  }
+  std::uint32_t node(std::uint32_t voxel) const { return cell_[voxel]; }
+  std::uint8_t* labels() { return grid_.data(); }
+  template <class F>
+  void forEachNeighbour(std::uint32_t node, F&& f) const {
+    for (const std::uint32_t o : offsets_) f(node + o);
+  }
+
+ private:
+  static constexpr std::uint64_t kAxis = (1ULL << 21) - 1;
+  static constexpr std::uint64_t kCellsPerVoxel = 64;  // a 64-byte grid per voxel at most
+  static constexpr std::uint64_t kSlackCells = 1 << 16;
+  std::uint64_t lo_[3] = {}, dim_[3] = {};
+  int tol_ = 1;
+  std::vector<std::uint32_t> cell_;  // each voxel's cell
+  std::vector<std::uint8_t> grid_;   // the labels; kOff where there is no voxel
+  std::vector<std::uint32_t> offsets_;
+};
+
+// Growth nodes = voxel indices, links from splitAdjacency (components with a sparse box).
+class AdjacencyNodes {
+ public:
+  explicit AdjacencyNodes(int tol) : tol_(tol) {}
+  void build(const std::vector<std::uint64_t>& keys) {
+    splitAdjacency(keys, tol_, start_, adj_);
+    label_.assign(keys.size(), kOff);
+  }
+  std::uint32_t node(std::uint32_t voxel) const { return voxel; }
+  std::uint8_t* labels() { return label_.data(); }
+  template <class F>
+  void forEachNeighbour(std::uint32_t node, F&& f) const {
+    for (std::uint32_t e = start_[node]; e < start_[node + 1]; ++e) f(adj_[e]);
+  }
+
+ private:
+  int tol_;
+  std::vector<std::uint32_t> start_, adj_;
+  std::vector<std::uint8_t> label_;
+};
+
+struct Candidate {
+  std::size_t witness;
+  std::size_t smaller;  // samples of the pair's smaller segment inside the part
+};
+
+// The cuts (part[] provisional ids); returns the number of parts.
+template <class Nodes>
+std::uint32_t cutParts(Nodes& nodes, const std::vector<std::uint64_t>& keys,
+                       const std::vector<SplitWitness>& witnesses, const SegmentSplitRule& rule,
+                       std::vector<std::uint32_t>& part) {
+  const std::uint32_t n = static_cast<std::uint32_t>(keys.size());
+  std::uint8_t* label = nullptr;  // by node, once the nodes are built
+  auto labelOf = [&](std::uint32_t voxel) -> std::uint8_t& { return label[nodes.node(voxel)]; };
   std::uint32_t num_parts = 1;
-  std::vector<std::uint32_t> work = {0};
-  std::vector<std::uint32_t> label(n), frontier, next;
+  std::vector<std::uint32_t> work = {0};  // parts still to examine
+  std::vector<std::uint32_t> frontier, next;
   std::vector<std::uint32_t> in_a, in_b;
   std::vector<Candidate> candidates;
+  std::vector<KeyframeId> frames;
   auto inside = [&](const std::vector<std::uint32_t>& samples, std::uint32_t p,
                     std::vector<std::uint32_t>& out) {
     out.clear();
@@ -126,7 +220,7 @@ std::size_t splitComponent(const std::vector<std::uint64_t>& keys,
     work.pop_back();
     // Witnesses with both segments inside the part.
     candidates.clear();
-    std::vector<KeyframeId> frames;
+    frames.clear();
     for (std::size_t w = 0; w < witnesses.size(); ++w) {
       inside(witnesses[w].a, p, in_a);
       if (in_a.size() < rule.min_samples) continue;
@@ -144,55 +238,57 @@ std::size_t splitComponent(const std::vector<std::uint64_t>& keys,
       if (kx != ky) return kx < ky;
       return x.witness < y.witness;
     });
-    if (!adjacency_built) {
-      splitAdjacency(keys, rule.tolerance_voxels, start, adj);
-      adjacency_built = true;
+    if (label == nullptr) {
+      nodes.build(keys);
+      label = nodes.labels();
     }
     const std::size_t attempts = std::min(candidates.size(), rule.max_attempts);
     for (std::size_t t = 0; t < attempts; ++t) {
       const SplitWitness& seed = witnesses[candidates[t].witness];
-      // Level-synchronous growth inside the part: label 0 from a, 1 from b; a voxel reached
-      // from both sides in the same step takes the lower label. Samples of both: no seed.
-      for (std::size_t i = 0; i < n; ++i) label[i] = kUnset;
+      // Level-synchronous growth inside the part: label 0 from a, 1 from b; a node reached
+      // from both sides in the same step takes the lower label. Samples of both: no seed. So
+      // a node's label is the least final label next to it one step before, whatever order
+      // the nodes and their links are visited in.
+      for (std::uint32_t i = 0; i < n; ++i) labelOf(i) = part[i] == p ? kOpen : kOff;
       frontier.clear();
       inside(seed.a, p, in_a);
       inside(seed.b, p, in_b);
-      for (const std::uint32_t s : in_a) label[s] = 0;
-      for (const std::uint32_t s : in_b) label[s] = label[s] == 0 ? kUnset - 1 : 1;
+      for (const std::uint32_t s : in_a) labelOf(s) = 0;
+      for (const std::uint32_t s : in_b) labelOf(s) = labelOf(s) == 0 ? kBoth : 1;
       for (const std::uint32_t s : in_a) {
-        if (label[s] == 0) frontier.push_back(s);
+        if (labelOf(s) == 0) frontier.push_back(nodes.node(s));
       }
       for (const std::uint32_t s : in_b) {
-        if (label[s] == kUnset - 1) {
-          label[s] = kUnset;
+        if (labelOf(s) == kBoth) {
+          labelOf(s) = kOpen;
         } else {
-          frontier.push_back(s);
+          frontier.push_back(nodes.node(s));
         }
       }
       while (!frontier.empty()) {
         next.clear();
         for (const std::uint32_t v : frontier) {
-          for (std::uint32_t e = start[v]; e < start[v + 1]; ++e) {
-            const std::uint32_t u = adj[e];
-            if (part[u] != p) continue;
-            if (label[u] == kUnset) {
-              label[u] = label[v] + 2;  // provisional (this step), lower label wins below
+          const std::uint8_t reached = static_cast<std::uint8_t>(label[v] + 2);
+          nodes.forEachNeighbour(v, [&](std::uint32_t u) {
+            std::uint8_t& l = label[u];
+            if (l == kOpen) {
+              l = reached;  // provisional (this step), lower label wins below
               next.push_back(u);
-            } else if (label[u] >= 2 && label[v] + 2 < label[u]) {
-              label[u] = label[v] + 2;
+            } else if (l == 3 && reached == 2) {
+              l = 2;
             }
-          }
+          });
         }
         for (const std::uint32_t u : next) label[u] -= 2;
         frontier.swap(next);
       }
       // Agreement: keyframes with a witness pair split across the two sides.
-      auto side = [&](const std::vector<std::uint32_t>& samples, std::uint32_t l) {
+      auto side = [&](const std::vector<std::uint32_t>& samples, std::uint8_t l) {
         std::size_t in = 0, on = 0;
         for (const std::uint32_t s : samples) {
           if (part[s] != p) continue;
           ++in;
-          if (label[s] == l) ++on;
+          if (labelOf(s) == l) ++on;
         }
         return in > 0 && static_cast<double>(on) >= rule.majority * static_cast<double>(in);
       };
@@ -208,13 +304,38 @@ std::size_t splitComponent(const std::vector<std::uint64_t>& keys,
       if (frames.size() < rule.min_support) continue;
       // Cut: side 1 becomes a new part (voxels the growth did not reach stay with side 0).
       const std::uint32_t q = num_parts++;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (part[i] == p && label[i] == 1) part[i] = q;
+      for (std::uint32_t i = 0; i < n; ++i) {
+        if (part[i] == p && labelOf(i) == 1) part[i] = q;
       }
       work.push_back(p);
       work.push_back(q);
       break;
     }
+  }
+  return num_parts;
+}
+
+}  // namespace
+
+bool splitUsesGrid(const std::vector<std::uint64_t>& keys, int tol) {
+  GridNodes grid;
+  return !keys.empty() && grid.plan(keys, tol);
+}
+
+std::size_t splitComponent(const std::vector<std::uint64_t>& keys,
+                           const std::vector<SplitWitness>& witnesses, const SegmentSplitRule& rule,
+                           std::vector<std::uint32_t>& part) {
+  const std::size_t n = keys.size();
+  part.assign(n, 0);
+  if (witnesses.empty() || n < 2) return 1;
+  // The nodes are built only once a part has enough candidates (cutParts).
+  std::uint32_t num_parts = 0;
+  GridNodes grid;
+  if (grid.plan(keys, rule.tolerance_voxels)) {
+    num_parts = cutParts(grid, keys, witnesses, rule, part);
+  } else {
+    AdjacencyNodes adjacency(rule.tolerance_voxels);
+    num_parts = cutParts(adjacency, keys, witnesses, rule, part);
   }
   // Number the parts in order of their first voxel.
   std::vector<std::uint32_t> renumber(num_parts, kUnset);

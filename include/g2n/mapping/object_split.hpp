@@ -50,6 +50,11 @@ std::size_t splitComponent(const std::vector<std::uint64_t>& keys,
 void splitAdjacency(const std::vector<std::uint64_t>& keys, int tol,
                     std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& adj);
 
+// Whether splitComponent grows over a dense grid of the keys' bounding box (padded by tol) rather
+// than over splitAdjacency's lists: the box is at most 64 cells per voxel (+ 64k). Both give the
+// same parts; exposed so that tests cover both.
+bool splitUsesGrid(const std::vector<std::uint64_t>& keys, int tol);
+
 // Whether two sample sets (packed keys, any order) are more than gap_voxels apart (Chebyshev).
 bool samplesApart(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b,
                   int gap_voxels);
