@@ -1421,6 +1421,31 @@ void ObjectExtractor::addWitnesses(const SemanticVoxelMap& map, std::vector<Obje
   }
 }
 
+namespace {
+
+// Stable LSD radix sort of `keys` by their bits [lo_bit, hi_bit) (the bits outside are ignored).
+// scratch: as many elements as keys.
+void radixSortBits(std::vector<std::uint64_t>& keys, std::vector<std::uint64_t>& scratch,
+                   int lo_bit, int hi_bit) {
+  const int bits = hi_bit - lo_bit;
+  if (bits <= 0 || keys.size() < 2) return;
+  constexpr int kMaxDigitBits = 11;
+  const int passes = (bits + kMaxDigitBits - 1) / kMaxDigitBits;
+  const int digit_bits = (bits + passes - 1) / passes;
+  const std::uint64_t mask = (std::uint64_t{1} << digit_bits) - 1;
+  std::vector<std::uint32_t> count(std::size_t{1} << digit_bits);
+  for (int shift = lo_bit; shift < hi_bit; shift += digit_bits) {
+    std::fill(count.begin(), count.end(), 0);
+    for (const std::uint64_t k : keys) ++count[(k >> shift) & mask];
+    std::uint32_t sum = 0;
+    for (std::uint32_t& c : count) sum += std::exchange(c, sum);
+    for (const std::uint64_t k : keys) scratch[count[(k >> shift) & mask]++] = k;
+    keys.swap(scratch);
+  }
+}
+
+}  // namespace
+
 std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std::size_t num_comp) {
   const std::size_t n = vox.size();
   // Samples inside the clustered voxels: (component, keyframe, segment, voxel).
@@ -1431,13 +1456,18 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
     std::uint32_t voxel;
   };
   std::vector<Hit> hits;
+  KeyframeId max_keyframe = 0;
+  std::uint32_t max_segment = 0;
   auto addHits = [&](std::uint32_t head, std::size_t i) {
     for (std::uint32_t e = head; e != kNone; e = sample_nodes_[e].next) {
-      hits.push_back(Hit{comp_[i], sample_nodes_[e].keyframe, sample_nodes_[e].segment,
-                         static_cast<std::uint32_t>(i)});
+      const SampleNode& node = sample_nodes_[e];
+      hits.push_back(Hit{comp_[i], node.keyframe, node.segment, static_cast<std::uint32_t>(i)});
+      max_keyframe = std::max(max_keyframe, node.keyframe);
+      max_segment = std::max(max_segment, node.segment);
     }
   };
-  if (sample_head_.size() < n / 8) {
+  const bool in_voxel_order = sample_head_.size() >= n / 8;  // hits come by ascending voxel
+  if (!in_voxel_order) {
     // Fewer samples than voxels (a full pass): find each sample's voxel (vox is in key order).
     sample_head_.forEach([&](std::uint64_t key, std::uint32_t head) {
       const auto it = std::lower_bound(vox.begin(), vox.end(), key,
@@ -1455,12 +1485,43 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
     }
   }
   if (hits.empty()) return num_comp;
-  std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
-    if (a.comp != b.comp) return a.comp < b.comp;
-    if (a.keyframe != b.keyframe) return a.keyframe < b.keyframe;
-    if (a.segment != b.segment) return a.segment < b.segment;
-    return a.voxel < b.voxel;
-  });
+  // Sorted by (component, keyframe, segment, voxel). The four fields mostly fit one 64-bit key:
+  // then a radix sort (the comparator sort was a fifth of the split on a long tour).
+  const int voxel_bits = std::bit_width(n - 1);
+  const int segment_bits = std::bit_width(max_segment);
+  const int keyframe_bits = std::bit_width(max_keyframe);
+  const int comp_bits = std::bit_width(num_comp - 1);
+  if (voxel_bits + segment_bits + keyframe_bits + comp_bits <= 64) {
+    const int segment_shift = voxel_bits, keyframe_shift = segment_shift + segment_bits;
+    const int comp_shift = keyframe_shift + keyframe_bits;
+    std::vector<std::uint64_t> keys(hits.size()), scratch(hits.size());
+    for (std::size_t h = 0; h < hits.size(); ++h) {
+      const Hit& hit = hits[h];
+      // A zero-width field is zero, and shifting it by up to 64 is avoided.
+      keys[h] = (comp_bits > 0 ? std::uint64_t{hit.comp} << comp_shift : 0) |
+                (keyframe_bits > 0 ? hit.keyframe << keyframe_shift : 0) |
+                (segment_bits > 0 ? std::uint64_t{hit.segment} << segment_shift : 0) | hit.voxel;
+    }
+    // The sort is stable: hits gathered by ascending voxel need only the fields above it.
+    radixSortBits(keys, scratch, in_voxel_order ? voxel_bits : 0, comp_shift + comp_bits);
+    auto field = [](std::uint64_t key, int shift, int bits) {
+      return bits == 0 ? std::uint64_t{0} : (key >> shift) & ((std::uint64_t{1} << bits) - 1);
+    };
+    for (std::size_t h = 0; h < hits.size(); ++h) {
+      const std::uint64_t key = keys[h];
+      hits[h] = Hit{static_cast<std::uint32_t>(field(key, comp_shift, comp_bits)),
+                    field(key, keyframe_shift, keyframe_bits),
+                    static_cast<std::uint32_t>(field(key, segment_shift, segment_bits)),
+                    static_cast<std::uint32_t>(field(key, 0, voxel_bits))};
+    }
+  } else {
+    std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
+      if (a.comp != b.comp) return a.comp < b.comp;
+      if (a.keyframe != b.keyframe) return a.keyframe < b.keyframe;
+      if (a.segment != b.segment) return a.segment < b.segment;
+      return a.voxel < b.voxel;
+    });
+  }
   // Voxels of each component in key order (vox is sorted), for local indices.
   std::vector<std::uint32_t> comp_size(num_comp, 0), local(n);
   for (std::size_t i = 0; i < n; ++i) local[i] = comp_size[comp_[i]]++;
