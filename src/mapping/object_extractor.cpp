@@ -1421,31 +1421,6 @@ void ObjectExtractor::addWitnesses(const SemanticVoxelMap& map, std::vector<Obje
   }
 }
 
-namespace {
-
-// Stable LSD radix sort of `keys` by their bits [lo_bit, hi_bit) (the bits outside are ignored).
-// scratch: as many elements as keys.
-void radixSortBits(std::vector<std::uint64_t>& keys, std::vector<std::uint64_t>& scratch,
-                   int lo_bit, int hi_bit) {
-  const int bits = hi_bit - lo_bit;
-  if (bits <= 0 || keys.size() < 2) return;
-  constexpr int kMaxDigitBits = 11;
-  const int passes = (bits + kMaxDigitBits - 1) / kMaxDigitBits;
-  const int digit_bits = (bits + passes - 1) / passes;
-  const std::uint64_t mask = (std::uint64_t{1} << digit_bits) - 1;
-  std::vector<std::uint32_t> count(std::size_t{1} << digit_bits);
-  for (int shift = lo_bit; shift < hi_bit; shift += digit_bits) {
-    std::fill(count.begin(), count.end(), 0);
-    for (const std::uint64_t k : keys) ++count[(k >> shift) & mask];
-    std::uint32_t sum = 0;
-    for (std::uint32_t& c : count) sum += std::exchange(c, sum);
-    for (const std::uint64_t k : keys) scratch[count[(k >> shift) & mask]++] = k;
-    keys.swap(scratch);
-  }
-}
-
-}  // namespace
-
 std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std::size_t num_comp) {
   const std::size_t n = vox.size();
   // Samples inside the clustered voxels: (component, keyframe, segment, voxel).

@@ -81,6 +81,26 @@ void splitAdjacency(const std::vector<std::uint64_t>& keys, int tol,
   }
 }
 
+void radixSortBits(std::vector<std::uint64_t>& keys, std::vector<std::uint64_t>& scratch,
+                   int lo_bit, int hi_bit) {
+  const int bits = hi_bit - lo_bit;
+  if (bits <= 0 || keys.size() < 2) return;
+  constexpr int kMaxDigitBits = 11;
+  const int passes = (bits + kMaxDigitBits - 1) / kMaxDigitBits;
+  const int digit_bits = (bits + passes - 1) / passes;
+  std::vector<std::uint32_t> count(std::size_t{1} << digit_bits);
+  for (int shift = lo_bit; shift < hi_bit; shift += digit_bits) {
+    // The last digit may be narrower: bits from hi_bit up must not take part.
+    const std::uint64_t mask = (std::uint64_t{1} << std::min(digit_bits, hi_bit - shift)) - 1;
+    std::fill(count.begin(), count.end(), 0);
+    for (const std::uint64_t k : keys) ++count[(k >> shift) & mask];
+    std::uint32_t sum = 0;
+    for (std::uint32_t& c : count) sum += std::exchange(c, sum);
+    for (const std::uint64_t k : keys) scratch[count[(k >> shift) & mask]++] = k;
+    keys.swap(scratch);
+  }
+}
+
 bool samplesApart(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b,
                   int gap_voxels) {
   for (const std::uint64_t ka : a) {

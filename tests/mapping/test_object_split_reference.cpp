@@ -237,5 +237,36 @@ TEST(SplitComponentReference, SparseBoxFallbackMatchesReference) {
   expectSameAsReference(3000, false, 2);
 }
 
+// The radix sort against std::stable_sort by the same bits, on keys whose bits outside the range
+// are noise (they must not order anything, and equal keys keep their input order).
+TEST(RadixSortBits, MatchesStableSortOnTheBitRange) {
+  std::mt19937_64 rng(7);
+  for (const auto& [lo, hi] :
+       {std::pair{0, 64}, std::pair{0, 1}, std::pair{5, 17}, std::pair{20, 51}, std::pair{63, 64},
+        std::pair{12, 12}, std::pair{0, 33}}) {
+    for (const std::size_t n : {0, 1, 2, 31, 1000, 5000}) {
+      const int width = hi - lo;
+      std::vector<std::uint64_t> keys(n);
+      for (std::uint64_t& k : keys) {
+        k = rng();
+        if (width > 0 && width < 64 && rng() % 2 == 0) {
+          // Few distinct values in the range: many ties.
+          const std::uint64_t range_mask = ((std::uint64_t{1} << width) - 1) << lo;
+          k = (k & ~range_mask) | ((rng() % 4) << lo & range_mask);
+        }
+      }
+      auto expected = keys;
+      auto bitsOf = [&](std::uint64_t k) {
+        return width <= 0 ? 0 : width == 64 ? k : (k >> lo) & ((std::uint64_t{1} << width) - 1);
+      };
+      std::stable_sort(expected.begin(), expected.end(),
+                       [&](std::uint64_t a, std::uint64_t b) { return bitsOf(a) < bitsOf(b); });
+      std::vector<std::uint64_t> scratch(keys.size());
+      radixSortBits(keys, scratch, lo, hi);
+      EXPECT_EQ(keys, expected) << "bits [" << lo << ", " << hi << ") n " << n;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace g2n

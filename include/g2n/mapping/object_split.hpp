@@ -55,6 +55,12 @@ void splitAdjacency(const std::vector<std::uint64_t>& keys, int tol,
 // same parts; exposed so that tests cover both.
 bool splitUsesGrid(const std::vector<std::uint64_t>& keys, int tol);
 
+// Stable LSD radix sort of `keys` by their bits [lo_bit, hi_bit) (the bits outside are ignored;
+// keys equal there keep their order). scratch: as many elements as keys. The extractor sorts
+// its sample hits with it, packed into one key each.
+void radixSortBits(std::vector<std::uint64_t>& keys, std::vector<std::uint64_t>& scratch,
+                   int lo_bit, int hi_bit);
+
 // Whether two sample sets (packed keys, any order) are more than gap_voxels apart (Chebyshev).
 bool samplesApart(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b,
                   int gap_voxels);
