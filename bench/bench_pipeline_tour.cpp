@@ -12,9 +12,20 @@
 // this thread's CPU clock (cpu_*) and on the wall clock (the latency_ms of run.json), the CPU p95
 // of each stage, and, for tours of 250+ keyframes, the growth ratio: median of the last 100
 // keyframes / median of keyframes [50, 150) (target <= 1.3).
+//
+// That ratio mixes two things: what the late keyframes see (a tour's late views can hold more
+// distinct voxels and larger objects than its early ones) and what the map's size adds. The
+// long tours therefore also replay their last 200 keyframes into a fresh pipeline (untimed
+// as a whole, timed per keyframe like the full run; pose updates inside the slice applied, those
+// of earlier frames dropped, as `graph2nav run --frames` does), so the last 100 keyframes are
+// timed twice - as keyframes 100-199 of a fresh map and as the end of the full run:
+// cpu_map_growth = full / fresh (the map's own effect, the same keyframes at both ends) and
+// cpu_content_growth = fresh / keyframes [50, 150) of the full run (what the keyframes see).
+// Their product is cpu_growth up to the medians' rounding.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -56,30 +67,59 @@ fs::path tourSequence(const std::string& world, double length_m, std::size_t max
   return dir;
 }
 
+double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
+
+// The last `count` samples.
+std::vector<double> tail(const std::vector<double>& v, std::size_t count) {
+  return {v.end() - static_cast<std::ptrdiff_t>(std::min(count, v.size())), v.end()};
+}
+
+// Feeds keyframes [begin, end) of the source to `pipeline`, applying each pose-update batch once
+// its frame is processed. For a slice (begin > 0), batches of frames before its first keyframe are
+// dropped, and so are the poses of frames before it (the fresh map never held them).
+void feed(benchmark::State& state, const io::KeyframeSource& source,
+          const std::multimap<KeyframeId, io::PoseUpdateBatch>& batches, std::size_t begin,
+          std::size_t end, Graph2Nav& pipeline) {
+  KeyframeId first_id = 0;
+  std::multimap<KeyframeId, io::PoseUpdateBatch> pending;
+  for (std::size_t i = begin; i < end; ++i) {
+    state.PauseTiming();  // reading and decoding the PNGs is not the pipeline's
+    const Keyframe kf = source.keyframe(i);
+    const PanopticGraph2D psg = *source.psg(i);
+    if (i == begin) {
+      first_id = begin == 0 ? 0 : kf.id;
+      for (const auto& [after, batch] : batches) {
+        if (after >= first_id) pending.emplace(after, batch);
+      }
+    }
+    state.ResumeTiming();
+    pipeline.addKeyframe(kf, psg);
+    while (!pending.empty() && pending.begin()->first <= kf.id) {
+      std::map<KeyframeId, Isometry3> poses;
+      for (const auto& p : pending.begin()->second.poses) {
+        if (p.frame >= first_id) poses[p.frame] = p.T_world_sensor;
+      }
+      if (!poses.empty()) pipeline.applyPoseUpdates(poses);
+      pending.erase(pending.begin());
+    }
+  }
+}
+
 void runTour(benchmark::State& state, const std::string& world, double length_m,
-             std::size_t max_keyframes = 0) {
+             std::size_t max_keyframes = 0, bool apply_pose_updates = true) {
   const fs::path dir = tourSequence(world, length_m, max_keyframes);
   const auto source = io::openKeyframeSource(dir);
   std::multimap<KeyframeId, io::PoseUpdateBatch> batches;
-  for (auto& b : source->poseUpdates()) batches.emplace(b.after_frame, std::move(b));
+  if (apply_pose_updates) {
+    for (auto& b : source->poseUpdates()) batches.emplace(b.after_frame, std::move(b));
+  }
+  const std::size_t n = source->size();
+  constexpr std::size_t kControl = 200;  // keyframes replayed into a fresh map (long tours)
   for (auto _ : state) {
     state.PauseTiming();
     Graph2Nav pipeline(PipelineConfig{}, source->rig());
-    auto pending = batches;
     state.ResumeTiming();
-    for (std::size_t i = 0; i < source->size(); ++i) {
-      state.PauseTiming();  // reading and decoding the PNGs is not the pipeline's
-      const Keyframe kf = source->keyframe(i);
-      const PanopticGraph2D psg = *source->psg(i);
-      state.ResumeTiming();
-      pipeline.addKeyframe(kf, psg);
-      while (!pending.empty() && pending.begin()->first <= kf.id) {
-        std::map<KeyframeId, Isometry3> poses;
-        for (const auto& p : pending.begin()->second.poses) poses[p.frame] = p.T_world_sensor;
-        pipeline.applyPoseUpdates(poses);
-        pending.erase(pending.begin());
-      }
-    }
+    feed(state, *source, batches, 0, n, pipeline);
     const auto& cpu = pipeline.cpuLatency();
     const auto& wall = pipeline.latency();
     const auto c = cpu.summary("total");
@@ -96,10 +136,26 @@ void runTour(benchmark::State& state, const std::string& world, double length_m,
     }
     state.counters["cpu_regions_max_ms"] = cpu.summary("regions").max_ms;
     state.counters["cpu_pose_update_max_ms"] = cpu.summary("pose_update").max_ms;
-    if (const auto g = latencyGrowth(cpu.samples("total"))) state.counters["cpu_growth"] = *g;
+    const auto cpu_growth = latencyGrowth(cpu.samples("total"));
+    if (cpu_growth) state.counters["cpu_growth"] = *cpu_growth;
     if (const auto g = latencyGrowth(wall.samples("total"))) state.counters["growth"] = *g;
     state.counters["voxels"] = static_cast<double>(pipeline.map().numVoxels());
     state.counters["objects"] = static_cast<double>(pipeline.graph().objects().size());
+    if (cpu_growth && n >= 2 * kControl) {
+      state.PauseTiming();
+      Graph2Nav fresh(PipelineConfig{}, source->rig());
+      state.ResumeTiming();
+      feed(state, *source, batches, n - kControl, n, fresh);
+      const auto& full_total = cpu.samples("total");
+      const auto& fresh_total = fresh.cpuLatency().samples("total");
+      const double late = median(tail(full_total, 100));
+      const double fresh_late = median(tail(fresh_total, 100));
+      const double early = median({full_total.begin() + 50, full_total.begin() + 150});
+      state.counters["cpu_late_ms"] = late;
+      state.counters["cpu_fresh_late_ms"] = fresh_late;
+      state.counters["cpu_map_growth"] = late / fresh_late;
+      state.counters["cpu_content_growth"] = fresh_late / early;
+    }
   }
 }
 
@@ -110,6 +166,15 @@ BENCHMARK(BM_PipelineTourLab)->Iterations(1)->Unit(benchmark::kSecond);
 // A long lab tour (250 m) for the growth figure.
 void BM_PipelineTourLab250m(benchmark::State& state) { runTour(state, "lab", 250.0); }
 BENCHMARK(BM_PipelineTourLab250m)->Iterations(1)->Unit(benchmark::kSecond);
+
+// The 2,100-keyframe lab tour of docs/BENCHMARKS.md (`graph2nav sim --world lab --seed 1
+// --length-m 620 --max-keyframes 2100`): the "2,000th keyframe" figure. Without its
+// pose updates, as the figures there: its 96 batches each re-pose up to every earlier keyframe,
+// which is what BM_LoopClosure50 measures, not growth.
+void BM_PipelineTourLab620m(benchmark::State& state) {
+  runTour(state, "lab", 620.0, 2100, /*apply_pose_updates=*/false);
+}
+BENCHMARK(BM_PipelineTourLab620m)->Iterations(1)->Unit(benchmark::kSecond);
 
 // The cafeteria, one round.
 void BM_PipelineTourCafeteria(benchmark::State& state) { runTour(state, "cafeteria", 0.0); }
