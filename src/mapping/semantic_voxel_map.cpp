@@ -637,48 +637,94 @@ void SemanticVoxelMap::OverflowClasses::erase(std::size_t pos) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Per-voxel label slots: inline = the (up to) kInlineLabels lowest class ids, ascending; the rest
-// in overflow_, ascending. The layout is a function of the weights alone.
+// Per-voxel label slots: inline = the (up to) kInlineLabels classes of highest rank (heavier
+// first, ties to the lower class id), in ascending id order; the rest in overflow_, ascending.
+// The layout is a function of the weights alone. Ranking rather than the lowest ids: a voxel seen
+// by many keyframes collects stray classes, and with the lowest ids inline its own class could
+// sit in the overflow, so that every keyframe paid an overflow lookup (a cache miss) to add to it.
+
+namespace {
+
+using VoxelData = SemanticVoxelMap::VoxelData;
+constexpr int kSlots = SemanticVoxelMap::kInlineLabels;
+
+bool outranks(std::uint32_t w_a, ClassId c_a, std::uint32_t w_b, ClassId c_b) {
+  return w_a > w_b || (w_a == w_b && c_a < c_b);
+}
+
+// The inline slot of the lowest rank (all slots in use).
+int lowestInline(const VoxelData& d) {
+  int low = 0;
+  for (int k = 1; k < kSlots; ++k) {
+    if (outranks(d.w[low], d.cls[low], d.w[k], d.cls[k])) low = k;
+  }
+  return low;
+}
+
+// Into the ascending inline slots (one is free).
+void insertInline(VoxelData& d, ClassId c, std::uint32_t w) {
+  const auto cls = static_cast<std::uint16_t>(c);
+  int k = kSlots - 1;
+  for (; k > 0 && (d.cls[k - 1] == SemanticVoxelMap::kNoSlotClass || d.cls[k - 1] > cls); --k) {
+    d.cls[k] = d.cls[k - 1];
+    d.w[k] = d.w[k - 1];
+  }
+  d.cls[k] = cls;
+  d.w[k] = w;
+}
+
+void removeInline(VoxelData& d, int k) {
+  for (int j = k; j + 1 < kSlots; ++j) {
+    d.cls[j] = d.cls[j + 1];
+    d.w[j] = d.w[j + 1];
+  }
+  d.cls[kSlots - 1] = SemanticVoxelMap::kNoSlotClass;
+  d.w[kSlots - 1] = 0;
+}
+
+template <typename List>
+std::size_t lowerBoundOf(const List& list, ClassId c) {
+  const ClassWeight* it = std::lower_bound(
+      list.begin(), list.end(), c, [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
+  return static_cast<std::size_t>(it - list.begin());
+}
+
+}  // namespace
 
 bool SemanticVoxelMap::addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w) {
   constexpr std::uint32_t kMaxWeight = std::numeric_limits<std::uint32_t>::max();
   const auto cls = static_cast<std::uint16_t>(c);
-  int k = 0;
-  for (; k < kInlineLabels && d.cls[k] != kNoSlotClass && d.cls[k] < cls; ++k) {
-  }
-  if (k < kInlineLabels && d.cls[k] == cls) {
-    if (d.w[k] > kMaxWeight - w) return false;
-    d.w[k] += w;
+  int n = 0;
+  for (; n < kInlineLabels && d.cls[n] != kNoSlotClass; ++n) {
+    if (d.cls[n] != cls) continue;
+    // More weight never lowers an inline class's rank: the layout holds.
+    if (d.w[n] > kMaxWeight - w) return false;
+    d.w[n] += w;
     return true;
   }
-  if (k < kInlineLabels) {
-    // New class goes inline at k; the largest inline class moves to the overflow front if full.
-    if (d.cls[kInlineLabels - 1] != kNoSlotClass) {
-      auto& ov = *overflow_.findOrInsert(packed).first;
-      // At the front: keeps the overflow ascending.
-      ov.insert(
-          0, ClassWeight{static_cast<ClassId>(d.cls[kInlineLabels - 1]), d.w[kInlineLabels - 1]});
-      d.flags |= VoxelData::kOverflow;
-    }
-    for (int j = kInlineLabels - 1; j > k; --j) {
-      d.cls[j] = d.cls[j - 1];
-      d.w[j] = d.w[j - 1];
-    }
-    d.cls[k] = cls;
-    d.w[k] = w;
+  if (n < kInlineLabels) {  // a free slot, so no overflow yet
+    insertInline(d, c, w);
     return true;
   }
-  // Above every inline class (all three in use): an overflow class. The list exists already when
-  // the class is in it, so a refusal below changes nothing.
+  // Every slot in use by other classes: c is an overflow class unless it now outranks the lowest
+  // inline one. A class in the list means the list existed, so a refusal below changes nothing.
   auto& ov = *overflow_.findOrInsert(packed).first;
   d.flags |= VoxelData::kOverflow;
-  ClassWeight* it = std::lower_bound(
-      ov.begin(), ov.end(), c, [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
-  if (it != ov.end() && it->class_id == c) {
-    if (it->weight > kMaxWeight - w) return false;
-    it->weight += w;
+  const std::size_t at = lowerBoundOf(ov, c);
+  const bool present = at < ov.size() && ov.begin()[at].class_id == c;
+  if (present && ov.begin()[at].weight > kMaxWeight - w) return false;
+  const std::uint32_t now = present ? ov.begin()[at].weight + w : w;
+  const int low = lowestInline(d);
+  if (outranks(now, c, d.w[low], static_cast<ClassId>(d.cls[low]))) {
+    const ClassWeight demoted{static_cast<ClassId>(d.cls[low]), d.w[low]};
+    if (present) ov.erase(at);
+    removeInline(d, low);
+    insertInline(d, c, now);
+    ov.insert(lowerBoundOf(ov, demoted.class_id), demoted);
+  } else if (present) {
+    ov.begin()[at].weight = now;
   } else {
-    ov.insert(static_cast<std::size_t>(it - ov.begin()), ClassWeight{c, w});
+    ov.insert(at, ClassWeight{c, w});
   }
   return true;
 }
@@ -690,33 +736,40 @@ void SemanticVoxelMap::subtractFromVoxel(std::uint64_t packed, VoxelData& d, Cla
     if (d.cls[k] != cls) continue;
     if (d.w[k] < w) throw std::logic_error("voxel map: de-integration below zero (corrupt log)");
     d.w[k] -= w;
-    if (d.w[k] != 0) return;
-    for (int j = k; j + 1 < kInlineLabels; ++j) {
-      d.cls[j] = d.cls[j + 1];
-      d.w[j] = d.w[j + 1];
+    if (!(d.flags & VoxelData::kOverflow)) {
+      if (d.w[k] == 0) removeInline(d, k);
+      return;
     }
-    d.cls[kInlineLabels - 1] = kNoSlotClass;
-    d.w[kInlineLabels - 1] = 0;
-    if (d.flags & VoxelData::kOverflow) {
-      auto& ov = overflowOf(overflow_, packed);
-      d.cls[kInlineLabels - 1] = static_cast<std::uint16_t>(ov.front().class_id);
-      d.w[kInlineLabels - 1] = ov.front().weight;
-      ov.erase(0);
-      if (ov.empty()) {
-        overflow_.erase(packed);
-        d.flags &= static_cast<std::uint16_t>(~VoxelData::kOverflow);
-      }
+    // Less weight may let the overflow's top class outrank this one: they swap.
+    auto& ov = overflowOf(overflow_, packed);
+    std::size_t top = 0;
+    for (std::size_t i = 1; i < ov.size(); ++i) {
+      const ClassWeight& x = ov.begin()[i];
+      const ClassWeight& t = ov.begin()[top];
+      if (outranks(x.weight, x.class_id, t.weight, t.class_id)) top = i;
+    }
+    const ClassWeight promoted = ov.begin()[top];
+    if (d.w[k] != 0 && !outranks(promoted.weight, promoted.class_id, d.w[k], c)) return;
+    const ClassWeight demoted{c, d.w[k]};
+    ov.erase(top);
+    removeInline(d, k);
+    insertInline(d, promoted.class_id, promoted.weight);
+    if (demoted.weight != 0) ov.insert(lowerBoundOf(ov, c), demoted);
+    if (ov.empty()) {
+      overflow_.erase(packed);
+      d.flags &= static_cast<std::uint16_t>(~VoxelData::kOverflow);
     }
     return;
   }
   if (d.flags & VoxelData::kOverflow) {
+    // An overflow class losing weight stays below every inline class.
     auto& ov = overflowOf(overflow_, packed);
-    ClassWeight* cw = std::lower_bound(
-        ov.begin(), ov.end(), c, [](const ClassWeight& a, ClassId b) { return a.class_id < b; });
-    if (cw != ov.end() && cw->class_id == c) {
-      if (cw->weight < w) throw std::logic_error("voxel map: de-integration below zero");
-      cw->weight -= w;
-      if (cw->weight == 0) ov.erase(static_cast<std::size_t>(cw - ov.begin()));
+    const std::size_t at = lowerBoundOf(ov, c);
+    if (at < ov.size() && ov.begin()[at].class_id == c) {
+      ClassWeight& cw = ov.begin()[at];
+      if (cw.weight < w) throw std::logic_error("voxel map: de-integration below zero");
+      cw.weight -= w;
+      if (cw.weight == 0) ov.erase(at);
       if (ov.empty()) {
         overflow_.erase(packed);
         d.flags &= static_cast<std::uint16_t>(~VoxelData::kOverflow);
@@ -730,13 +783,22 @@ void SemanticVoxelMap::subtractFromVoxel(std::uint64_t packed, VoxelData& d, Cla
 void SemanticVoxelMap::gatherWeights(std::uint64_t packed, const VoxelData& d,
                                      std::vector<ClassWeight>& out) const {
   out.clear();
-  for (int k = 0; k < kInlineLabels && d.cls[k] != kNoSlotClass; ++k) {
-    out.push_back(ClassWeight{static_cast<ClassId>(d.cls[k]), d.w[k]});
+  int n = 0;
+  for (; n < kInlineLabels && d.cls[n] != kNoSlotClass; ++n) {
   }
-  if (d.flags & VoxelData::kOverflow) {
-    const auto& ov = overflowOf(overflow_, packed);
-    out.insert(out.end(), ov.begin(), ov.end());
+  if (!(d.flags & VoxelData::kOverflow)) {
+    for (int k = 0; k < n; ++k) out.push_back(ClassWeight{static_cast<ClassId>(d.cls[k]), d.w[k]});
+    return;
   }
+  // Both lists ascend by class id: merged, so callers see one ascending list as before.
+  const auto& ov = overflowOf(overflow_, packed);
+  const ClassWeight* o = ov.begin();
+  for (int k = 0; k < n; ++k) {
+    const auto c = static_cast<ClassId>(d.cls[k]);
+    for (; o != ov.end() && o->class_id < c; ++o) out.push_back(*o);
+    out.push_back(ClassWeight{c, d.w[k]});
+  }
+  out.insert(out.end(), o, ov.end());
 }
 
 void SemanticVoxelMap::markDirty(std::uint64_t packed, VoxelData& d) {
@@ -1108,8 +1170,8 @@ VoxelLabel SemanticVoxelMap::labelOf(std::uint64_t packed, const VoxelData& d) c
 }
 
 ClassId SemanticVoxelMap::classOf(std::uint64_t packed, const VoxelData& d) const {
-  // LabelFusion::argmax over inline + overflow classes, in that (ascending) order, without
-  // copying them into one list first.
+  // LabelFusion::argmax over inline + overflow classes (each ascending; the tie rule makes the
+  // visiting order irrelevant), without copying them into one list first.
   ClassId best = kNoClass;
   std::uint32_t best_w = 0;
   auto consider = [&](ClassId c, std::uint32_t w) {

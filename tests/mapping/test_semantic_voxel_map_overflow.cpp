@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <random>
@@ -67,6 +68,72 @@ TEST(SemanticVoxelMapOverflow, ManyClassesMatchPlainSumsUnderRandomIntegrateDein
   EXPECT_GT(max_classes, SemanticVoxelMap::kInlineLabels + 4);
   for (const auto& [id, pc] : live) map.deintegrate(id);
   EXPECT_EQ(map.numVoxels(), 0u);
+}
+
+// The slot layout is a function of the weights: the kInlineLabels classes of highest rank
+// (heavier first, ties to the lower id) inline in ascending id order, the rest in the overflow.
+// One voxel reaches the same weights along two random paths - different integration orders, and
+// on the second path keyframes that come and go again (so classes are demoted and promoted both
+// ways) - and both must end in the same inline slots, the ranked ones.
+TEST(SemanticVoxelMapOverflow, InlineSlotsHoldTheHeaviestClassesWhateverThePath) {
+  const LabelSpace& labels = LabelSpace::psg();
+  SemanticVoxelMapConfig cfg;
+  cfg.scale_by_score = false;
+  const Vec3f point{1.01f, 1.01f, 1.01f};
+  std::mt19937_64 rng(5);
+  auto slots = [&](const SemanticVoxelMap& map) {
+    const VoxelKey k = map.keyOf(point.cast<double>());
+    const SemanticVoxelMap::VoxelData* d = map.voxelTable().find(PackedVoxelKey::pack(k));
+    EXPECT_NE(d, nullptr);
+    std::vector<ClassWeight> out;
+    for (int i = 0; d != nullptr && i < SemanticVoxelMap::kInlineLabels; ++i) {
+      if (d->cls[i] != SemanticVoxelMap::kNoSlotClass)
+        out.push_back(ClassWeight{static_cast<ClassId>(d->cls[i]), d->w[i]});
+    }
+    return out;
+  };
+  for (int trial = 0; trial < 40; ++trial) {
+    // 4-9 classes with 1-6 keyframes each: many equal weights, so ties decide often.
+    std::vector<ClassId> views;
+    const int num_classes = 4 + static_cast<int>(rng() % 6);
+    for (int c = 0; c < num_classes; ++c) {
+      const auto cls = static_cast<ClassId>(rng() % 130);
+      for (int v = static_cast<int>(rng() % 6); v >= 0; --v) views.push_back(cls);
+    }
+    SemanticVoxelMap a(cfg, labels), b(cfg, labels);
+    KeyframeId next = 0;
+    auto add = [&](SemanticVoxelMap& map, ClassId c) {
+      LabeledCloud cloud;
+      cloud.points.push_back(LabeledPoint{point, 1, c, 1.0f});
+      map.integrate(next, Isometry3::Identity(), cloud);
+      return next++;
+    };
+    std::shuffle(views.begin(), views.end(), rng);
+    for (const ClassId c : views) add(a, c);
+    std::shuffle(views.begin(), views.end(), rng);
+    std::vector<KeyframeId> extra;
+    for (const ClassId c : views) {
+      add(b, c);
+      if (rng() % 2 == 0) extra.push_back(add(b, static_cast<ClassId>(rng() % 130)));
+      if (!extra.empty() && rng() % 3 == 0) {
+        b.deintegrate(extra.back());
+        extra.pop_back();
+      }
+    }
+    for (const KeyframeId id : extra) b.deintegrate(id);
+
+    const VoxelKey k = a.keyOf(point.cast<double>());
+    std::vector<ClassWeight> ranked = a.classWeights(k);
+    ASSERT_EQ(b.classWeights(k), ranked);
+    std::sort(ranked.begin(), ranked.end(), [](const ClassWeight& x, const ClassWeight& y) {
+      return x.weight != y.weight ? x.weight > y.weight : x.class_id < y.class_id;
+    });
+    ranked.resize(std::min<std::size_t>(ranked.size(), SemanticVoxelMap::kInlineLabels));
+    std::sort(ranked.begin(), ranked.end(),
+              [](const ClassWeight& x, const ClassWeight& y) { return x.class_id < y.class_id; });
+    EXPECT_EQ(slots(a), ranked) << "trial " << trial;
+    EXPECT_EQ(slots(b), ranked) << "trial " << trial;
+  }
 }
 
 }  // namespace

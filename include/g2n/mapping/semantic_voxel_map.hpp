@@ -13,10 +13,11 @@
 // at projection time (LabelProjectorConfig).
 //
 // Footprint. One 24-byte VoxelData per occupied voxel in a spatially blocked table (4x4x4 blocks,
-// voxel_block_table.hpp): up to kInlineLabels class weights held inline (the lowest class ids
-// present, in ascending order, so the layout is canonical whatever the order of integration), a
-// keyframe count and flags. A voxel that has seen more classes keeps the rest in an overflow side
-// table: nothing is evicted, the posterior stays exact. memoryBytes() counts all of it, including
+// voxel_block_table.hpp): up to kInlineLabels class weights held inline (the heaviest classes,
+// ties to the lower id, in ascending id order, so the layout is canonical whatever the order of
+// integration and the classes a voxel keeps seeing need no side-table lookup), a keyframe count
+// and flags. A voxel that has seen more classes keeps the rest in an overflow side table: nothing
+// is evicted, the posterior stays exact. memoryBytes() counts all of it, including
 // block headers and unused run capacity.
 //
 // Instance evidence (for splitting touching same-class instances). When a keyframe's dominant
