@@ -1169,22 +1169,17 @@ VoxelLabel SemanticVoxelMap::labelOf(std::uint64_t packed, const VoxelData& d) c
   return out;
 }
 
-ClassId SemanticVoxelMap::classOf(std::uint64_t packed, const VoxelData& d) const {
-  // LabelFusion::argmax over inline + overflow classes (each ascending; the tie rule makes the
-  // visiting order irrelevant), without copying them into one list first.
+ClassId SemanticVoxelMap::classOf(std::uint64_t /*packed*/, const VoxelData& d) const {
+  // LabelFusion::argmax (heaviest, ties to the lower id) is the top-ranked class, and the inline
+  // slots hold the top-ranked ones: no overflow lookup, even for voxels that have an overflow.
   ClassId best = kNoClass;
   std::uint32_t best_w = 0;
-  auto consider = [&](ClassId c, std::uint32_t w) {
-    if (w != 0 && (w > best_w || (w == best_w && c < best))) {
-      best_w = w;
+  for (int k = 0; k < kInlineLabels && d.cls[k] != kNoSlotClass; ++k) {
+    const auto c = static_cast<ClassId>(d.cls[k]);
+    if (d.w[k] != 0 && (d.w[k] > best_w || (d.w[k] == best_w && c < best))) {
+      best_w = d.w[k];
       best = c;
     }
-  };
-  for (int k = 0; k < kInlineLabels && d.cls[k] != kNoSlotClass; ++k) {
-    consider(static_cast<ClassId>(d.cls[k]), d.w[k]);
-  }
-  if (d.flags & VoxelData::kOverflow) {
-    for (const ClassWeight& cw : overflowOf(overflow_, packed)) consider(cw.class_id, cw.weight);
   }
   return best;
 }

@@ -133,6 +133,15 @@ TEST(SemanticVoxelMapOverflow, InlineSlotsHoldTheHeaviestClassesWhateverThePath)
               [](const ClassWeight& x, const ClassWeight& y) { return x.class_id < y.class_id; });
     EXPECT_EQ(slots(a), ranked) << "trial " << trial;
     EXPECT_EQ(slots(b), ranked) << "trial " << trial;
+    // forEachVoxelClass reads the argmax from the inline slots alone.
+    for (const SemanticVoxelMap* m : {&a, &b}) {
+      std::size_t seen = 0;
+      m->forEachVoxelClass([&](const VoxelKey&, ClassId c) {
+        EXPECT_EQ(c, LabelFusion::argmax(m->classWeights(k))) << "trial " << trial;
+        ++seen;
+      });
+      EXPECT_EQ(seen, 1u);
+    }
   }
 }
 
