@@ -498,6 +498,9 @@ double ObjectExtractor::memoProbability(const LabelFusion& fusion, const ClassWe
 // A voxel with more classes than the inline slots: the exact weights from the map.
 bool ObjectExtractor::makeRecordOverflow(const SemanticVoxelMap& map, std::uint64_t key,
                                          const SemanticVoxelMap::VoxelData& d, CVoxel& out) {
+  // The argmax sits in the inline slots (they hold the heaviest classes): most voxels with an
+  // overflow are walls and floors seen by many keyframes, rejected here without its lookup.
+  if (!isObjectClass(map.classOf(key, d))) return false;
   std::vector<ClassWeight>& weights = weights_;
   map.classWeightsOf(key, d, weights);
   std::uint32_t best_w = 0;
