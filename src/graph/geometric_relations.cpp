@@ -110,10 +110,13 @@ bool GeometricRelations::isSpatial(PredicateId p) const {
   return p == on_ || p == in_ || p == over_ || p == beside_ || p == front_;
 }
 
-bool GeometricRelations::nearEnough(const Aabb& a, const Aabb& b) const {
-  const double reach = std::max(
+double GeometricRelations::nearReach() const {
+  return std::max(
       {config_.beside_max_gap_m, config_.front_max_gap_m, 2.0 * config_.contact_tolerance_m});
-  return horizontalGap(a, b) <= reach;
+}
+
+bool GeometricRelations::nearEnough(const Aabb& a, const Aabb& b) const {
+  return horizontalGap(a, b) <= nearReach();
 }
 
 GeometricVerdict GeometricRelations::evaluate(const GeometricBox& A, const GeometricBox& B) const {

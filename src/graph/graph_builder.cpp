@@ -61,6 +61,10 @@ GraphBuilder::GraphBuilder(const GraphBuilderConfig& config, const LabelSpace& l
   for (const char* name : {"in", "on", "over", "in front of", "beside"}) {
     if (const auto p = labels_.predicateId(name)) geometric_priority_.push_back(*p);
   }
+  geometry_only_needs_overlap_ =
+      std::all_of(geometry_only_.begin(), geometry_only_.end(), [&](PredicateId p) {
+        return p == labels_.predicateId("on") || p == labels_.predicateId("in");
+      });
   if (config_.amodal_centroids) {
     const ClassSizeTable& table =
         config_.class_sizes ? *config_.class_sizes : ClassSizeTable::defaults();
@@ -405,13 +409,36 @@ void GraphBuilder::contribute(const KeyframeRecord& r, int sign) {
   }
   for (const auto& [t, score] : best) {
     if (sign > 0) {
-      votes_[t][r.id] = score;
+      votes_[t].set(r.id, score);
     } else if (auto it = votes_.find(t); it != votes_.end()) {
       it->second.erase(r.id);
-      if (it->second.empty()) votes_.erase(it);
+      if (it->second.scores.empty()) votes_.erase(it);
     }
   }
   if (config_.small_object_evidence) contributeSmallObjects(r, sign);
+}
+
+void GraphBuilder::TripletVotes::set(KeyframeId k, float score) {
+  if (scores.empty() || k > scores.rbegin()->first) {
+    scores.emplace_hint(scores.end(), k, score);
+    if (sum_known) score_sum += score;  // the fold's next step
+  } else {
+    scores[k] = score;
+    sum_known = false;
+  }
+}
+
+void GraphBuilder::TripletVotes::erase(KeyframeId k) {
+  if (scores.erase(k) > 0) sum_known = false;
+}
+
+double GraphBuilder::TripletVotes::sum() const {
+  if (!sum_known) {
+    score_sum = 0.0;
+    for (const auto& [k, score] : scores) score_sum += score;
+    sum_known = true;
+  }
+  return score_sum;
 }
 
 void GraphBuilder::contributeSmallObjects(const KeyframeRecord& r, int sign) {
@@ -656,7 +683,7 @@ std::uint32_t GraphBuilder::covisibility(ObjectId a, ObjectId b) const {
 
 std::uint32_t GraphBuilder::support(ObjectId subject, PredicateId p, ObjectId object) const {
   const auto it = votes_.find(Triplet{subject, object, p});
-  return it == votes_.end() ? 0 : static_cast<std::uint32_t>(it->second.size());
+  return it == votes_.end() ? 0 : static_cast<std::uint32_t>(it->second.scores.size());
 }
 
 std::uint32_t GraphBuilder::smallObjectSupport(ObjectId object, ClassId small_class,
@@ -800,7 +827,7 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
       const KeyframeId latest = *c->second.rbegin();
       for (auto it = first;
            it != votes_.end() && it->first.subject == s.id && it->first.object == o.id; ++it) {
-        if (const auto v = it->second.find(latest); v != it->second.end()) {
+        if (const auto v = it->second.scores.find(latest); v != it->second.scores.end()) {
           votes.push_back({it->first.predicate, 1, v->second, v->second});
         }
       }
@@ -808,12 +835,10 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
   } else {
     for (auto it = first;
          it != votes_.end() && it->first.subject == s.id && it->first.object == o.id; ++it) {
-      const auto n = static_cast<std::uint32_t>(it->second.size());
-      double sum = 0.0;
-      for (const auto& [k, score] : it->second) sum += score;
+      const auto n = static_cast<std::uint32_t>(it->second.scores.size());
       const double conf = cov ? static_cast<double>(n) / cov : 0.0;
       if (n >= config_.min_support && conf >= config_.min_confidence) {
-        votes.push_back({it->first.predicate, n, sum, conf});
+        votes.push_back({it->first.predicate, n, it->second.sum(), conf});
       }
     }
   }
@@ -843,6 +868,16 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
     return out;
   }
 
+  if (config_.relations == RelationSource::kFused && votes.empty() &&
+      geometry_only_needs_overlap_) {
+    // Without a 2D vote only on / in can come out, and both need the footprints to overlap
+    // (evaluate(): on needs overlap_a >= min_support_overlap > 0, in a positive intersection).
+    const Aabb& bs = boxOf(s);
+    const Aabb& bo = boxOf(o);
+    const double ox = std::min(bs.max.x(), bo.max.x()) - std::max(bs.min.x(), bo.min.x());
+    const double oy = std::min(bs.max.y(), bo.max.y()) - std::max(bs.min.y(), bo.min.y());
+    if (!(ox > 0.0 && oy > 0.0)) return out;
+  }
   GeometricBox a{boxOf(s), s.centroid, frontOf(s), s.class_id};
   GeometricBox b{boxOf(o), o.centroid, frontOf(o), o.class_id};
   const GeometricVerdict verdict = geometry_.evaluate(a, b);
@@ -961,23 +996,44 @@ void GraphBuilder::refreshGraph(const ObjectIndex& index, const std::set<ObjectI
   std::set<std::pair<ObjectId, ObjectId>> done;
   // The objects' boxes, flat (ascending id), for the near-enough scan of each dirty object.
   scratch_boxes_.clear();
+  for (auto& b : scratch_bounds_) b.clear();
   if (config_.relations != RelationSource::k2d && !todo.empty()) {
     scratch_boxes_.reserve(objects.size());
-    for (const auto& [oid, o] : objects) scratch_boxes_.emplace_back(oid, o.aabb);
+    for (const auto& [oid, o] : objects) {
+      scratch_boxes_.emplace_back(oid, o.aabb);
+      scratch_bounds_[0].push_back(o.aabb.min.x());
+      scratch_bounds_[1].push_back(o.aabb.max.x());
+      scratch_bounds_[2].push_back(o.aabb.min.y());
+      scratch_bounds_[3].push_back(o.aabb.max.y());
+    }
   }
+  // A box further than `reach` along x or y is further than reach horizontally (hypot(dx, dy) >=
+  // max(dx, dy)): not near enough. The rest get the exact test.
+  const double reach = geometry_.nearReach();
+  std::vector<ObjectId>& partners = scratch_partners_;
   for (const auto id : todo) {
     const auto it = objects.find(id);
     if (it == objects.end() || !inGraph(it->second)) continue;
     const Object3D& x = it->second;
-    std::set<ObjectId> partners;
+    partners.clear();
     if (config_.relations != RelationSource::k2d) {
-      for (const auto& [oid, box] : scratch_boxes_) {
-        if (oid != id && geometry_.nearEnough(x.aabb, box)) partners.insert(oid);
+      const double* min_x = scratch_bounds_[0].data();
+      const double* max_x = scratch_bounds_[1].data();
+      const double* min_y = scratch_bounds_[2].data();
+      const double* max_y = scratch_bounds_[3].data();
+      for (std::size_t i = 0; i < scratch_boxes_.size(); ++i) {
+        if (x.aabb.min.x() - max_x[i] > reach || min_x[i] - x.aabb.max.x() > reach ||
+            x.aabb.min.y() - max_y[i] > reach || min_y[i] - x.aabb.max.y() > reach)
+          continue;
+        const auto& [oid, box] = scratch_boxes_[i];
+        if (oid != id && geometry_.nearEnough(x.aabb, box)) partners.push_back(oid);
       }
     }
     if (const auto pit = partners_.find(id); pit != partners_.end()) {
-      partners.insert(pit->second.begin(), pit->second.end());
+      partners.insert(partners.end(), pit->second.begin(), pit->second.end());
     }
+    std::sort(partners.begin(), partners.end());
+    partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
     for (const auto pid : partners) {
       const auto pair = std::pair{std::min(id, pid), std::max(id, pid)};
       if (!done.insert(pair).second) continue;

@@ -92,6 +92,8 @@ class GeometricRelations {
   bool isSpatial(PredicateId p) const;
   // Cheap pre-filter: could any predicate hold or be confirmed for this pair?
   bool nearEnough(const Aabb& a, const Aabb& b) const;
+  // The horizontal gap up to which nearEnough() holds.
+  double nearReach() const;
 
   const GeometricRelationConfig& config() const { return config_; }
 

@@ -320,7 +320,19 @@ class GraphBuilder {
   std::map<ClassId, ClassSizePrior> size_priors_;  // amodal_centroids
 
   std::map<KeyframeId, KeyframeRecord> records_;
-  std::map<Triplet, std::map<KeyframeId, float>> votes_;
+  // A triplet's votes (score per keyframe) and their sum in keyframe order, which pairRelations()
+  // needs for every pair it refreshes: summing all keyframes again grew with the run. The sum is
+  // kept while votes are only appended (a new keyframe has the largest id, so adding its score
+  // last is the same fold); any other change drops it until the next read sums again.
+  struct TripletVotes {
+    std::map<KeyframeId, float> scores;
+    mutable double score_sum = 0.0;
+    mutable bool sum_known = true;  // score_sum is the fold of `scores` (true for none)
+    void set(KeyframeId k, float score);
+    void erase(KeyframeId k);
+    double sum() const;
+  };
+  std::map<Triplet, TripletVotes> votes_;
   std::map<std::pair<ObjectId, ObjectId>, std::set<KeyframeId>> covis_;  // a < b
   std::map<SmallKey, std::map<KeyframeId, float>> small_votes_;          // small_object_evidence
   std::map<ObjectId, std::set<ObjectId>> partners_;  // co-visible objects, both directions
@@ -336,6 +348,13 @@ class GraphBuilder {
   mutable std::map<ObjectId, CachedBox> boxes_;
   // Scratch of refreshGraph(): the objects' ids and boxes, flat, for the near-enough scan.
   std::vector<std::pair<ObjectId, Aabb>> scratch_boxes_;
+  // The same boxes' footprint bounds, one array per bound (min x, max x, min y, max y), so the
+  // scan rules most objects out with four comparisons before the exact test.
+  std::vector<double> scratch_bounds_[4];
+  std::vector<ObjectId> scratch_partners_;
+  // fused: the geometry-only predicates all need footprint overlap (on, in), so a pair without
+  // a 2D vote and with disjoint footprints has no relation, and geometry need not be evaluated.
+  bool geometry_only_needs_overlap_ = false;
   // Vote caches (see VoteCache); used only with an index that tracks voxel changes.
   bool tracking_ = false;
   std::optional<std::uint64_t> seen_serial_;
