@@ -303,6 +303,18 @@ void GraphBuilder::countVotes(const KeyframeRecord& r, const ObjectIndex& index,
   c.valid = true;
 }
 
+const Object3D* GraphBuilder::findObject(const std::map<ObjectId, Object3D>& objects, ObjectId id) {
+  if (memo_objects_ != &objects) {
+    object_memo_.clear();
+    memo_objects_ = &objects;
+  }
+  const auto [at, fresh] = object_memo_.try_emplace(id, nullptr);
+  if (fresh) {
+    if (const auto it = objects.find(id); it != objects.end()) at->second = &it->second;
+  }
+  return at->second;
+}
+
 void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
   syncVoxelChanges(index);  // cheap when the index made no step since the last call
   const auto& objects = index.objects();
@@ -327,8 +339,8 @@ void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
       if (!best || v.second > best->second || (v.second == best->second && v.first < best->first)) {
         best = v;
       }
-      const auto o = objects.find(v.first);
-      if (o == objects.end() || o->second.class_id != s.class_2d) continue;
+      const Object3D* o = findObject(objects, v.first);
+      if (o == nullptr || o->class_id != s.class_2d) continue;
       if (!best_same || v.second > best_same->second ||
           (v.second == best_same->second && v.first < best_same->first)) {
         best_same = v;
@@ -336,11 +348,11 @@ void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
     }
     if (best_same && enough(best_same->second)) best = best_same;
     if (!best || !enough(best->second)) continue;
-    const auto obj = objects.find(best->first);
-    if (obj == objects.end()) continue;
+    const Object3D* obj = findObject(objects, best->first);
+    if (obj == nullptr) continue;
     s.object = best->first;
     r.visible.push_back(best->first);
-    const Object3D& o = obj->second;
+    const Object3D& o = *obj;
     if (config_.label_check && !config_.no_fusion && o.class_id != s.class_2d &&
         o.confidence >= config_.label_check_min_confidence &&
         o.observation_count >= config_.label_check_min_observations) {
@@ -577,6 +589,7 @@ void GraphBuilder::addKeyframe(KeyframeRecord record, const ObjectIndex& index,
     throw std::invalid_argument("GraphBuilder: keyframe " + std::to_string(record.id) +
                                 " added twice");
   }
+  memo_objects_ = nullptr;  // the objects changed since the last step
   std::set<KeyframeId> redo;
   noteObjectChanges(index, added, updated, removed, redo);
   std::set<ObjectId> dirty;
@@ -612,6 +625,7 @@ void GraphBuilder::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_wor
                                     const ObjectIndex& index, const std::vector<ObjectId>& added,
                                     const std::vector<ObjectId>& updated,
                                     const std::vector<ObjectId>& removed) {
+  memo_objects_ = nullptr;
   std::set<KeyframeId> redo;
   for (const auto& [id, T] : T_world_sensor_new) {
     auto it = records_.find(id);
@@ -639,6 +653,7 @@ void GraphBuilder::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_wor
 
 void GraphBuilder::finalize(const ObjectIndex& index) {
   // Everything from the map again: no vote is taken from a cache.
+  memo_objects_ = nullptr;
   syncVoxelChanges(index);
   invalidateAllVotes();
   votes_.clear();

@@ -280,6 +280,9 @@ class GraphBuilder {
   void countVotes(const KeyframeRecord& r, const ObjectIndex& index, VoteCache& c, bool moved);
 
   void associate(KeyframeRecord& r, const ObjectIndex& index);
+  // objects.find(id) (null: none), memoised for the step: the objects do not change within one
+  // step, and a step re-associates many keyframes that vote for the same few objects.
+  const Object3D* findObject(const std::map<ObjectId, Object3D>& objects, ObjectId id);
   // The votes of r's segments: from the cache when still valid, else counted (and cached).
   const std::vector<SegmentVotes>& votesOf(const KeyframeRecord& r, const ObjectIndex& index);
   // Takes the index's last step of voxel changes: invalidates the caches of the keyframes with a
@@ -361,6 +364,9 @@ class GraphBuilder {
   std::unordered_map<KeyframeId, VoteCache> vote_cache_;
   std::unordered_map<std::uint64_t, std::vector<KeyframeId>> voxel_keyframes_;
   std::vector<SegmentVotes> scratch_votes_;
+  // findObject()'s memo, valid for the objects map it was filled from within one public call.
+  const std::map<ObjectId, Object3D>* memo_objects_ = nullptr;
+  std::unordered_map<ObjectId, const Object3D*> object_memo_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> scratch_hits_;  // (voxel, segment)
   RegionSegmentation last_regions_;
   bool have_regions_ = false;
