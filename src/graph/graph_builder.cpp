@@ -304,6 +304,10 @@ void GraphBuilder::countVotes(const KeyframeRecord& r, const ObjectIndex& index,
 }
 
 const Object3D* GraphBuilder::findObject(const std::map<ObjectId, Object3D>& objects, ObjectId id) {
+  if (!shortcuts_) {
+    const auto it = objects.find(id);
+    return it == objects.end() ? nullptr : &it->second;
+  }
   if (memo_objects_ != &objects) {
     object_memo_.clear();
     memo_objects_ = &objects;
@@ -444,8 +448,8 @@ void GraphBuilder::TripletVotes::erase(KeyframeId k) {
   if (scores.erase(k) > 0) sum_known = false;
 }
 
-double GraphBuilder::TripletVotes::sum() const {
-  if (!sum_known) {
+double GraphBuilder::TripletVotes::sum(bool kept) const {
+  if (!sum_known || !kept) {
     score_sum = 0.0;
     for (const auto& [k, score] : scores) score_sum += score;
     sum_known = true;
@@ -853,7 +857,7 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
       const auto n = static_cast<std::uint32_t>(it->second.scores.size());
       const double conf = cov ? static_cast<double>(n) / cov : 0.0;
       if (n >= config_.min_support && conf >= config_.min_confidence) {
-        votes.push_back({it->first.predicate, n, it->second.sum(), conf});
+        votes.push_back({it->first.predicate, n, it->second.sum(shortcuts_), conf});
       }
     }
   }
@@ -883,7 +887,7 @@ std::vector<RelationEdge> GraphBuilder::pairRelations(const Object3D& s, const O
     return out;
   }
 
-  if (config_.relations == RelationSource::kFused && votes.empty() &&
+  if (shortcuts_ && config_.relations == RelationSource::kFused && votes.empty() &&
       geometry_only_needs_overlap_) {
     // Without a 2D vote only on / in can come out, and both need the footprints to overlap
     // (evaluate(): on needs overlap_a >= min_support_overlap > 0, in a positive intersection).
@@ -1037,8 +1041,8 @@ void GraphBuilder::refreshGraph(const ObjectIndex& index, const std::set<ObjectI
       const double* min_y = scratch_bounds_[2].data();
       const double* max_y = scratch_bounds_[3].data();
       for (std::size_t i = 0; i < scratch_boxes_.size(); ++i) {
-        if (x.aabb.min.x() - max_x[i] > reach || min_x[i] - x.aabb.max.x() > reach ||
-            x.aabb.min.y() - max_y[i] > reach || min_y[i] - x.aabb.max.y() > reach)
+        if (shortcuts_ && (x.aabb.min.x() - max_x[i] > reach || min_x[i] - x.aabb.max.x() > reach ||
+                           x.aabb.min.y() - max_y[i] > reach || min_y[i] - x.aabb.max.y() > reach))
           continue;
         const auto& [oid, box] = scratch_boxes_[i];
         if (oid != id && geometry_.nearEnough(x.aabb, box)) partners.push_back(oid);

@@ -222,6 +222,10 @@ class GraphBuilder {
   // records_ lookups the cache replaces) at the centroid it was cached for.
   bool viewsConsistent() const;
   std::uint32_t support(ObjectId subject, PredicateId p, ObjectId object) const;
+  // Tests: false makes the builder take the long way wherever it has a shortcut that must not
+  // change any result (the per-step object memo, the kept score sums, the skipped geometry of
+  // vote-less disjoint pairs, the per-axis partner bound), so a test can compare the two.
+  void setShortcutsForTest(bool on) { shortcuts_ = on; }
   // Keyframes whose 2D graph put a segment of `small_class` in relation `p` to the object
   // (small_object_evidence; 0 when off).
   std::uint32_t smallObjectSupport(ObjectId object, ClassId small_class, PredicateId p) const;
@@ -314,6 +318,7 @@ class GraphBuilder {
   // The amodal estimate for the object (amodal_centroids), from the keyframes that viewed it.
   AmodalCentroid amodalCentroidOf(const Object3D& o, const Vec3& base_centroid_W) const;
 
+  bool shortcuts_ = true;  // see setShortcutsForTest()
   GraphBuilderConfig config_;
   const LabelSpace& labels_;
   GeometricRelations geometry_;
@@ -333,7 +338,7 @@ class GraphBuilder {
     mutable bool sum_known = true;  // score_sum is the fold of `scores` (true for none)
     void set(KeyframeId k, float score);
     void erase(KeyframeId k);
-    double sum() const;
+    double sum(bool kept = true) const;  // kept = false: fold again, whatever is kept
   };
   std::map<Triplet, TripletVotes> votes_;
   std::map<std::pair<ObjectId, ObjectId>, std::set<KeyframeId>> covis_;  // a < b
