@@ -366,6 +366,51 @@ void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
   }
   std::sort(r.visible.begin(), r.visible.end());
   r.visible.erase(std::unique(r.visible.begin(), r.visible.end()), r.visible.end());
+  if (tracking_) {
+    VoteCache& c = vote_cache_.at(r.id);
+    c.read_objects.clear();
+    c.read_labels.clear();
+    for (const SegmentVotes& votes : segment_votes) {
+      for (const auto& v : votes) {
+        const Object3D* o = findObject(objects, v.first);
+        c.read_objects.push_back({v.first, o != nullptr, o ? o->class_id : kNoClass});
+      }
+    }
+    std::sort(c.read_objects.begin(), c.read_objects.end(),
+              [](const auto& a, const auto& b) { return a.id < b.id; });
+    c.read_objects.erase(std::unique(c.read_objects.begin(), c.read_objects.end(),
+                                     [](const auto& a, const auto& b) { return a.id == b.id; }),
+                         c.read_objects.end());
+    for (const auto& s : r.segments) {
+      if (!s.object) continue;
+      const Object3D* o = findObject(objects, *s.object);
+      if (o->class_id != s.class_2d) {
+        c.read_labels.push_back({o->id, o->confidence, o->observation_count});
+      }
+    }
+    c.read_known = true;
+  }
+}
+
+bool GraphBuilder::associationUnchanged(KeyframeId id, const ObjectIndex& index) {
+  if (!shortcuts_ || !tracking_) return false;
+  const auto it = vote_cache_.find(id);
+  if (it == vote_cache_.end()) return false;
+  const VoteCache& c = it->second;
+  if (!c.valid || !c.registered || !c.read_known) return false;
+  const auto r = records_.find(id);
+  if (r == records_.end() || c.T_world_sensor.matrix() != r->second.T_world_sensor.matrix())
+    return false;
+  const auto& objects = index.objects();
+  for (const auto& v : c.read_objects) {
+    const Object3D* o = findObject(objects, v.id);
+    if ((o != nullptr) != v.present || (o && o->class_id != v.class_id)) return false;
+  }
+  for (const auto& l : c.read_labels) {
+    const Object3D* o = findObject(objects, l.id);
+    if (o->confidence != l.confidence || o->observation_count != l.observations) return false;
+  }
+  return true;
 }
 
 bool GraphBuilder::ObjectViews::insert(KeyframeId k, const Vec2& camera) {
@@ -518,7 +563,13 @@ void GraphBuilder::reassociate(const std::set<KeyframeId>& ids, const ObjectInde
                                std::set<ObjectId>* touched) {
   std::vector<std::optional<ObjectId>> old_objects, new_objects;
   std::vector<ObjectId> old_visible;
+  syncVoxelChanges(index);  // (associate() would; the skip below reads the caches' validity)
   for (const auto id : ids) {
+    if (associationUnchanged(id, index)) {
+      ++stats_.associations_from_cache;  // as associate() would count it
+      ++stats_.reassociated_keyframes;
+      continue;
+    }
     auto it = records_.find(id);
     if (it == records_.end()) continue;
     KeyframeRecord& r = it->second;

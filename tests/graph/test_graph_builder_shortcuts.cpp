@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <set>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -19,20 +20,50 @@
 namespace g2n {
 namespace {
 
-// Objects by id and voxel owners; objects can be replaced and removed.
+// Objects by id and voxel owners; objects can be replaced and removed. It logs the voxels whose
+// owner changed in each step (step()), so the builder keeps vote caches.
 class MutableVoxelIndex final : public ObjectIndex {
  public:
   void set(const Object3D& o) {
     remove(o.id);
     objects_[o.id] = o;
-    for (const auto& k : o.voxels) owner_[k] = o.id;
+    for (const auto& k : o.voxels) {
+      owner_[k] = o.id;
+      changed_.insert(k);
+    }
   }
   void remove(ObjectId id) {
     const auto it = objects_.find(id);
     if (it == objects_.end()) return;
-    for (const auto& k : it->second.voxels) owner_.erase(k);
+    for (const auto& k : it->second.voxels) {
+      owner_.erase(k);
+      changed_.insert(k);
+    }
     objects_.erase(it);
     hidden_.erase(id);
+  }
+  // Ends a step: publishes the voxels whose owner may have changed since the last one.
+  void step() {
+    ++serial_;
+    log_.clear();
+    for (const auto& k : changed_) {
+      const auto now = owner_.find(k);
+      const ObjectId o = now == owner_.end() ? 0 : now->second;
+      if (published_[k] != o) log_.push_back(pack(k));  // only real owner changes
+      published_[k] = o;
+    }
+    changed_.clear();
+  }
+  std::optional<VoxelChanges> voxelChanges() const override {
+    return VoxelChanges{serial_, false, &log_};
+  }
+  std::optional<std::uint64_t> voxelAt(const Vec3& p_W) const override {
+    return pack(voxelKeyOf(p_W, 1.0 / test::kTestVoxel));
+  }
+  std::optional<ObjectId> objectOfVoxel(std::uint64_t voxel) const override {
+    const auto it = owner_.find(unpack_.at(voxel));
+    if (it == owner_.end()) return std::nullopt;
+    return it->second;
   }
   // The object leaves objects() but keeps its voxels (a cluster the extractor does not list),
   // until reveal().
@@ -57,8 +88,20 @@ class MutableVoxelIndex final : public ObjectIndex {
   }
 
  private:
+  std::uint64_t pack(const VoxelKey& k) const {
+    const std::uint64_t v = (static_cast<std::uint64_t>(static_cast<std::uint16_t>(k.x)) << 32) |
+                            (static_cast<std::uint64_t>(static_cast<std::uint16_t>(k.y)) << 16) |
+                            static_cast<std::uint16_t>(k.z);
+    unpack_[v] = k;
+    return v;
+  }
   std::map<ObjectId, Object3D> objects_, hidden_;
   std::map<VoxelKey, ObjectId> owner_;
+  std::set<VoxelKey> changed_;
+  std::map<VoxelKey, ObjectId> published_;  // owners as of the last step (0: none)
+  std::uint64_t serial_ = 0;
+  std::vector<std::uint64_t> log_;
+  mutable std::map<std::uint64_t, VoxelKey> unpack_;
 };
 
 void expectSameGraph(const GraphBuilder& fast, const GraphBuilder& slow) {
@@ -203,6 +246,7 @@ TEST_P(Shortcuts, SameGraphAsTheLongWayUnderRandomChanges) {
       publish(o);
       updated.push_back(o);  // (a block that lost all its voxels to others keeps one)
     }
+    index.step();
     std::sort(updated.begin(), updated.end());
     updated.erase(std::unique(updated.begin(), updated.end()), updated.end());
     // A keyframe from a camera somewhere around the floor that sees 2–5 of the objects (and
@@ -257,6 +301,7 @@ TEST_P(Shortcuts, SameGraphAsTheLongWayUnderRandomChanges) {
   // keyframes were re-associated after objects shrank.
   EXPECT_GT(relations_seen, 100u);
   EXPECT_GT(fast.stats().reassociated_keyframes, 20u);
+  EXPECT_GT(fast.stats().associations_from_cache, 20u);
 }
 
 INSTANTIATE_TEST_SUITE_P(SourcesAndSeeds, Shortcuts,

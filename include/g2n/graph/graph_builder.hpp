@@ -279,11 +279,32 @@ class GraphBuilder {
     bool registered = false;             // voxels are listed in voxel_keyframes_
     bool valid = false;                  // no voxel of `voxels` changed object since counted
     bool recount = true;                 // a change may have been missed: count every sample again
+    // What the last association of the keyframe read besides these votes: each voted object's
+    // presence and class (which object a segment takes), and the label-check inputs of the
+    // objects whose class differs from their segment's 2D class (whether the class is corrected;
+    // for the others it never is). While the votes stay valid and these are as listed, a new
+    // association would write what the record holds, so re-association skips it without touching
+    // the record's segments (a shrunk wall sends hundreds of keyframes back, nearly all unchanged).
+    struct VotedObject {
+      ObjectId id;
+      bool present;
+      ClassId class_id;
+    };
+    struct LabelInputs {
+      ObjectId id;
+      double confidence;
+      std::uint32_t observations;
+    };
+    std::vector<VotedObject> read_objects;
+    std::vector<LabelInputs> read_labels;
+    bool read_known = false;  // the lists describe the association made from `votes`
   };
   static constexpr ObjectId kNoOwner = ~ObjectId{0};
   void countVotes(const KeyframeRecord& r, const ObjectIndex& index, VoteCache& c, bool moved);
 
   void associate(KeyframeRecord& r, const ObjectIndex& index);
+  // True when re-associating keyframe `id` now would leave its record as it is (see VoteCache).
+  bool associationUnchanged(KeyframeId id, const ObjectIndex& index);
   // objects.find(id) (null: none), memoised for the step: the objects do not change within one
   // step, and a step re-associates many keyframes that vote for the same few objects.
   const Object3D* findObject(const std::map<ObjectId, Object3D>& objects, ObjectId id);
