@@ -303,22 +303,6 @@ void GraphBuilder::countVotes(const KeyframeRecord& r, const ObjectIndex& index,
   c.valid = true;
 }
 
-const Object3D* GraphBuilder::findObject(const std::map<ObjectId, Object3D>& objects, ObjectId id) {
-  if (!shortcuts_) {
-    const auto it = objects.find(id);
-    return it == objects.end() ? nullptr : &it->second;
-  }
-  if (memo_objects_ != &objects) {
-    object_memo_.clear();
-    memo_objects_ = &objects;
-  }
-  const auto [at, fresh] = object_memo_.try_emplace(id, nullptr);
-  if (fresh) {
-    if (const auto it = objects.find(id); it != objects.end()) at->second = &it->second;
-  }
-  return at->second;
-}
-
 void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
   syncVoxelChanges(index);  // cheap when the index made no step since the last call
   const auto& objects = index.objects();
@@ -343,8 +327,8 @@ void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
       if (!best || v.second > best->second || (v.second == best->second && v.first < best->first)) {
         best = v;
       }
-      const Object3D* o = findObject(objects, v.first);
-      if (o == nullptr || o->class_id != s.class_2d) continue;
+      const auto o = objects.find(v.first);
+      if (o == objects.end() || o->second.class_id != s.class_2d) continue;
       if (!best_same || v.second > best_same->second ||
           (v.second == best_same->second && v.first < best_same->first)) {
         best_same = v;
@@ -352,11 +336,11 @@ void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
     }
     if (best_same && enough(best_same->second)) best = best_same;
     if (!best || !enough(best->second)) continue;
-    const Object3D* obj = findObject(objects, best->first);
-    if (obj == nullptr) continue;
+    const auto obj = objects.find(best->first);
+    if (obj == objects.end()) continue;
     s.object = best->first;
     r.visible.push_back(best->first);
-    const Object3D& o = *obj;
+    const Object3D& o = obj->second;
     if (config_.label_check && !config_.no_fusion && o.class_id != s.class_2d &&
         o.confidence >= config_.label_check_min_confidence &&
         o.observation_count >= config_.label_check_min_observations) {
@@ -366,51 +350,6 @@ void GraphBuilder::associate(KeyframeRecord& r, const ObjectIndex& index) {
   }
   std::sort(r.visible.begin(), r.visible.end());
   r.visible.erase(std::unique(r.visible.begin(), r.visible.end()), r.visible.end());
-  if (tracking_) {
-    VoteCache& c = vote_cache_.at(r.id);
-    c.read_objects.clear();
-    c.read_labels.clear();
-    for (const SegmentVotes& votes : segment_votes) {
-      for (const auto& v : votes) {
-        const Object3D* o = findObject(objects, v.first);
-        c.read_objects.push_back({v.first, o != nullptr, o ? o->class_id : kNoClass});
-      }
-    }
-    std::sort(c.read_objects.begin(), c.read_objects.end(),
-              [](const auto& a, const auto& b) { return a.id < b.id; });
-    c.read_objects.erase(std::unique(c.read_objects.begin(), c.read_objects.end(),
-                                     [](const auto& a, const auto& b) { return a.id == b.id; }),
-                         c.read_objects.end());
-    for (const auto& s : r.segments) {
-      if (!s.object) continue;
-      const Object3D* o = findObject(objects, *s.object);
-      if (o->class_id != s.class_2d) {
-        c.read_labels.push_back({o->id, o->confidence, o->observation_count});
-      }
-    }
-    c.read_known = true;
-  }
-}
-
-bool GraphBuilder::associationUnchanged(KeyframeId id, const ObjectIndex& index) {
-  if (!shortcuts_ || !tracking_) return false;
-  const auto it = vote_cache_.find(id);
-  if (it == vote_cache_.end()) return false;
-  const VoteCache& c = it->second;
-  if (!c.valid || !c.registered || !c.read_known) return false;
-  const auto r = records_.find(id);
-  if (r == records_.end() || c.T_world_sensor.matrix() != r->second.T_world_sensor.matrix())
-    return false;
-  const auto& objects = index.objects();
-  for (const auto& v : c.read_objects) {
-    const Object3D* o = findObject(objects, v.id);
-    if ((o != nullptr) != v.present || (o && o->class_id != v.class_id)) return false;
-  }
-  for (const auto& l : c.read_labels) {
-    const Object3D* o = findObject(objects, l.id);
-    if (o->confidence != l.confidence || o->observation_count != l.observations) return false;
-  }
-  return true;
 }
 
 bool GraphBuilder::ObjectViews::insert(KeyframeId k, const Vec2& camera) {
@@ -563,13 +502,7 @@ void GraphBuilder::reassociate(const std::set<KeyframeId>& ids, const ObjectInde
                                std::set<ObjectId>* touched) {
   std::vector<std::optional<ObjectId>> old_objects, new_objects;
   std::vector<ObjectId> old_visible;
-  syncVoxelChanges(index);  // (associate() would; the skip below reads the caches' validity)
   for (const auto id : ids) {
-    if (associationUnchanged(id, index)) {
-      ++stats_.associations_from_cache;  // as associate() would count it
-      ++stats_.reassociated_keyframes;
-      continue;
-    }
     auto it = records_.find(id);
     if (it == records_.end()) continue;
     KeyframeRecord& r = it->second;
@@ -644,7 +577,6 @@ void GraphBuilder::addKeyframe(KeyframeRecord record, const ObjectIndex& index,
     throw std::invalid_argument("GraphBuilder: keyframe " + std::to_string(record.id) +
                                 " added twice");
   }
-  memo_objects_ = nullptr;  // the objects changed since the last step
   std::set<KeyframeId> redo;
   noteObjectChanges(index, added, updated, removed, redo);
   std::set<ObjectId> dirty;
@@ -680,7 +612,6 @@ void GraphBuilder::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_wor
                                     const ObjectIndex& index, const std::vector<ObjectId>& added,
                                     const std::vector<ObjectId>& updated,
                                     const std::vector<ObjectId>& removed) {
-  memo_objects_ = nullptr;
   std::set<KeyframeId> redo;
   for (const auto& [id, T] : T_world_sensor_new) {
     auto it = records_.find(id);
@@ -708,7 +639,6 @@ void GraphBuilder::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_wor
 
 void GraphBuilder::finalize(const ObjectIndex& index) {
   // Everything from the map again: no vote is taken from a cache.
-  memo_objects_ = nullptr;
   syncVoxelChanges(index);
   invalidateAllVotes();
   votes_.clear();

@@ -1,8 +1,8 @@
-// GraphBuilder's shortcuts (the per-step object memo, the kept score sums, the skipped geometry
-// of vote-less disjoint pairs, the per-axis partner bound) against the same builder without
-// them, on random sequences of objects that grow, shrink, change class, leave and come, keyframes
-// with random 2D relations and moved keyframes: every node, relation and record after every step
-// must be the same, to the bit.
+// GraphBuilder's shortcuts (the kept score sums, the skipped geometry of vote-less disjoint pairs,
+// the per-axis partner bound) against the same builder without them, on random sequences of
+// objects that grow, shrink, change class, leave and come, keyframes with random 2D relations and
+// moved keyframes, over an index that logs voxel changes (vote caches): every node, relation and
+// record after every step must be the same, to the bit.
 #include <gtest/gtest.h>
 
 #include <map>

@@ -223,8 +223,8 @@ class GraphBuilder {
   bool viewsConsistent() const;
   std::uint32_t support(ObjectId subject, PredicateId p, ObjectId object) const;
   // Tests: false makes the builder take the long way wherever it has a shortcut that must not
-  // change any result (the per-step object memo, the kept score sums, the skipped geometry of
-  // vote-less disjoint pairs, the per-axis partner bound), so a test can compare the two.
+  // change any result (the kept score sums, the skipped geometry of vote-less disjoint pairs,
+  // the per-axis partner bound), so a test can compare the two.
   void setShortcutsForTest(bool on) { shortcuts_ = on; }
   // Keyframes whose 2D graph put a segment of `small_class` in relation `p` to the object
   // (small_object_evidence; 0 when off).
@@ -279,35 +279,11 @@ class GraphBuilder {
     bool registered = false;             // voxels are listed in voxel_keyframes_
     bool valid = false;                  // no voxel of `voxels` changed object since counted
     bool recount = true;                 // a change may have been missed: count every sample again
-    // What the last association of the keyframe read besides these votes: each voted object's
-    // presence and class (which object a segment takes), and the label-check inputs of the
-    // objects whose class differs from their segment's 2D class (whether the class is corrected;
-    // for the others it never is). While the votes stay valid and these are as listed, a new
-    // association would write what the record holds, so re-association skips it without touching
-    // the record's segments (a shrunk wall sends hundreds of keyframes back, nearly all unchanged).
-    struct VotedObject {
-      ObjectId id;
-      bool present;
-      ClassId class_id;
-    };
-    struct LabelInputs {
-      ObjectId id;
-      double confidence;
-      std::uint32_t observations;
-    };
-    std::vector<VotedObject> read_objects;
-    std::vector<LabelInputs> read_labels;
-    bool read_known = false;  // the lists describe the association made from `votes`
   };
   static constexpr ObjectId kNoOwner = ~ObjectId{0};
   void countVotes(const KeyframeRecord& r, const ObjectIndex& index, VoteCache& c, bool moved);
 
   void associate(KeyframeRecord& r, const ObjectIndex& index);
-  // True when re-associating keyframe `id` now would leave its record as it is (see VoteCache).
-  bool associationUnchanged(KeyframeId id, const ObjectIndex& index);
-  // objects.find(id) (null: none), memoised for the step: the objects do not change within one
-  // step, and a step re-associates many keyframes that vote for the same few objects.
-  const Object3D* findObject(const std::map<ObjectId, Object3D>& objects, ObjectId id);
   // The votes of r's segments: from the cache when still valid, else counted (and cached).
   const std::vector<SegmentVotes>& votesOf(const KeyframeRecord& r, const ObjectIndex& index);
   // Takes the index's last step of voxel changes: invalidates the caches of the keyframes with a
@@ -390,9 +366,6 @@ class GraphBuilder {
   std::unordered_map<KeyframeId, VoteCache> vote_cache_;
   std::unordered_map<std::uint64_t, std::vector<KeyframeId>> voxel_keyframes_;
   std::vector<SegmentVotes> scratch_votes_;
-  // findObject()'s memo, valid for the objects map it was filled from within one public call.
-  const std::map<ObjectId, Object3D>* memo_objects_ = nullptr;
-  std::unordered_map<ObjectId, const Object3D*> object_memo_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> scratch_hits_;  // (voxel, segment)
   RegionSegmentation last_regions_;
   bool have_regions_ = false;
