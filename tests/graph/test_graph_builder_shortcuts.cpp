@@ -49,7 +49,7 @@ class MutableVoxelIndex final : public ObjectIndex {
     for (const auto& k : changed_) {
       const auto now = owner_.find(k);
       const ObjectId o = now == owner_.end() ? 0 : now->second;
-      if (published_[k] != o) log_.push_back(pack(k));  // only real owner changes
+      if (published_[k] != o) log_.push_back(ids_.pack(k));  // only real owner changes
       published_[k] = o;
     }
     changed_.clear();
@@ -58,10 +58,10 @@ class MutableVoxelIndex final : public ObjectIndex {
     return VoxelChanges{serial_, false, &log_};
   }
   std::optional<std::uint64_t> voxelAt(const Vec3& p_W) const override {
-    return pack(voxelKeyOf(p_W, 1.0 / test::kTestVoxel));
+    return ids_.pack(voxelKeyOf(p_W, 1.0 / test::kTestVoxel));
   }
   std::optional<ObjectId> objectOfVoxel(std::uint64_t voxel) const override {
-    const auto it = owner_.find(unpack_.at(voxel));
+    const auto it = owner_.find(ids_.unpack(voxel));
     if (it == owner_.end()) return std::nullopt;
     return it->second;
   }
@@ -88,20 +88,13 @@ class MutableVoxelIndex final : public ObjectIndex {
   }
 
  private:
-  std::uint64_t pack(const VoxelKey& k) const {
-    const std::uint64_t v = (static_cast<std::uint64_t>(static_cast<std::uint16_t>(k.x)) << 32) |
-                            (static_cast<std::uint64_t>(static_cast<std::uint16_t>(k.y)) << 16) |
-                            static_cast<std::uint16_t>(k.z);
-    unpack_[v] = k;
-    return v;
-  }
   std::map<ObjectId, Object3D> objects_, hidden_;
   std::map<VoxelKey, ObjectId> owner_;
   std::set<VoxelKey> changed_;
   std::map<VoxelKey, ObjectId> published_;  // owners as of the last step (0: none)
   std::uint64_t serial_ = 0;
   std::vector<std::uint64_t> log_;
-  mutable std::map<std::uint64_t, VoxelKey> unpack_;
+  test::VoxelIds ids_;
 };
 
 void expectSameGraph(const GraphBuilder& fast, const GraphBuilder& slow) {

@@ -29,7 +29,7 @@ class TrackingIndex final : public ObjectIndex {
   void step(std::vector<VoxelKey> changed, std::uint64_t serial_increment = 1) {
     serial_ += serial_increment;
     log_.clear();
-    for (const auto& k : changed) log_.push_back(pack(k));
+    for (const auto& k : changed) log_.push_back(ids_.pack(k));
   }
   const std::map<ObjectId, Object3D>& objects() const override { return objects_; }
   std::optional<ObjectId> objectAt(const Vec3& p_W) const override {
@@ -39,25 +39,18 @@ class TrackingIndex final : public ObjectIndex {
     return VoxelChanges{serial_, false, &log_};
   }
   std::optional<std::uint64_t> voxelAt(const Vec3& p_W) const override {
-    return pack(voxelKeyOf(p_W, 1.0 / test::kTestVoxel));
+    return ids_.pack(voxelKeyOf(p_W, 1.0 / test::kTestVoxel));
   }
   std::optional<ObjectId> objectOfVoxel(std::uint64_t voxel) const override {
-    const auto it = owner_.find(unpack_.at(voxel));
+    const auto it = owner_.find(ids_.unpack(voxel));
     if (it == owner_.end()) return std::nullopt;
     return it->second;
   }
 
  private:
-  std::uint64_t pack(const VoxelKey& k) const {
-    const std::uint64_t v = (static_cast<std::uint64_t>(static_cast<std::uint16_t>(k.x)) << 32) |
-                            (static_cast<std::uint64_t>(static_cast<std::uint16_t>(k.y)) << 16) |
-                            static_cast<std::uint16_t>(k.z);
-    unpack_[v] = k;
-    return v;
-  }
   std::map<ObjectId, Object3D> objects_;
   std::map<VoxelKey, ObjectId> owner_;
-  mutable std::map<std::uint64_t, VoxelKey> unpack_;
+  test::VoxelIds ids_;
   std::uint64_t serial_ = 1;
   std::vector<std::uint64_t> log_;
 };

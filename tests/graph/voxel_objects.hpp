@@ -3,6 +3,7 @@
 // centroid = mean voxel centre), for the graph tests that need real voxels.
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <vector>
@@ -17,6 +18,23 @@
 namespace g2n::test {
 
 constexpr double kTestVoxel = 0.05;
+
+// Voxel ids for a test ObjectIndex (16 bits an axis), remembering each key so that
+// objectOfVoxel() can map an id back.
+class VoxelIds {
+ public:
+  std::uint64_t pack(const VoxelKey& k) const {
+    const std::uint64_t v = (static_cast<std::uint64_t>(static_cast<std::uint16_t>(k.x)) << 32) |
+                            (static_cast<std::uint64_t>(static_cast<std::uint16_t>(k.y)) << 16) |
+                            static_cast<std::uint16_t>(k.z);
+    keys_[v] = k;
+    return v;
+  }
+  const VoxelKey& unpack(std::uint64_t v) const { return keys_.at(v); }
+
+ private:
+  mutable std::map<std::uint64_t, VoxelKey> keys_;
+};
 
 // The nx × ny × nz voxels starting at `lo`.
 inline std::vector<VoxelKey> voxelBlock(VoxelKey lo, int nx, int ny, int nz) {
