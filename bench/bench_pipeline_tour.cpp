@@ -52,7 +52,7 @@ fs::path tourSequence(const std::string& world, double length_m, std::size_t max
     name += std::to_string(static_cast<int>(length_m));
     name += "m";
   }
-  const fs::path dir = root / name;
+  fs::path dir = root / name;  // not const: returned by move
   if (fs::exists(dir / "complete")) return dir;
   std::fprintf(stderr, "simulating the %s tour into %s (once) ...\n", name.c_str(),
                dir.string().c_str());

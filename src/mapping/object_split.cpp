@@ -50,7 +50,8 @@ void splitAdjacency(const std::vector<std::uint64_t>& keys, int tol,
     std::size_t num_near = 0;
     for (int dx = -tol; dx <= tol; ++dx) {
       for (int dy = -tol; dy <= tol; ++dy) {
-        const std::size_t o = static_cast<std::size_t>((dx + tol) * side + (dy + tol));
+        const std::size_t o = static_cast<std::size_t>(dx + tol) * static_cast<std::size_t>(side) +
+                              static_cast<std::size_t>(dy + tol);
         const std::int64_t nx = x + dx, ny = y + dy;
         if (nx < 0 || ny < 0 || nx > static_cast<std::int64_t>(kAxis) ||
             ny > static_cast<std::int64_t>(kAxis))

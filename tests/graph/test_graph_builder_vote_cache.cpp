@@ -26,7 +26,7 @@ class TrackingIndex final : public ObjectIndex {
   }
   void forget(const VoxelKey& k) { owner_.erase(k); }
   // Ends a step; `changed` is what the log reports (the test may leave voxels out of it).
-  void step(std::vector<VoxelKey> changed, std::uint64_t serial_increment = 1) {
+  void step(const std::vector<VoxelKey>& changed, std::uint64_t serial_increment = 1) {
     serial_ += serial_increment;
     log_.clear();
     for (const auto& k : changed) log_.push_back(ids_.pack(k));
@@ -60,8 +60,9 @@ using test::singleSegmentRecord;
 // Voxel centres of a block, as points.
 std::vector<Vec3> centres(const std::vector<VoxelKey>& keys) {
   std::vector<Vec3> out;
+  out.reserve(keys.size());
   for (const auto& k : keys)
-    out.push_back((Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * test::kTestVoxel);
+    out.emplace_back((Vec3(k.x, k.y, k.z) + Vec3::Constant(0.5)) * test::kTestVoxel);
   return out;
 }
 

@@ -241,9 +241,9 @@ TEST(SplitComponentReference, SparseBoxFallbackMatchesReference) {
 // are noise (they must not order anything, and equal keys keep their input order).
 TEST(RadixSortBits, MatchesStableSortOnTheBitRange) {
   std::mt19937_64 rng(7);
-  for (const auto& [lo, hi] :
-       {std::pair{0, 64}, std::pair{0, 1}, std::pair{5, 17}, std::pair{20, 51}, std::pair{63, 64},
-        std::pair{12, 12}, std::pair{0, 33}}) {
+  for (const auto& range : {std::pair{0, 64}, std::pair{0, 1}, std::pair{5, 17}, std::pair{20, 51},
+                            std::pair{63, 64}, std::pair{12, 12}, std::pair{0, 33}}) {
+    const int lo = range.first, hi = range.second;  // plain locals: the lambda below captures lo
     for (const std::size_t n : {0, 1, 2, 31, 1000, 5000}) {
       const int width = hi - lo;
       std::vector<std::uint64_t> keys(n);

@@ -32,6 +32,7 @@ TEST(SemanticVoxelMapOverflow, ManyClassesMatchPlainSumsUnderRandomIntegrateDein
       if (pc.first == p) sums[pc.second] += LabelFusion::kWeightUnit;
     }
     std::vector<ClassWeight> out;
+    out.reserve(sums.size());
     for (const auto& [c, w] : sums) out.push_back(ClassWeight{c, w});
     return out;
   };
