@@ -67,13 +67,6 @@ fs::path tourSequence(const std::string& world, double length_m, std::size_t max
   return dir;
 }
 
-double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
-
-// The last `count` samples.
-std::vector<double> tail(const std::vector<double>& v, std::size_t count) {
-  return {v.end() - static_cast<std::ptrdiff_t>(std::min(count, v.size())), v.end()};
-}
-
 // Feeds keyframes [begin, end) of the source to `pipeline`, applying each pose-update batch once
 // its frame is processed. For a slice (begin > 0), batches of frames before its first keyframe are
 // dropped, and so are the poses of frames before it (the fresh map never held them).
@@ -141,20 +134,19 @@ void runTour(benchmark::State& state, const std::string& world, double length_m,
     if (const auto g = latencyGrowth(wall.samples("total"))) state.counters["growth"] = *g;
     state.counters["voxels"] = static_cast<double>(pipeline.map().numVoxels());
     state.counters["objects"] = static_cast<double>(pipeline.graph().objects().size());
-    if (cpu_growth && n >= 2 * kControl) {
+    const auto windows = latencyGrowthWindows(cpu.samples("total"));
+    if (cpu_growth && windows && n >= 2 * kControl) {
       state.PauseTiming();
       Graph2Nav fresh(PipelineConfig{}, source->rig());
       state.ResumeTiming();
       feed(state, *source, batches, n - kControl, n, fresh);
-      const auto& full_total = cpu.samples("total");
+      // The fresh run's last 100 keyframes: the full run's late window, replayed.
       const auto& fresh_total = fresh.cpuLatency().samples("total");
-      const double late = median(tail(full_total, 100));
-      const double fresh_late = median(tail(fresh_total, 100));
-      const double early = median({full_total.begin() + 50, full_total.begin() + 150});
-      state.counters["cpu_late_ms"] = late;
+      const double fresh_late = percentile({fresh_total.end() - 100, fresh_total.end()}, 0.5);
+      state.counters["cpu_late_ms"] = windows->late_ms;
       state.counters["cpu_fresh_late_ms"] = fresh_late;
-      state.counters["cpu_map_growth"] = late / fresh_late;
-      state.counters["cpu_content_growth"] = fresh_late / early;
+      state.counters["cpu_map_growth"] = windows->late_ms / fresh_late;
+      state.counters["cpu_content_growth"] = fresh_late / windows->early_ms;
     }
   }
 }

@@ -13,6 +13,7 @@ namespace g2n {
 namespace {
 
 constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
+constexpr std::uint64_t kAxis = (1ULL << 21) - 1;  // one axis of a packed key (PackedVoxelKey)
 
 }  // namespace
 
@@ -26,7 +27,6 @@ void splitAdjacency(const std::vector<std::uint64_t>& keys, int tol,
   start.assign(n + 1, 0);
   adj.clear();
   if (n == 0) return;
-  constexpr std::uint64_t kAxis = (1ULL << 21) - 1;
   struct Row {
     std::uint64_t xy;  // key >> 21
     std::uint32_t begin, end;
@@ -179,7 +179,6 @@ class GridNodes {
   }
 
  private:
-  static constexpr std::uint64_t kAxis = (1ULL << 21) - 1;
   static constexpr std::uint64_t kCellsPerVoxel = 64;  // a 64-byte grid per voxel at most
   static constexpr std::uint64_t kSlackCells = 1 << 16;
   std::uint64_t lo_[3] = {}, dim_[3] = {};

@@ -16,12 +16,16 @@ double percentile(std::vector<double> samples, double q) {
   return *nth;
 }
 
-std::optional<double> latencyGrowth(const std::vector<double>& samples) {
+std::optional<LatencyGrowthWindows> latencyGrowthWindows(const std::vector<double>& samples) {
   if (samples.size() < 250) return std::nullopt;
-  const auto early = percentile({samples.begin() + 50, samples.begin() + 150}, 0.5);
-  const auto late = percentile({samples.end() - 100, samples.end()}, 0.5);
-  if (!(early > 0.0)) return std::nullopt;
-  return late / early;
+  return LatencyGrowthWindows{percentile({samples.begin() + 50, samples.begin() + 150}, 0.5),
+                              percentile({samples.end() - 100, samples.end()}, 0.5)};
+}
+
+std::optional<double> latencyGrowth(const std::vector<double>& samples) {
+  const auto w = latencyGrowthWindows(samples);
+  if (!w || !(w->early_ms > 0.0)) return std::nullopt;
+  return w->late_ms / w->early_ms;
 }
 
 LatencySummary LatencyStats::summary(const std::string& stage) const {

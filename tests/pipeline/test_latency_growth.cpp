@@ -22,6 +22,10 @@ TEST(LatencyGrowth, ComparesTheLastHundredWithKeyframesFiftyToHundredFifty) {
   for (std::size_t i = 200; i < 300; ++i) v[i] = 12.0;
   ASSERT_TRUE(latencyGrowth(v));
   EXPECT_DOUBLE_EQ(*latencyGrowth(v), 1.5);
+  const auto windows = latencyGrowthWindows(v);
+  ASSERT_TRUE(windows);
+  EXPECT_DOUBLE_EQ(windows->early_ms, 8.0);
+  EXPECT_DOUBLE_EQ(windows->late_ms, 12.0);
   // A slow tail shows up.
   for (std::size_t i = 240; i < 300; ++i) v[i] = 24.0;
   EXPECT_DOUBLE_EQ(*latencyGrowth(v), 3.0);
@@ -30,6 +34,7 @@ TEST(LatencyGrowth, ComparesTheLastHundredWithKeyframesFiftyToHundredFifty) {
 TEST(LatencyGrowth, UndefinedForShortRunsOrZeroBaseline) {
   EXPECT_FALSE(latencyGrowth(std::vector<double>(249, 5.0)));
   EXPECT_FALSE(latencyGrowth({}));
+  EXPECT_FALSE(latencyGrowthWindows(std::vector<double>(249, 5.0)));
   std::vector<double> v(300, 0.0);
   EXPECT_FALSE(latencyGrowth(v));
 }

@@ -37,5 +37,12 @@ double percentile(std::vector<double> samples, double q);
 // the start-up keyframes. nullopt for fewer than 250 samples (the windows would overlap) or a zero
 // early median.
 std::optional<double> latencyGrowth(const std::vector<double>& samples);
+// The two medians latencyGrowth() divides (nullopt for fewer than 250 samples), for callers that
+// set another run's figures against the same windows.
+struct LatencyGrowthWindows {
+  double early_ms = 0.0;  // median of samples [50, 150)
+  double late_ms = 0.0;   // median of the last 100
+};
+std::optional<LatencyGrowthWindows> latencyGrowthWindows(const std::vector<double>& samples);
 
 }  // namespace g2n
