@@ -1,6 +1,7 @@
 // Built-in world presets (WorldSpecs). Sizes in metres; object sizes come from the class
 // templates unless a group gives one.
 #include <stdexcept>
+#include <string>
 
 #include "g2n/sim/world_spec.hpp"
 
@@ -79,38 +80,87 @@ std::vector<ChildSpec> deskClutter() {
           child("backpack", "leaning on", 1, 0.3)};
 }
 
+// The lab's room kinds, shared with the office wing.
+RegionSpec officeRoom(std::string name, Vec2 min, Vec2 max) {
+  return room(std::move(name), min, max, "floor-wood",
+              {group("dining table", 3, "wall", deskClutter(), Vec3(0.75, 1.4, 0.74), 0.3),
+               group("shelf", 2, "wall", {child("book", "in", 4, 0.7)}),
+               group("potted plant", 1, "wall"), group("clock", 1, "wall_mounted")});
+}
+
+RegionSpec labRoom(std::string name, Vec2 min, Vec2 max) {
+  return room(
+      std::move(name), min, max, "floor-other-merged",
+      {group(
+           "dining table", 3, "grid",
+           {child("chair", "in front of", 2), child("laptop", "on", 1, 0.6),
+            child("bottle", "on", 2, 0.5), child("cup", "on", 1, 0.5), child("book", "on", 1, 0.5)},
+           Vec3(0.8, 1.8, 0.9), 0.3),
+       group("cabinet-merged", 2, "wall", {child("microwave", "on", 1, 0.5)}),
+       group("shelf", 2, "wall", {child("book", "in", 3, 0.6), child("bottle", "in", 1, 0.5)}),
+       group("refrigerator", 1, "wall"), group("tv", 1, "wall_mounted"),
+       group("potted plant", 1, "wall", {}, std::nullopt, 0.1)});
+}
+
+RegionSpec meetingRoom(std::string name, Vec2 min, Vec2 max) {
+  return room(
+      std::move(name), min, max, "floor-wood",
+      {group("dining table", 1, "center",
+             {child("chair", "in front of", 4), child("laptop", "on", 2, 0.6),
+              child("cup", "on", 2, 0.5), child("bottle", "on", 1, 0.5), child("light", "over")},
+             Vec3(1.0, 2.4, 0.74), 0.4),
+       group("tv", 1, "wall_mounted"), group("potted plant", 1, "wall")});
+}
+
+RegionSpec corridor(std::string name, Vec2 min, Vec2 max, int plants) {
+  return room(std::move(name), min, max, "floor-other-merged",
+              {group("potted plant", plants, "wall", {}, std::nullopt, 0.2),
+               group("clock", 1, "wall_mounted")});
+}
+
 WorldSpec lab() {
   WorldSpec w;
   w.name = "lab";
   w.indoor = true;
-  w.regions = {
-      room("office", {0, 0}, {9, 6.5}, "floor-wood",
-           {group("dining table", 3, "wall", deskClutter(), Vec3(0.75, 1.4, 0.74), 0.3),
-            group("shelf", 2, "wall", {child("book", "in", 4, 0.7)}),
-            group("potted plant", 1, "wall"), group("clock", 1, "wall_mounted")}),
-      room("lab", {9, 0}, {18, 6.5}, "floor-other-merged",
-           {group("dining table", 3, "grid",
-                  {child("chair", "in front of", 2), child("laptop", "on", 1, 0.6),
-                   child("bottle", "on", 2, 0.5), child("cup", "on", 1, 0.5),
-                   child("book", "on", 1, 0.5)},
-                  Vec3(0.8, 1.8, 0.9), 0.3),
-            group("cabinet-merged", 2, "wall", {child("microwave", "on", 1, 0.5)}),
-            group("shelf", 2, "wall", {child("book", "in", 3, 0.6), child("bottle", "in", 1, 0.5)}),
-            group("refrigerator", 1, "wall"), group("tv", 1, "wall_mounted"),
-            group("potted plant", 1, "wall", {}, std::nullopt, 0.1)}),
-      room("corridor", {0, 6.5}, {18, 9}, "floor-other-merged",
-           {group("potted plant", 2, "wall", {}, std::nullopt, 0.2),
-            group("clock", 1, "wall_mounted")}),
-      room("meeting room", {0, 9}, {7, 13.5}, "floor-wood",
-           {group(
-                "dining table", 1, "center",
-                {child("chair", "in front of", 4), child("laptop", "on", 2, 0.6),
-                 child("cup", "on", 2, 0.5), child("bottle", "on", 1, 0.5), child("light", "over")},
-                Vec3(1.0, 2.4, 0.74), 0.4),
-            group("tv", 1, "wall_mounted"), group("potted plant", 1, "wall")}),
-  };
+  w.regions = {officeRoom("office", {0, 0}, {9, 6.5}), labRoom("lab", {9, 0}, {18, 6.5}),
+               corridor("corridor", {0, 6.5}, {18, 9}, 2),
+               meetingRoom("meeting room", {0, 9}, {7, 13.5})};
   w.doors = {door("office", "corridor", 1.0, 0.3), door("lab", "corridor", 1.0, 0.7),
              door("meeting room", "corridor", 1.0, 0.6), door("office", "lab", 1.0, 0.5)};
+  return w;
+}
+
+// A floor of an office building that a robot explores room after room: a corridor with
+// kOfficeWingPairs rooms on each side, the lab's three room kinds in turn. Its map keeps growing
+// in extent for the first ~2,000 keyframes of a tour, which is what the growth benchmark needs
+// (the lab's map stops growing after its first tour; later keyframes only revisit).
+constexpr int kOfficeWingPairs = 16;
+constexpr double kOfficeWingRoomWidth = 9.0;
+
+WorldSpec officeWing() {
+  WorldSpec w;
+  w.name = "office_wing";
+  w.indoor = true;
+  const double length = kOfficeWingPairs * kOfficeWingRoomWidth;
+  w.regions.push_back(corridor("corridor", {0, 6.5}, {length, 9}, kOfficeWingPairs));
+  for (int i = 0; i < 2 * kOfficeWingPairs; ++i) {
+    const bool south = i % 2 == 0;
+    const double x0 = (i / 2) * kOfficeWingRoomWidth;
+    const Vec2 lo(x0, south ? 0.0 : 9.0), hi(x0 + kOfficeWingRoomWidth, south ? 6.5 : 15.5);
+    const std::string name = std::to_string(i + 1);
+    switch (i % 3) {
+      case 0:
+        w.regions.push_back(officeRoom("office " + name, lo, hi));
+        break;
+      case 1:
+        w.regions.push_back(labRoom("lab " + name, lo, hi));
+        break;
+      default:
+        w.regions.push_back(meetingRoom("meeting room " + name, lo, hi));
+        break;
+    }
+    w.doors.push_back(door(w.regions.back().name, "corridor", 1.0, i % 4 < 2 ? 0.3 : 0.7));
+  }
   return w;
 }
 
@@ -284,8 +334,8 @@ WorldSpec parking() {
 }  // namespace
 
 const std::vector<std::string>& presetNames() {
-  static const std::vector<std::string> names = {"lab", "cafeteria", "apartment", "courtyard",
-                                                 "parking"};
+  static const std::vector<std::string> names = {"lab",       "cafeteria", "apartment",
+                                                 "courtyard", "parking",   "office_wing"};
   return names;
 }
 
@@ -301,6 +351,8 @@ WorldSpec presetSpec(const std::string& name) {
     spec = courtyard();
   } else if (name == "parking") {
     spec = parking();
+  } else if (name == "office_wing") {
+    spec = officeWing();
   } else {
     std::string list;
     for (const auto& n : presetNames()) list += (list.empty() ? "" : ", ") + n;
