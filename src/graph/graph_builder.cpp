@@ -53,7 +53,9 @@ GraphBuilder::GraphBuilder(const GraphBuilderConfig& config, const LabelSpace& l
     : config_(config),
       labels_(labels),
       geometry_(config.geometry, labels),
-      regions_(config.regions, labels) {
+      regions_(config.regions, labels),
+      // Cells of a few furniture footprints each: a query looks at a handful of cells.
+      footprints_(4.0, geometry_.nearReach()) {
   config_.validate();
   for (const auto& name : config_.geometry_only_predicates) {
     geometry_only_.insert(labels_.requirePredicate(name));
@@ -966,15 +968,22 @@ void GraphBuilder::refreshGraph(const ObjectIndex& index, const std::set<ObjectI
   }
   // Relations of the pairs touching dirty objects (all pairs on a full refresh).
   bool changed = false;
+  // A pair with a relation in either direction keeps both keys (one may hold none), so the pairs
+  // of an object are one key range.
   auto recompute = [&](const Object3D& x, const Object3D& y) {
-    for (const auto& [s, o] : {std::pair{&x, &y}, std::pair{&y, &x}}) {
-      auto rel = pairRelations(*s, *o);
-      const std::pair<ObjectId, ObjectId> key{s->id, o->id};
-      if (rel.empty()) {
-        changed = pair_relations_.erase(key) > 0 || changed;
-      } else {
-        pair_relations_[key] = std::move(rel);
-        changed = true;
+    auto rel_xy = pairRelations(x, y);
+    auto rel_yx = pairRelations(y, x);
+    const std::pair<ObjectId, ObjectId> key_xy{x.id, y.id}, key_yx{y.id, x.id};
+    if (!rel_xy.empty() || !rel_yx.empty()) {
+      pair_relations_[key_xy] = std::move(rel_xy);
+      pair_relations_[key_yx] = std::move(rel_yx);
+      changed = true;
+      return;
+    }
+    for (const auto& key : {key_xy, key_yx}) {
+      if (const auto it = pair_relations_.find(key); it != pair_relations_.end()) {
+        changed = changed || !it->second.empty();
+        pair_relations_.erase(it);
       }
     }
   };
@@ -983,50 +992,76 @@ void GraphBuilder::refreshGraph(const ObjectIndex& index, const std::set<ObjectI
   if (all) {
     for (const auto& [id, o] : objects) todo.insert(id);
   }
-  // Drop relations of objects that left the graph.
-  for (auto it = pair_relations_.begin(); it != pair_relations_.end();) {
-    const auto s = objects.find(it->first.first), o = objects.find(it->first.second);
-    if (s == objects.end() || o == objects.end() || !inGraph(s->second) || !inGraph(o->second)) {
-      it = pair_relations_.erase(it);
-      changed = true;
-    } else {
-      ++it;
+  auto dropPair =
+      [&](std::map<std::pair<ObjectId, ObjectId>, std::vector<RelationEdge>>::iterator it) {
+        changed = changed || !it->second.empty();
+        return pair_relations_.erase(it);
+      };
+  // Drop the relations of objects that left the graph. After every refresh both ends of each
+  // pair are in the graph, and what decides that (the object, its views) changes only for dirty
+  // objects: so only a dirty object now out of the graph has pairs to drop. Walking every pair
+  // instead grew with the graph.
+  if (shortcuts_) {
+    for (const auto id : dirty) {
+      const auto it = objects.find(id);
+      if (it != objects.end() && inGraph(it->second)) continue;
+      auto p = pair_relations_.lower_bound({id, 0});
+      while (p != pair_relations_.end() && p->first.first == id) {
+        const auto mirror = pair_relations_.find({p->first.second, id});
+        if (mirror != pair_relations_.end()) dropPair(mirror);
+        p = dropPair(p);
+      }
+    }
+  } else {
+    for (auto it = pair_relations_.begin(); it != pair_relations_.end();) {
+      const auto s = objects.find(it->first.first), o = objects.find(it->first.second);
+      if (s == objects.end() || o == objects.end() || !inGraph(s->second) || !inGraph(o->second)) {
+        it = dropPair(it);
+      } else {
+        ++it;
+      }
     }
   }
   std::set<std::pair<ObjectId, ObjectId>> done;
-  // The objects' boxes, flat (ascending id), for the near-enough scan of each dirty object.
-  scratch_boxes_.clear();
-  for (auto& b : scratch_bounds_) b.clear();
-  if (config_.relations != RelationSource::k2d && !todo.empty()) {
-    scratch_boxes_.reserve(objects.size());
-    for (const auto& [oid, o] : objects) {
-      scratch_boxes_.emplace_back(oid, o.aabb);
-      scratch_bounds_[0].push_back(o.aabb.min.x());
-      scratch_bounds_[1].push_back(o.aabb.max.x());
-      scratch_bounds_[2].push_back(o.aabb.min.y());
-      scratch_bounds_[3].push_back(o.aabb.max.y());
+  // The footprint grid follows the index's objects. An object whose box can have changed is dirty
+  // (added, updated or removed), so the dirty ids bring the grid up to date; a full refresh,
+  // another index, or a refresh after one without shortcuts fills it again.
+  const bool scan = config_.relations != RelationSource::k2d;
+  if (scan && shortcuts_) {
+    if (all || footprints_index_ != &index) {
+      footprints_.clear();
+      for (const auto& [oid, o] : objects) footprints_.set(oid, o.aabb);
+      footprints_index_ = &index;
+    } else {
+      for (const auto id : dirty) {
+        if (const auto it = objects.find(id); it != objects.end()) {
+          footprints_.set(id, it->second.aabb);
+        } else {
+          footprints_.erase(id);
+        }
+      }
     }
+  } else {
+    footprints_index_ = nullptr;
   }
-  // A box further than `reach` along x or y is further than reach horizontally (hypot(dx, dy) >=
-  // max(dx, dy)): not near enough. The rest get the exact test.
-  const double reach = geometry_.nearReach();
   std::vector<ObjectId>& partners = scratch_partners_;
+  std::vector<ObjectId>& candidates = scratch_candidates_;
   for (const auto id : todo) {
     const auto it = objects.find(id);
     if (it == objects.end() || !inGraph(it->second)) continue;
     const Object3D& x = it->second;
     partners.clear();
-    if (config_.relations != RelationSource::k2d) {
-      const double* min_x = scratch_bounds_[0].data();
-      const double* max_x = scratch_bounds_[1].data();
-      const double* min_y = scratch_bounds_[2].data();
-      const double* max_y = scratch_bounds_[3].data();
-      for (std::size_t i = 0; i < scratch_boxes_.size(); ++i) {
-        if (shortcuts_ && (x.aabb.min.x() - max_x[i] > reach || min_x[i] - x.aabb.max.x() > reach ||
-                           x.aabb.min.y() - max_y[i] > reach || min_y[i] - x.aabb.max.y() > reach))
-          continue;
-        const auto& [oid, box] = scratch_boxes_[i];
-        if (oid != id && geometry_.nearEnough(x.aabb, box)) partners.push_back(oid);
+    if (scan && shortcuts_) {
+      candidates.clear();
+      footprints_.candidates(x.aabb, candidates);
+      for (const auto oid : candidates) {
+        if (oid != id && geometry_.nearEnough(x.aabb, *footprints_.box(oid))) {
+          partners.push_back(oid);
+        }
+      }
+    } else if (scan) {
+      for (const auto& [oid, o] : objects) {
+        if (oid != id && geometry_.nearEnough(x.aabb, o.aabb)) partners.push_back(oid);
       }
     }
     if (const auto pit = partners_.find(id); pit != partners_.end()) {

@@ -53,6 +53,7 @@
 #include "g2n/core/panoptic_graph.hpp"
 #include "g2n/graph/amodal_centroid.hpp"
 #include "g2n/graph/class_sizes.hpp"
+#include "g2n/graph/footprint_grid.hpp"
 #include "g2n/graph/geometric_relations.hpp"
 #include "g2n/graph/object_box.hpp"
 #include "g2n/graph/regions.hpp"
@@ -351,12 +352,11 @@ class GraphBuilder {
     Aabb box;
   };
   mutable std::map<ObjectId, CachedBox> boxes_;
-  // Scratch of refreshGraph(): the objects' ids and boxes, flat, for the near-enough scan.
-  std::vector<std::pair<ObjectId, Aabb>> scratch_boxes_;
-  // The same boxes' footprint bounds, one array per bound (min x, max x, min y, max y), so the
-  // scan rules most objects out with four comparisons before the exact test.
-  std::vector<double> scratch_bounds_[4];
-  std::vector<ObjectId> scratch_partners_;
+  // The index's objects by footprint, for refreshGraph()'s near-enough scan (kept up to date
+  // from the dirty ids of each refresh; footprints_index_ is the index it follows, nullptr: stale).
+  FootprintGrid footprints_;
+  const ObjectIndex* footprints_index_ = nullptr;
+  std::vector<ObjectId> scratch_partners_, scratch_candidates_;
   // fused: the geometry-only predicates all need footprint overlap (on, in), so a pair without
   // a 2D vote and with disjoint footprints has no relation, and geometry need not be evaluated.
   bool geometry_only_needs_overlap_ = false;
