@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <string>
 
 #include "g2n/sim/occupancy_grid.hpp"
 #include "g2n/sim/world_builder.hpp"
@@ -121,9 +122,27 @@ TEST_P(PresetTest, SameSeedSameWorldOtherSeedOtherWorld) {
   EXPECT_TRUE(differs);
 }
 
-INSTANTIATE_TEST_SUITE_P(Presets, PresetTest,
-                         ::testing::Values("lab", "cafeteria", "apartment", "courtyard",
-                                           "parking"));
+INSTANTIATE_TEST_SUITE_P(Presets, PresetTest, ::testing::ValuesIn(presetNames()));
+
+TEST(World, OfficeWingIsACorridorOfRoomsEachWithADoor) {
+  const WorldSpec spec = presetSpec("office_wing");
+  ASSERT_EQ(spec.regions.size(), 33u);
+  EXPECT_EQ(spec.regions.front().name, "corridor");
+  std::set<std::string> kinds;
+  for (std::size_t i = 1; i < spec.regions.size(); ++i) {
+    const auto& r = spec.regions[i];
+    kinds.insert(r.name.substr(0, r.name.find_last_of(' ')));
+    EXPECT_NEAR(r.max.x() - r.min.x(), 9.0, 1e-9) << r.name;
+  }
+  EXPECT_EQ(kinds, (std::set<std::string>{"office", "lab", "meeting room"}));
+  ASSERT_EQ(spec.doors.size(), 32u);
+  for (std::size_t i = 0; i < spec.doors.size(); ++i) {
+    EXPECT_EQ(spec.doors[i].region_a, spec.regions[i + 1].name);
+    EXPECT_EQ(spec.doors[i].region_b, "corridor");
+  }
+  const World w = buildWorld(spec, 1);
+  EXPECT_GT(w.objects.size(), 400u);  // 32 furnished rooms
+}
 
 TEST(World, ApartmentHasFourRoomsDoorsAndLargeObjects) {
   const World w = buildWorld("apartment", 1);
