@@ -52,6 +52,11 @@ fs::path tourSequence(const std::string& world, double length_m, std::size_t max
     name += std::to_string(static_cast<int>(length_m));
     name += "m";
   }
+  if (max_keyframes > 0) {
+    name += "_";
+    name += std::to_string(max_keyframes);
+    name += "kf";
+  }
   fs::path dir = root / name;  // not const: returned by move
   if (fs::exists(dir / "complete")) return dir;
   std::fprintf(stderr, "simulating the %s tour into %s (once) ...\n", name.c_str(),
@@ -167,6 +172,18 @@ void BM_PipelineTourLab620m(benchmark::State& state) {
   runTour(state, "lab", 620.0, 2100, /*apply_pose_updates=*/false);
 }
 BENCHMARK(BM_PipelineTourLab620m)->Iterations(1)->Unit(benchmark::kSecond);
+
+// A robot exploring an office floor room after room (the office_wing preset: a 144 m corridor
+// with 32 rooms of the lab's three kinds): its map keeps growing in extent through the 2,100
+// keyframes - at keyframe 2,000 the robot is 110 m down the corridor - so the 100th and the 2,000th
+// keyframe see the same kind of rooms and differ in the size of the map behind them, which is
+// the "flat as the map grows". The lab tour above re-visits four rooms ten times: its
+// map stops growing in extent early and its late keyframes see more of each room. No pose
+// updates, as above.
+void BM_PipelineTourOfficeWing(benchmark::State& state) {
+  runTour(state, "office_wing", 0.0, 2100, /*apply_pose_updates=*/false);
+}
+BENCHMARK(BM_PipelineTourOfficeWing)->Iterations(1)->Unit(benchmark::kSecond);
 
 // The cafeteria, one round.
 void BM_PipelineTourCafeteria(benchmark::State& state) { runTour(state, "cafeteria", 0.0); }
