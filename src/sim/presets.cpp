@@ -10,7 +10,7 @@ namespace g2n::sim {
 namespace {
 
 ChildSpec child(std::string cls, std::string rel, int count = 1, double p = 1.0,
-                std::optional<Vec3> size = std::nullopt) {
+                const std::optional<Vec3>& size = std::nullopt) {
   ChildSpec c;
   c.class_name = std::move(cls);
   c.relation = std::move(rel);
@@ -21,8 +21,8 @@ ChildSpec child(std::string cls, std::string rel, int count = 1, double p = 1.0,
 }
 
 GroupSpec group(std::string cls, int count, std::string placement,
-                std::vector<ChildSpec> children = {}, std::optional<Vec3> size = std::nullopt,
-                double clearance = 0.3) {
+                std::vector<ChildSpec> children = {},
+                const std::optional<Vec3>& size = std::nullopt, double clearance = 0.3) {
   GroupSpec g;
   g.class_name = std::move(cls);
   g.count = count;
@@ -47,7 +47,7 @@ GroupSpec onGround(GroupSpec g, std::string relation) {
   return g;
 }
 
-RegionSpec room(std::string name, Vec2 min, Vec2 max, std::string ground,
+RegionSpec room(std::string name, const Vec2& min, const Vec2& max, std::string ground,
                 std::vector<GroupSpec> groups, std::string kind = "room") {
   RegionSpec r;
   r.name = std::move(name);
@@ -81,14 +81,14 @@ std::vector<ChildSpec> deskClutter() {
 }
 
 // The lab's room kinds, shared with the office wing.
-RegionSpec officeRoom(std::string name, Vec2 min, Vec2 max) {
+RegionSpec officeRoom(std::string name, const Vec2& min, const Vec2& max) {
   return room(std::move(name), min, max, "floor-wood",
               {group("dining table", 3, "wall", deskClutter(), Vec3(0.75, 1.4, 0.74), 0.3),
                group("shelf", 2, "wall", {child("book", "in", 4, 0.7)}),
                group("potted plant", 1, "wall"), group("clock", 1, "wall_mounted")});
 }
 
-RegionSpec labRoom(std::string name, Vec2 min, Vec2 max) {
+RegionSpec labRoom(std::string name, const Vec2& min, const Vec2& max) {
   return room(
       std::move(name), min, max, "floor-other-merged",
       {group(
@@ -102,7 +102,7 @@ RegionSpec labRoom(std::string name, Vec2 min, Vec2 max) {
        group("potted plant", 1, "wall", {}, std::nullopt, 0.1)});
 }
 
-RegionSpec meetingRoom(std::string name, Vec2 min, Vec2 max) {
+RegionSpec meetingRoom(std::string name, const Vec2& min, const Vec2& max) {
   return room(
       std::move(name), min, max, "floor-wood",
       {group("dining table", 1, "center",
@@ -112,7 +112,7 @@ RegionSpec meetingRoom(std::string name, Vec2 min, Vec2 max) {
        group("tv", 1, "wall_mounted"), group("potted plant", 1, "wall")});
 }
 
-RegionSpec corridor(std::string name, Vec2 min, Vec2 max, int plants) {
+RegionSpec corridor(std::string name, const Vec2& min, const Vec2& max, int plants) {
   return room(std::move(name), min, max, "floor-other-merged",
               {group("potted plant", plants, "wall", {}, std::nullopt, 0.2),
                group("clock", 1, "wall_mounted")});
@@ -145,7 +145,8 @@ WorldSpec officeWing() {
   w.regions.push_back(corridor("corridor", {0, 6.5}, {length, 9}, kOfficeWingPairs));
   for (int i = 0; i < 2 * kOfficeWingPairs; ++i) {
     const bool south = i % 2 == 0;
-    const double x0 = (i / 2) * kOfficeWingRoomWidth;
+    const int pair = i / 2;  // rooms 2k and 2k + 1 face each other across the corridor
+    const double x0 = pair * kOfficeWingRoomWidth;
     const Vec2 lo(x0, south ? 0.0 : 9.0), hi(x0 + kOfficeWingRoomWidth, south ? 6.5 : 15.5);
     const std::string name = std::to_string(i + 1);
     switch (i % 3) {
