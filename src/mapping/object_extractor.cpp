@@ -1048,7 +1048,7 @@ void ObjectExtractor::recluster(const SemanticVoxelMap& map, std::vector<CVoxel>
   std::size_t num_comp = clusterSorted(vox, config_.tolerance_voxels, config_.split_instances,
                                        parent_, comp_, comp_of_root_);
   split_groups_.clear();
-  if (config_.split_segments && !sample_nodes_.empty()) num_comp = splitBySegments(vox, num_comp);
+  if (config_.split_segments && !samples_.empty()) num_comp = splitBySegments(vox, num_comp);
   // Component sizes, then one pass in key order (a component's voxels come in key order, so no
   // per-component gather through an index): each component's voxels, and for objects their exact
   // sums, box and overlaps with the old objects (fragments do not pass on ids).
@@ -1330,12 +1330,7 @@ void ObjectExtractor::lookupClusters(const KeyframeWitnesses& w, std::vector<Obj
 
 void ObjectExtractor::indexWitnesses(KeyframeId id, const KeyframeWitnesses& w) {
   for (std::size_t s = 0; s < w.segments.size(); ++s) {
-    for (const std::uint64_t k : w.segments[s]) {
-      auto [head, inserted] = sample_head_.findOrInsert(k);
-      const std::uint32_t next = inserted ? kNone : *head;
-      *head = static_cast<std::uint32_t>(sample_nodes_.size());
-      sample_nodes_.push_back(SampleNode{id, static_cast<std::uint32_t>(s), next});
-    }
+    for (const std::uint64_t k : w.segments[s]) samples_.add(k, id, static_cast<std::uint32_t>(s));
   }
 }
 
@@ -1370,6 +1365,7 @@ void ObjectExtractor::collectWitnessChanges(const SemanticVoxelMap& map,
     reindex = true;
     if (T) added.push_back(it->first);
     it = witnesses_.erase(it);
+    paired_stale_ = true;
   }
   // Keyframes new to the extractor (known_keyframes_ is already the map's list).
   for (const KnownKeyframe& k : known_keyframes_) {
@@ -1415,11 +1411,18 @@ void ObjectExtractor::addWitnesses(const SemanticVoxelMap& map, std::vector<Obje
     }
     if (forced) lookupClusters(w, *forced);
     auto [pos, inserted] = witnesses_.emplace(id, std::move(w));
+    if (inserted && !pos->second.pairs.empty()) {
+      // (Keyframes mostly come in id order: appended.)
+      if (paired_.empty() || paired_.back().first < id) {
+        paired_.emplace_back(id, &pos->second);
+      } else {
+        paired_stale_ = true;
+      }
+    }
     if (!reindex) indexWitnesses(id, pos->second);
   }
   if (reindex) {
-    sample_head_.clear();
-    sample_nodes_.clear();
+    samples_.clear();
     for (const auto& [id, w] : witnesses_) indexWitnesses(id, w);
   }
 }
@@ -1433,33 +1436,43 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
     std::uint32_t segment;
     std::uint32_t voxel;
   };
+  if (paired_stale_) {
+    paired_.clear();
+    for (const auto& [id, w] : witnesses_) {
+      if (!w.pairs.empty()) paired_.emplace_back(id, &w);
+    }
+    paired_stale_ = false;
+  }
   std::vector<Hit> hits;
   KeyframeId max_keyframe = 0;
   std::uint32_t max_segment = 0;
-  auto addHits = [&](std::uint32_t head, std::size_t i) {
-    for (std::uint32_t e = head; e != kNone; e = sample_nodes_[e].next) {
-      const SampleNode& node = sample_nodes_[e];
-      hits.push_back(Hit{comp_[i], node.keyframe, node.segment, static_cast<std::uint32_t>(i)});
-      max_keyframe = std::max(max_keyframe, node.keyframe);
-      max_segment = std::max(max_segment, node.segment);
-    }
+  // (The order of a voxel's samples does not matter: the hits are sorted by all four fields,
+  // which no two hits share.)
+  SegmentSampleIndex::Reader reader(samples_);
+  auto addHits = [&](std::uint64_t key, std::size_t i) {
+    reader.forEach(key, [&](const SegmentSampleIndex::Sample& sample) {
+      hits.push_back(Hit{comp_[i], sample.keyframe, sample.segment, static_cast<std::uint32_t>(i)});
+      max_keyframe = std::max(max_keyframe, sample.keyframe);
+      max_segment = std::max(max_segment, sample.segment);
+    });
   };
-  const bool in_voxel_order = sample_head_.size() >= n / 8;  // hits come by ascending voxel
+  const bool in_voxel_order = samples_.numKeys() >= n / 8;  // hits come by ascending voxel
   if (!in_voxel_order) {
     // Fewer samples than voxels (a full pass): find each sample's voxel (vox is in key order).
-    sample_head_.forEach([&](std::uint64_t key, std::uint32_t head) {
+    samples_.forEachKey([&](std::uint64_t key) {
       const auto it = std::lower_bound(vox.begin(), vox.end(), key,
                                        [](const CVoxel& v, std::uint64_t k) { return v.key < k; });
       if (it != vox.end() && it->key == key)
-        addHits(head, static_cast<std::size_t>(it - vox.begin()));
+        addHits(key, static_cast<std::size_t>(it - vox.begin()));
     });
   } else {
-    // One probe per voxel into a table of every sample of the run: prefetched ahead (each probe
-    // was a cache miss on a long tour).
+    // In key order: one probe per block of the index (prefetched ahead) and the samples of a
+    // block's voxels side by side (a probe per voxel and a node per sample missed the cache on a
+    // long tour).
     constexpr std::size_t kAhead = 16;
     for (std::size_t i = 0; i < n; ++i) {
-      if (i + kAhead < n) sample_head_.prefetch(vox[i + kAhead].key);
-      if (const std::uint32_t* head = sample_head_.find(vox[i].key)) addHits(*head, i);
+      if (i + kAhead < n) samples_.prefetch(vox[i + kAhead].key);
+      addHits(vox[i].key, i);
     }
   }
   if (hits.empty()) return num_comp;
@@ -1543,7 +1556,14 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
                              [](const SegmentRun& r, std::uint32_t s) { return r.segment < s; });
         return it != runs.end() && it->segment == segment ? &*it : nullptr;
       };
-      const KeyframeWitnesses& w = witnesses_.at(kf);
+      const auto entry =
+          std::lower_bound(paired_.begin(), paired_.end(), kf,
+                           [](const std::pair<KeyframeId, const KeyframeWitnesses*>& e,
+                              KeyframeId k) { return e.first < k; });
+      if (entry == paired_.end() || entry->first != kf) {
+        throw std::logic_error("object extractor: a sample of a keyframe without pairs");
+      }
+      const KeyframeWitnesses& w = *entry->second;
       for (const auto& [a, b] : w.pairs) {
         const SegmentRun* ra = find(a);
         const SegmentRun* rb = find(b);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 
 #include "g2n/mapping/flat_key_map.hpp"
@@ -100,6 +101,36 @@ void radixSortBits(std::vector<std::uint64_t>& keys, std::vector<std::uint64_t>&
     for (const std::uint64_t k : keys) scratch[count[(k >> shift) & mask]++] = k;
     keys.swap(scratch);
   }
+}
+
+void SegmentSampleIndex::add(std::uint64_t key, KeyframeId keyframe, std::uint32_t segment) {
+  if (size() >= kNoNode - 1) throw std::length_error("segment sample index: too many samples");
+  Slot& s = *slots_.findOrInsert(key).first;
+  recent_.push_back(Node{Sample{keyframe, segment}, s.listed});
+  s.listed = static_cast<std::uint32_t>(recent_.size() - 1);
+  if (recent_.size() >= kMinRecent && recent_.size() * 4 >= packed_.size()) compact();
+}
+
+void SegmentSampleIndex::clear() {
+  slots_.clear();
+  packed_.clear();
+  recent_.clear();
+}
+
+void SegmentSampleIndex::compact() {
+  if (recent_.empty()) return;
+  std::vector<Sample> out;
+  out.reserve(size());
+  slots_.forEach([&](std::uint64_t, Slot& s) {
+    const auto begin = static_cast<std::uint32_t>(out.size());
+    out.insert(out.end(), packed_.begin() + s.begin, packed_.begin() + s.begin + s.count);
+    for (std::uint32_t e = s.listed; e != kNoNode; e = recent_[e].next) {
+      out.push_back(recent_[e].sample);
+    }
+    s = Slot{begin, static_cast<std::uint32_t>(out.size()) - begin, kNoNode};
+  });
+  packed_.swap(out);
+  recent_.clear();
 }
 
 bool samplesApart(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b,

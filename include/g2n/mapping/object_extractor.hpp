@@ -37,6 +37,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "g2n/core/label_space.hpp"
@@ -227,11 +228,6 @@ class ObjectExtractor {
     std::vector<std::vector<std::uint64_t>> segments;  // packed keys, ascending
     std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   };
-  struct SampleNode {
-    KeyframeId keyframe;
-    std::uint32_t segment;
-    std::uint32_t next;  // next node of the same voxel, or kNone
-  };
   // Brings witnesses_ to the map's keyframes and poses; appends to `forced` the clusters (at the
   // state before this update) that held samples of witnesses that came, went or moved.
   // `delta`: what syncKeyframes() just found.
@@ -290,8 +286,12 @@ class ObjectExtractor {
   double memo_log_ratio_ = 0.0;  // the fusion the memo holds values of
   std::size_t memo_classes_ = 0;
   std::map<KeyframeId, KeyframeWitnesses> witnesses_;
-  FlatKeyMap<std::uint32_t> sample_head_;  // packed key -> first SampleNode
-  std::vector<SampleNode> sample_nodes_;
+  SegmentSampleIndex samples_;  // the samples of witnesses_, by voxel
+  // The witnesses_ entries with pairs, ascending id (stale: to be rebuilt before use): the split
+  // looks up a keyframe per (component, keyframe) and a tree walk of every keyframe's entry was a
+  // chain of cache misses each time.
+  std::vector<std::pair<KeyframeId, const KeyframeWitnesses*>> paired_;
+  bool paired_stale_ = false;
   // The parts of each cut component share a group: re-clustering one part re-clusters them all
   // (they are linked to each other).
   std::map<ObjectId, std::uint64_t> group_of_;
