@@ -1436,12 +1436,13 @@ std::size_t ObjectExtractor::splitBySegments(const std::vector<CVoxel>& vox, std
     std::uint32_t segment;
     std::uint32_t voxel;
   };
-  if (paired_stale_) {
+  if (paired_stale_ || paired_of_ != &witnesses_) {
     paired_.clear();
     for (const auto& [id, w] : witnesses_) {
       if (!w.pairs.empty()) paired_.emplace_back(id, &w);
     }
     paired_stale_ = false;
+    paired_of_ = &witnesses_;
   }
   std::vector<Hit> hits;
   KeyframeId max_keyframe = 0;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "g2n/mapping/object_extractor.hpp"
 #include "g2n/mapping/object_split.hpp"
@@ -112,6 +113,26 @@ TEST(ObjectExtractorSplit, RebuildingLoopClosureGivesTheSameSplitAsAFreshBuild) 
   EXPECT_TRUE(test::snapshot(map) == test::snapshot(fresh.map));
   test::expectSameObjects(ex.objects(), fresh.extractor.objects(), 1e-6);
   EXPECT_EQ(objectsOf(ex, labels.requireClass("chair")).size(), 2u);
+}
+
+// The split's per-keyframe lookup points into the extractor's own witnesses: a copy, used after
+// the original is gone, must not read the original's (ASan catches a stale pointer here).
+TEST(ObjectExtractorSplit, ACopiedExtractorSplitsAsTheOriginal) {
+  const LabelSpace& labels = LabelSpace::psg();
+  const ClassId chair = labels.requireClass("chair");
+  const auto frames = test::renderFrames(bridgedChairs(labels, 11, 12), views(), labels, 200, 150);
+  SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
+  std::optional<ObjectExtractor> original(std::in_place, ObjectExtractorConfig{}, labels);
+  for (const auto& f : frames) {
+    map.integrate(f.id, f.T_world_camera, f.cloud);
+    original->update(map);
+  }
+  ASSERT_EQ(objectsOf(*original, chair).size(), 2u);
+  ObjectExtractor copy = *original;
+  const std::map<ObjectId, Object3D> before = original->objects();
+  original.reset();
+  copy.rebuild(map);
+  test::expectSameObjects(copy.objects(), before);
 }
 
 TEST(ObjectExtractorSplit, OneObjectSeenAsTwoTouchingSegmentsStaysOne) {

@@ -292,6 +292,8 @@ class ObjectExtractor {
   // chain of cache misses each time.
   std::vector<std::pair<KeyframeId, const KeyframeWitnesses*>> paired_;
   bool paired_stale_ = false;
+  // The witnesses_ that paired_ points into: a copied or moved extractor rebuilds its own.
+  const void* paired_of_ = nullptr;
   // The parts of each cut component share a group: re-clustering one part re-clusters them all
   // (they are linked to each other).
   std::map<ObjectId, std::uint64_t> group_of_;
