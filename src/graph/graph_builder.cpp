@@ -1050,7 +1050,11 @@ void GraphBuilder::refreshGraph(const ObjectIndex& index, const std::set<ObjectI
 }
 
 void GraphBuilder::updateRegions(const std::vector<RegionVoxel>& voxels, double voxel_size) {
-  last_regions_ = regions_.segment(voxels, voxel_size, graph_.objects());
+  updateRegions(regions_.rasterize(voxels, voxel_size));
+}
+
+void GraphBuilder::updateRegions(const RegionCellGrid& cells) {
+  last_regions_ = regions_.segment(cells, graph_.objects());
   have_regions_ = true;
   graph_.setRegions(last_regions_.regions, last_regions_.connections);
   for (const auto& [id, n] : graph_.objects()) {

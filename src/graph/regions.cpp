@@ -31,9 +31,11 @@ void RegionConfig::validate() const {
 }
 
 RegionSegmenter::RegionSegmenter(const RegionConfig& config, const LabelSpace& labels)
-    : config_(config), labels_(labels), class_kind_(labels.numClasses(), CellKind::kUnknown) {
+    : config_(config),
+      labels_(labels),
+      class_kind_(labels.numClasses(), RegionClassKind::kUnknown) {
   config_.validate();
-  auto mark = [&](const std::vector<std::string>& names, CellKind kind) {
+  auto mark = [&](const std::vector<std::string>& names, RegionClassKind kind) {
     for (const auto& n : names) {
       if (const auto c = labels_.classId(n)) class_kind_[static_cast<std::size_t>(*c)] = kind;
     }
@@ -43,18 +45,30 @@ RegionSegmenter::RegionSegmenter(const RegionConfig& config, const LabelSpace& l
     const auto id = static_cast<ClassId>(c);
     if (!labels_.validClass(id)) continue;
     const std::string name = labels_.shortName(id);
-    if (name == "ceiling" || name == "sky") class_kind_[c] = CellKind::kOverhead;
+    if (name == "ceiling" || name == "sky") class_kind_[c] = RegionClassKind::kOverhead;
   }
-  mark(config_.indoor_floor_classes, CellKind::kIndoor);
-  mark(config_.outdoor_ground_classes, CellKind::kOutdoor);
-  mark(config_.road_classes, CellKind::kRoad);
-  mark(config_.separator_classes, CellKind::kSeparator);
-  mark(config_.door_classes, CellKind::kDoor);
+  mark(config_.indoor_floor_classes, RegionClassKind::kIndoor);
+  mark(config_.outdoor_ground_classes, RegionClassKind::kOutdoor);
+  mark(config_.road_classes, RegionClassKind::kRoad);
+  mark(config_.separator_classes, RegionClassKind::kSeparator);
+  mark(config_.door_classes, RegionClassKind::kDoor);
 }
 
-RegionSegmenter::CellKind RegionSegmenter::kindOf(ClassId c) const {
-  if (!labels_.validClass(c)) return CellKind::kUnknown;
+RegionClassKind RegionSegmenter::kindOf(ClassId c) const {
+  if (!labels_.validClass(c)) return RegionClassKind::kUnknown;
   return class_kind_[static_cast<std::size_t>(c)];
+}
+
+double RegionSegmenter::cellSize(double voxel_size) const {
+  return std::max(config_.cell_size_m, voxel_size);
+}
+
+void RegionSegmenter::checkGridSize(std::int64_t width, std::int64_t height, double cell_size_m) {
+  if (width * height > 50'000'000) {
+    throw std::invalid_argument(fmt::format(
+        "RegionSegmenter: map spans {}x{} cells of {} m; raise RegionConfig.cell_size_m", width,
+        height, cell_size_m));
+  }
 }
 
 std::vector<Vec2> convexHull(std::vector<Vec2> pts) {
@@ -95,20 +109,6 @@ bool pointInPolygon(const Vec2& p, const std::vector<Vec2>& poly) {
 
 namespace {
 
-struct Cell {
-  bool separator = false;
-  bool door = false;
-  bool other = false;  // furniture or other non-ground voxels stand here
-  ClassId ground = kNoClass;
-  // Ground votes while the cell has seen one ground class only (nearly every cell): the vote
-  // map below is filled only once a second class shows up.
-  bool mixed = false;
-  ClassId vote_class = kNoClass;
-  int vote_count = 0;
-  std::uint16_t ground_count = 0;
-  float ground_z_sum = 0.0f;
-};
-
 constexpr std::int32_t kNone = -1;
 
 std::string nameFromContents(const std::map<std::string, int>& counts, bool indoor) {
@@ -132,16 +132,13 @@ std::string nameFromContents(const std::map<std::string, int>& counts, bool indo
 
 }  // namespace
 
-RegionSegmentation RegionSegmenter::segment(const std::vector<RegionVoxel>& voxels,
-                                            double voxel_size,
-                                            const std::map<ObjectId, ObjectNode>& objects) const {
-  RegionSegmentation out;
-  if (voxels.empty() || !(voxel_size > 0.0)) return out;
-  // A voxel marks the one cell holding its centre, so cells finer than the voxels would leave
-  // unobserved gaps between every column (open to the map's edge: no free space at all).
-  const double cs = std::max(config_.cell_size_m, voxel_size);
+RegionCellGrid RegionSegmenter::rasterize(const std::vector<RegionVoxel>& voxels,
+                                          double voxel_size) const {
+  RegionCellGrid grid;
+  if (voxels.empty() || !(voxel_size > 0.0)) return grid;
+  const double cs = cellSize(voxel_size);
+  grid.cell_size_m = cs;
 
-  // ---- columns → cells ----
   std::int64_t min_i = std::numeric_limits<std::int64_t>::max(), min_j = min_i;
   std::int64_t max_i = std::numeric_limits<std::int64_t>::min(), max_j = max_i;
   auto cellOf = [&](double x, double y) {
@@ -155,14 +152,20 @@ RegionSegmentation RegionSegmenter::segment(const std::vector<RegionVoxel>& voxe
     min_j = std::min(min_j, j), max_j = std::max(max_j, j);
   }
   const std::int64_t W = max_i - min_i + 1, H = max_j - min_j + 1;
-  if (W * H > 50'000'000) {
-    throw std::invalid_argument(fmt::format(
-        "RegionSegmenter: map spans {}x{} cells of {} m; raise RegionConfig.cell_size_m", W, H,
-        cs));
-  }
+  checkGridSize(W, H, cs);
+  grid.min_i = min_i, grid.min_j = min_j, grid.width = W, grid.height = H;
   const auto N = static_cast<std::size_t>(W * H);
-  std::vector<Cell> cells(N);
-  // Per ground class count in a cell of several: keep the most frequent (ties: lower id).
+  grid.cells.resize(N);
+  std::vector<RegionCell>& cells = grid.cells;
+  // Ground votes while a cell has seen one ground class only (nearly every cell); the vote map
+  // below is filled only once a second class shows up. Of several, the most frequent wins (ties:
+  // the lower id).
+  struct Votes {
+    bool mixed = false;
+    ClassId vote_class = kNoClass;
+    int vote_count = 0;
+  };
+  std::vector<Votes> votes(N);
   std::unordered_map<std::size_t, std::map<ClassId, int>> ground_votes;
   auto idx = [&](std::int64_t i, std::int64_t j) {
     return static_cast<std::size_t>((j - min_j) * W + (i - min_i));
@@ -170,52 +173,81 @@ RegionSegmentation RegionSegmenter::segment(const std::vector<RegionVoxel>& voxe
   for (const auto& v : voxels) {
     const Vec3 c = voxelCenter(v.key, voxel_size);
     const auto [i, j] = cellOf(c.x(), c.y());
-    Cell& cell = cells[idx(i, j)];
+    const std::size_t k = idx(i, j);
+    RegionCell& cell = cells[k];
     switch (kindOf(v.class_id)) {
-      case CellKind::kSeparator:
+      case RegionClassKind::kSeparator:
         cell.separator = true;
         break;
-      case CellKind::kDoor:
+      case RegionClassKind::kDoor:
         cell.door = true;
         break;
-      case CellKind::kIndoor:
-      case CellKind::kOutdoor:
-      case CellKind::kRoad:
-        if (cell.mixed) {
-          ++ground_votes[idx(i, j)][v.class_id];
-        } else if (cell.vote_count == 0 || cell.vote_class == v.class_id) {
-          cell.vote_class = v.class_id;
-          ++cell.vote_count;
+      case RegionClassKind::kIndoor:
+      case RegionClassKind::kOutdoor:
+      case RegionClassKind::kRoad: {
+        Votes& vo = votes[k];
+        if (vo.mixed) {
+          ++ground_votes[k][v.class_id];
+        } else if (vo.vote_count == 0 || vo.vote_class == v.class_id) {
+          vo.vote_class = v.class_id;
+          ++vo.vote_count;
         } else {
-          cell.mixed = true;
-          auto& votes = ground_votes[idx(i, j)];
-          votes[cell.vote_class] = cell.vote_count;
-          ++votes[v.class_id];
+          vo.mixed = true;
+          auto& m = ground_votes[k];
+          m[vo.vote_class] = vo.vote_count;
+          ++m[v.class_id];
         }
         cell.ground_z_sum += static_cast<float>(c.z());
         ++cell.ground_count;
         break;
-      case CellKind::kOverhead:
+      }
+      case RegionClassKind::kOverhead:
         break;
-      case CellKind::kUnknown:
+      case RegionClassKind::kUnknown:
         if (!labels_.validClass(v.class_id)) (void)labels_.className(v.class_id);  // throws
         cell.other = true;
         break;
     }
   }
-  for (Cell& cell : cells) {
-    if (!cell.mixed && cell.vote_count > 0) cell.ground = cell.vote_class;
+  for (std::size_t k = 0; k < N; ++k) {
+    if (!votes[k].mixed && votes[k].vote_count > 0) cells[k].ground = votes[k].vote_class;
   }
-  for (auto& [k, votes] : ground_votes) {
+  for (auto& [k, m] : ground_votes) {
     int best = 0;
-    for (const auto& [c, n] : votes) {
+    for (const auto& [c, n] : m) {
       if (n > best) best = n, cells[k].ground = c;
     }
   }
+  return grid;
+}
+
+RegionSegmentation RegionSegmenter::segment(const RegionCellGrid& grid,
+                                            const std::map<ObjectId, ObjectNode>& objects) const {
+  RegionSegmentation out;
+  if (grid.empty()) return out;
+  const double cs = grid.cell_size_m;
+  if (!(cs >= config_.cell_size_m) || !std::isfinite(cs) ||
+      grid.cells.size() != static_cast<std::size_t>(grid.width * grid.height)) {
+    throw std::invalid_argument(fmt::format(
+        "RegionSegmenter: a grid of {} m cells ({}x{}, {} cells) for RegionConfig.cell_size_m {}",
+        cs, grid.width, grid.height, grid.cells.size(), config_.cell_size_m));
+  }
+  const std::int64_t min_i = grid.min_i, min_j = grid.min_j;
+  const std::int64_t W = grid.width, H = grid.height;
+  const std::int64_t max_i = min_i + W - 1, max_j = min_j + H - 1;
+  const auto N = static_cast<std::size_t>(W * H);
+  const std::vector<RegionCell>& cells = grid.cells;
+  auto cellOf = [&](double x, double y) {
+    return std::pair<std::int64_t, std::int64_t>{static_cast<std::int64_t>(std::floor(x / cs)),
+                                                 static_cast<std::int64_t>(std::floor(y / cs))};
+  };
+  auto idx = [&](std::int64_t i, std::int64_t j) {
+    return static_cast<std::size_t>((j - min_j) * W + (i - min_i));
+  };
 
   std::vector<std::uint8_t> free(N, 0);
   for (std::size_t k = 0; k < N; ++k) {
-    const Cell& c = cells[k];
+    const RegionCell& c = cells[k];
     free[k] = !c.separator && !c.door && (c.ground != kNoClass || c.other);
   }
   // Unobserved cells enclosed by free space (under the robot's path, behind furniture) are free
@@ -449,14 +481,14 @@ RegionSegmentation RegionSegmenter::segment(const std::vector<RegionVoxel>& voxe
     region_index[region_id[r]] = r;
     RegionNode node;
     node.id = region_id[r];
-    const CellKind kind = kindOf(region_class[r]);
-    node.kind = kind == CellKind::kIndoor ? RegionKind::kRoom : RegionKind::kArea;
+    const RegionClassKind kind = kindOf(region_class[r]);
+    node.kind = kind == RegionClassKind::kIndoor ? RegionKind::kRoom : RegionKind::kArea;
     node.objects = members[r];
     std::map<std::string, int> counts;
     for (const auto oid : members[r]) ++counts[labels_.shortName(objects.at(oid).class_id)];
-    std::string name = kind == CellKind::kRoad
+    std::string name = kind == RegionClassKind::kRoad
                            ? std::string("road")
-                           : nameFromContents(counts, kind == CellKind::kIndoor);
+                           : nameFromContents(counts, kind == RegionClassKind::kIndoor);
     if (name.empty()) {
       name = fmt::format("area {}", ++unnamed);
     } else if (const int uses = ++name_uses[name]; uses > 1) {
@@ -542,7 +574,7 @@ RegionSegmentation RegionSegmenter::segment(const std::vector<RegionVoxel>& voxe
     std::optional<ObjectId> best;
     double best_d = 1.0;
     for (const auto& [oid, o] : objects) {
-      if (kindOf(o.class_id) != CellKind::kDoor) continue;
+      if (kindOf(o.class_id) != RegionClassKind::kDoor) continue;
       const double d = (o.centroid.head<2>() - p).norm();
       if (d < best_d) best_d = d, best = oid;
     }
@@ -567,12 +599,12 @@ RegionSegmentation RegionSegmenter::segment(const std::vector<RegionVoxel>& voxe
   }
   // Across roads: areas that both touch one road region.
   for (const auto& road : out.regions) {
-    if (kindOf(region_class[region_index[road.id]]) != CellKind::kRoad) continue;
+    if (kindOf(region_class[region_index[road.id]]) != RegionClassKind::kRoad) continue;
     std::vector<std::pair<RegionId, Vec2>> sides;
     for (const auto& [ab, bd] : adjacent) {
       if (bd.n < 2 || (ab.first != road.id && ab.second != road.id)) continue;
       const RegionId other = ab.first == road.id ? ab.second : ab.first;
-      if (kindOf(region_class[region_index[other]]) == CellKind::kRoad) continue;
+      if (kindOf(region_class[region_index[other]]) == RegionClassKind::kRoad) continue;
       sides.emplace_back(other, bd.sum / static_cast<double>(bd.n));
     }
     for (std::size_t x = 0; x < sides.size(); ++x) {

@@ -203,8 +203,12 @@ class GraphBuilder {
                         const std::vector<ObjectId>& updated, const std::vector<ObjectId>& removed);
   // Re-derives associations, evidence, nodes and relations from scratch.
   void finalize(const ObjectIndex& index);
-  // Recomputes regions from the fused voxels and assigns objects to them.
+  // Recomputes regions from the fused voxels (in key order) and assigns objects to them.
   void updateRegions(const std::vector<RegionVoxel>& voxels, double voxel_size);
+  // The same from the voxels' cells (RegionSegmenter::rasterize or a RegionGrid), which must be
+  // cells of regionSegmenter().
+  void updateRegions(const RegionCellGrid& cells);
+  const RegionSegmenter& regionSegmenter() const { return regions_; }
 
   const SceneGraph& graph() const { return graph_; }
   SceneGraph& graph() { return graph_; }
