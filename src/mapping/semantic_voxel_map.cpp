@@ -958,6 +958,15 @@ void SemanticVoxelMap::integrateLog(KeyframeLog& log, bool aggregated, std::size
 
 void SemanticVoxelMap::deintegrateLog(KeyframeLog& log) {
   aggregate(log, nullptr);
+  // The frame's blocks: its observer entries (addObservers) came from this same aggregate.
+  for (const LocalBlock& lb : local_blocks_) {
+    if (lb.mask == 0) continue;
+    if (const std::uint32_t* index = observer_index_.find(lb.key)) {
+      noteChanged(observer_blocks_[*index], lb.key);
+    } else {
+      changed_blocks_.push_back(lb.key);  // not expected: listed, if twice
+    }
+  }
   applyAggregate(log, -1, local_voxels_.size());
   applySplitEvidence(log, -1);
   removeObservers(log);
@@ -996,6 +1005,7 @@ void SemanticVoxelMap::addObservers(KeyframeLog& log) {
       observer_blocks_.emplace_back();
     }
     BlockObservers& b = observer_blocks_[*index];
+    noteChanged(b, lb.key);
     b.entries.push_back(ObserverEntry{slot, generation, lb.mask});
     ++b.live;
     log.observer_blocks.push_back(*index);
@@ -1081,6 +1091,9 @@ void SemanticVoxelMap::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T
     }
     observer_index_.clearKeepCapacity();
     observer_blocks_.clear();
+    // Blocks that end up empty are in no keyframe's footprint: the feed cannot list them.
+    changed_blocks_.clear();
+    changed_reset_ = true;
     const IntegrationStats stats = last_stats_;  // they describe the last integrate() call
     for (auto& [id, log] : keyframes_) integrateLog(log);
     last_stats_ = stats;
@@ -1280,6 +1293,15 @@ void SemanticVoxelMap::clearDirty() {
   dirty_.removed_.clear();
 }
 
+void SemanticVoxelMap::clearChangedBlocks() {
+  changed_blocks_.clear();
+  changed_reset_ = false;
+  if (++change_epoch_ == 0) {  // wrapped: no stamp may equal the new epoch
+    for (BlockObservers& b : observer_blocks_) b.change_epoch = 0;
+    change_epoch_ = 1;
+  }
+}
+
 void SemanticVoxelMap::markAllDirty() {
   voxels_.forEach([&](std::uint64_t packed, VoxelData& d) { markDirty(packed, d); });
 }
@@ -1314,6 +1336,7 @@ std::size_t SemanticVoxelMap::memoryBytes() const {
   std::size_t bytes = sizeof(*this) + voxelMemoryBytes() + keyframeMemoryBytes();
   bytes += split_edges_.memoryBytes() + split_ends_.memoryBytes();
   bytes += dirty_.keys_.capacity() * sizeof(VoxelKey);
+  bytes += changed_blocks_.capacity() * sizeof(std::uint64_t);
   bytes += dirty_.removed_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));
   bytes += point_keys_.capacity() * sizeof(std::uint64_t) +
            point_segments_.capacity() * sizeof(std::uint16_t);

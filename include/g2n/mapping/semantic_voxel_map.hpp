@@ -246,6 +246,16 @@ class SemanticVoxelMap {
   // The same answer by testing every keyframe's footprint (kept for tests and benchmarks).
   std::vector<KeyframeId> keyframesObservingBruteForce(std::span<const VoxelKey> voxels) const;
 
+  // Change feed for a reader that mirrors the voxels at its own pace (the region grid): the keys
+  // (VoxelBlockTable::blockOf) of the blocks an integration, de-integration or pose move touched
+  // since the last clearChangedBlocks(), each once, including blocks emptied since. Kept per
+  // block, not per voxel: a keyframe touches a few thousand blocks, and the block is stamped where
+  // the observer index already holds it. After a pose update that rebuilt the map from its logs,
+  // changedBlocksReset() is true and the list is incomplete: re-read the whole map.
+  const std::vector<std::uint64_t>& changedBlocks() const { return changed_blocks_; }
+  bool changedBlocksReset() const { return changed_reset_; }
+  void clearChangedBlocks();
+
   const DirtyVoxelSet& dirtyVoxels() const {
     dirty_.map_ = this;  // refreshed here so copies / moves of the map stay consistent
     return dirty_;
@@ -320,7 +330,14 @@ class SemanticVoxelMap {
   struct BlockObservers {
     std::vector<ObserverEntry> entries;
     std::uint32_t live = 0;
+    std::uint32_t change_epoch = 0;  // == change_epoch_: listed in changed_blocks_
   };
+  // Lists a block in the change feed unless it is listed already.
+  void noteChanged(BlockObservers& b, std::uint64_t block_key) {
+    if (b.change_epoch == change_epoch_) return;
+    b.change_epoch = change_epoch_;
+    changed_blocks_.push_back(block_key);
+  }
   std::uint32_t acquireObserverSlot(KeyframeId id);
   void releaseObserverSlot(std::uint32_t slot);
   // Entries for the frame's footprint (local_blocks_ after applying it) / kills them.
@@ -512,6 +529,10 @@ class SemanticVoxelMap {
 
   FlatKeyMap<std::uint32_t> observer_index_;  // block key -> index into observer_blocks_
   std::vector<BlockObservers> observer_blocks_;
+  // The change feed (changedBlocks()); the epoch is never 0, a new block's stamp.
+  std::vector<std::uint64_t> changed_blocks_;
+  std::uint32_t change_epoch_ = 1;
+  bool changed_reset_ = false;
   std::vector<std::uint32_t> slot_generation_;  // per observer slot
   std::vector<KeyframeId> slot_keyframe_;       // per observer slot (while in use)
   std::vector<std::uint32_t> free_slots_;
