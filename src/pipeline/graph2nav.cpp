@@ -125,6 +125,7 @@ Graph2Nav::Graph2Nav(const PipelineConfig& config, const SensorRig& rig,
   for (const auto& g : graph_variants)
     builders_.push_back(std::make_unique<GraphBuilder>(g, labels));
   config_.graph = graph_variants.front();
+  makeRegionGrids();
   rig_.camera.validate();
   // Size the per-frame buffers for the rig's frames now rather than in the first keyframes.
   if (rig_.kind == SensorKind::kRgbd) {
@@ -262,10 +263,38 @@ void Graph2Nav::collectFusedVoxels(int stride, std::vector<RegionVoxel>& out,
   sortByKey(out, scratch);
 }
 
+void Graph2Nav::makeRegionGrids() {
+  region_grids_.clear();
+  builder_grid_.clear();
+  for (const auto& b : builders_) {
+    const RegionSegmenter& seg = b->regionSegmenter();
+    std::size_t g = 0;
+    while (g < region_grids_.size() && !region_grids_[g].sameCells(seg, map_.voxelSize())) ++g;
+    if (g == region_grids_.size()) region_grids_.emplace_back(seg, map_.voxelSize());
+    builder_grid_.push_back(g);
+  }
+}
+
 void Graph2Nav::updateRegions() {
   since_regions_ = 0;
-  collectFusedVoxels(1, region_voxels_, sort_scratch_);
-  for (const auto& b : builders_) b->updateRegions(region_voxels_, map_.voxelSize());
+  try {
+    region_mirror_.sync(map_, region_changes_, region_resync_);
+    map_.clearChangedBlocks();
+    for (auto& g : region_grids_) g.update(region_changes_);
+    region_resync_ = false;
+  } catch (...) {
+    // Mirror and grids may disagree with each other now: both start over from the whole map.
+    region_mirror_.clear();
+    makeRegionGrids();
+    region_resync_ = true;
+    throw;
+  }
+  std::vector<RegionCellGrid> cells;
+  cells.reserve(region_grids_.size());
+  for (auto& g : region_grids_) cells.push_back(g.cells());
+  for (std::size_t v = 0; v < builders_.size(); ++v) {
+    builders_[v]->updateRegions(cells[builder_grid_[v]]);
+  }
 }
 
 void Graph2Nav::finalize() {

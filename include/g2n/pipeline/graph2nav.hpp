@@ -27,6 +27,7 @@
 #include "g2n/core/keyframe.hpp"
 #include "g2n/core/panoptic_graph.hpp"
 #include "g2n/graph/graph_builder.hpp"
+#include "g2n/graph/region_grid.hpp"
 #include "g2n/mapping/label_projector.hpp"
 #include "g2n/mapping/object_extractor.hpp"
 #include "g2n/mapping/semantic_voxel_map.hpp"
@@ -41,7 +42,8 @@ struct PipelineConfig {
   SemanticVoxelMapConfig map;
   ObjectExtractorConfig objects;
   GraphBuilderConfig graph;
-  // Keyframes between region updates (regions are O(map)); 0 = only in finalize().
+  // Keyframes between region updates (each costs the blocks changed since the last one plus the
+  // 2D grid); 0 = only in finalize().
   std::size_t region_interval = 50;
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -78,6 +80,9 @@ class Graph2Nav {
   void applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T_world_sensor_new);
   // Re-derives associations and evidence against the final objects and recomputes regions.
   void finalize();
+  // Recomputes regions: the region grids take the voxels changed since the last call (from the
+  // map's change feed), then each builder segments its grid. The same regions as segmenting
+  // fusedVoxels() from scratch.
   void updateRegions();
 
   const SceneGraph& graph() const { return builders_.front()->graph(); }
@@ -111,11 +116,18 @@ class Graph2Nav {
   void collectFusedVoxels(int stride, std::vector<RegionVoxel>& out,
                           std::vector<RegionVoxel>& scratch) const;
 
-  // Per-frame and per-region-update buffers, kept so their pages are not faulted in (and zeroed
-  // by the kernel) again for every keyframe: 7 MB of projected points a frame, 2 x 16 bytes per
-  // map voxel for a region update.
+  // The per-frame buffer, kept so its pages are not faulted in (and zeroed by the kernel) again
+  // for every keyframe: 7 MB of projected points a frame.
   LabeledCloud cloud_;
-  std::vector<RegionVoxel> region_voxels_, sort_scratch_;
+
+  // Regions (region_grid.hpp): the voxels' classes as the grids counted them, one grid per
+  // distinct cell layout among the builders (variants usually share one), each builder's grid.
+  FusedClassMirror region_mirror_;
+  std::vector<RegionGrid> region_grids_;
+  std::vector<std::size_t> builder_grid_;
+  std::vector<VoxelClassChange> region_changes_;
+  bool region_resync_ = false;  // an update failed midway: rebuild mirror and grids from the map
+  void makeRegionGrids();
 };
 
 }  // namespace g2n
