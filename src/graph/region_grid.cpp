@@ -14,10 +14,29 @@ namespace g2n {
 namespace {
 using Table = VoxelBlockTable<SemanticVoxelMap::VoxelData>;
 
-bool isGround(RegionClassKind k) {
-  return k == RegionClassKind::kIndoor || k == RegionClassKind::kOutdoor ||
-         k == RegionClassKind::kRoad;
+// SemanticVoxelMap::classOf, inline and without branches on the weights (a region update reads
+// hundreds of thousands of voxels; the call and its mispredicted compares were most of the
+// cost): the heaviest inline class, ties to the earlier slot (the lower id: slots ascend by id),
+// weights of 0 never; kNoClass when no slot weighs anything. The property tests hold it to
+// classOf through the map's own forEachVoxelClass.
+ClassId fusedClass(const SemanticVoxelMap::VoxelData& d) {
+  static_assert(SemanticVoxelMap::kInlineLabels == 3);
+  constexpr std::uint16_t kFree = SemanticVoxelMap::kNoSlotClass;
+  // Slots fill from the front: a free slot ends the list. Masks, not conditions, so that the
+  // number of classes a voxel holds (random from voxel to voxel) is no branch.
+  const std::uint32_t m0 = 0u - static_cast<std::uint32_t>(d.cls[0] != kFree);
+  const std::uint32_t m1 = m0 & (0u - static_cast<std::uint32_t>(d.cls[1] != kFree));
+  const std::uint32_t m2 = m1 & (0u - static_cast<std::uint32_t>(d.cls[2] != kFree));
+  const std::uint32_t w0 = d.w[0] & m0, w1 = d.w[1] & m1, w2 = d.w[2] & m2;
+  unsigned best = 0;
+  std::uint32_t best_w = w0;
+  best = w1 > best_w ? 1 : best;
+  best_w = w1 > best_w ? w1 : best_w;
+  best = w2 > best_w ? 2 : best;
+  best_w = w2 > best_w ? w2 : best_w;
+  return best_w == 0 ? kNoClass : ClassId{d.cls[best]};
 }
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -27,7 +46,7 @@ void FusedClassMirror::sync(const SemanticVoxelMap& map, std::vector<VoxelClassC
                             bool everything) {
   changes.clear();
   if (!everything && !map.changedBlocksReset()) {
-    for (const std::uint64_t block_key : map.changedBlocks()) syncBlock(map, block_key, changes);
+    syncBlocks(map, map.changedBlocks(), changes);
     return;
   }
   // Every block either side holds (keys first: syncBlock erases mirror blocks that emptied).
@@ -38,7 +57,32 @@ void FusedClassMirror::sync(const SemanticVoxelMap& map, std::vector<VoxelClassC
         keys.push_back(block_key);
       });
   blocks_.forEach([&](std::uint64_t block_key, const BlockClasses&) { keys.push_back(block_key); });
-  for (const std::uint64_t block_key : keys) syncBlock(map, block_key, changes);
+  syncBlocks(map, keys, changes);
+}
+
+void FusedClassMirror::syncBlocks(const SemanticVoxelMap& map,
+                                  const std::vector<std::uint64_t>& keys,
+                                  std::vector<VoxelClassChange>& changes) {
+  // Memory bound: the listed blocks lie anywhere in both tables and the voxel pool. Prefetched
+  // in two steps: the block headers (map and mirror) far ahead, then, once the map's header is
+  // cached, every cache line of the block's voxel run.
+  constexpr std::size_t kAheadHeader = 12, kAheadRun = 4;
+  const auto& table = map.voxelTable();
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    if (k + kAheadHeader < keys.size()) {
+      table.prefetch(keys[k + kAheadHeader]);
+      blocks_.prefetch(keys[k + kAheadHeader]);
+    }
+    if (k + kAheadRun < keys.size()) {
+      std::uint64_t mask = 0;
+      if (const auto* run = table.findBlock(keys[k + kAheadRun], mask)) {
+        const auto* bytes = reinterpret_cast<const char*>(run);
+        const std::size_t n = static_cast<std::size_t>(std::popcount(mask)) * sizeof(*run);
+        for (std::size_t b = 0; b < n; b += 64) __builtin_prefetch(bytes + b);
+      }
+    }
+    syncBlock(map, keys[k], changes);
+  }
 }
 
 void FusedClassMirror::syncBlock(const SemanticVoxelMap& map, std::uint64_t block_key,
@@ -46,30 +90,33 @@ void FusedClassMirror::syncBlock(const SemanticVoxelMap& map, std::uint64_t bloc
   std::uint64_t present = 0;
   const SemanticVoxelMap::VoxelData* run = map.voxelTable().findBlock(block_key, present);
   BlockClasses* mine = blocks_.find(block_key);
-  if (mine == nullptr && present == 0) return;
-  BlockClasses now{};
-  for (std::uint64_t m = present; m != 0; m &= m - 1, ++run) {
-    const auto bit = static_cast<unsigned>(std::countr_zero(m));
-    const ClassId c = map.classOf(Table::voxelOf(block_key, bit), *run);
-    if (c == kNoClass) continue;
-    now.mask |= std::uint64_t{1} << bit;
-    now.cls[bit] = static_cast<std::uint16_t>(c);
+  if (mine == nullptr) {
+    if (present == 0) return;
+    mine = blocks_.findOrInsert(block_key).first;  // nothing counted yet
   }
-  const std::uint64_t before_mask = mine != nullptr ? mine->mask : 0;
-  for (std::uint64_t m = before_mask | now.mask; m != 0; m &= m - 1) {
-    const auto bit = static_cast<unsigned>(std::countr_zero(m));
-    const ClassId before = ((before_mask >> bit) & 1) != 0 ? ClassId{mine->cls[bit]} : kNoClass;
-    const ClassId after = ((now.mask >> bit) & 1) != 0 ? ClassId{now.cls[bit]} : kNoClass;
-    if (before == after) continue;
+  const std::uint64_t before_mask = mine->mask;
+  std::uint64_t now_mask = 0;
+  auto change = [&](unsigned bit, ClassId before, ClassId after) {
     changes.push_back(
         VoxelClassChange{PackedVoxelKey::unpack(Table::voxelOf(block_key, bit)), before, after});
+  };
+  for (std::uint64_t m = present; m != 0; m &= m - 1, ++run) {
+    const auto bit = static_cast<unsigned>(std::countr_zero(m));
+    const ClassId c = fusedClass(*run);
+    const bool had = ((before_mask >> bit) & 1) != 0;
+    const ClassId before = had ? ClassId{mine->cls[bit]} : kNoClass;
+    if (c != before) change(bit, before, c);
+    if (c != kNoClass) {
+      now_mask |= std::uint64_t{1} << bit;
+      mine->cls[bit] = static_cast<std::uint16_t>(c);
+    }
   }
-  if (now.mask == 0) {
-    if (mine != nullptr) blocks_.erase(block_key);
-    return;
+  for (std::uint64_t m = before_mask & ~present; m != 0; m &= m - 1) {
+    const auto bit = static_cast<unsigned>(std::countr_zero(m));
+    change(bit, ClassId{mine->cls[bit]}, kNoClass);  // the voxel is gone
   }
-  if (mine == nullptr) mine = blocks_.findOrInsert(block_key).first;
-  *mine = now;
+  mine->mask = now_mask;
+  if (now_mask == 0) blocks_.erase(block_key);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -45,7 +45,9 @@ class FusedClassMirror {
     std::uint64_t mask = 0;  // voxels counted (with a class), bit = VoxelBlockTable::localOf
     std::uint16_t cls[64];   // their classes (by bit)
   };
-  // Diffs one block (by key) against the map; returns false when its voxels are all gone.
+  void syncBlocks(const SemanticVoxelMap& map, const std::vector<std::uint64_t>& keys,
+                  std::vector<VoxelClassChange>& changes);
+  // Diffs one block (by key) against the map, taking its new classes.
   void syncBlock(const SemanticVoxelMap& map, std::uint64_t block_key,
                  std::vector<VoxelClassChange>& changes);
   FlatKeyMap<BlockClasses> blocks_;
