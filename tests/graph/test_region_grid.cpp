@@ -25,6 +25,7 @@ std::vector<ClassId> classPool(const LabelSpace& labels) {
 
 std::vector<RegionVoxel> sortedVoxels(const std::map<VoxelKey, ClassId>& truth) {
   std::vector<RegionVoxel> out;
+  out.reserve(truth.size());
   for (const auto& [k, c] : truth) out.push_back(RegionVoxel{k, c});
   return out;  // std::map: already in key order
 }
@@ -181,7 +182,7 @@ LabeledCloud randomCloud(std::mt19937& rng, const std::vector<ClassId>& pool) {
   }
   const int n = npts(rng);
   for (int p = 0; p < n; ++p) {
-    const auto s = static_cast<std::size_t>(1 + (p % segments));
+    const std::size_t s = 1 + static_cast<std::size_t>(p % segments);
     LabeledPoint lp;
     lp.p_S = Vec3f(u(rng), u(rng), 0.6f * u(rng));
     lp.segment = static_cast<SegmentId>(s);
