@@ -164,65 +164,61 @@ RegionGrid::CellState& RegionGrid::cellOf(const VoxelKey& key) {
   return cells_[*index];
 }
 
+// The count a voxel of this kind adds to, or nullptr: overhead voxels count only in `voxels`,
+// ground voxels are kept in `ground`.
+std::uint32_t* RegionGrid::counterOf(CellState& s, RegionClassKind kind) {
+  switch (kind) {
+    case RegionClassKind::kSeparator:
+      return &s.separators;
+    case RegionClassKind::kDoor:
+      return &s.doors;
+    case RegionClassKind::kUnknown:
+      return &s.others;
+    case RegionClassKind::kOverhead:
+    case RegionClassKind::kIndoor:
+    case RegionClassKind::kOutdoor:
+    case RegionClassKind::kRoad:
+      break;
+  }
+  return nullptr;
+}
+
+bool RegionGrid::isGround(RegionClassKind kind) {
+  return kind == RegionClassKind::kIndoor || kind == RegionClassKind::kOutdoor ||
+         kind == RegionClassKind::kRoad;
+}
+
+std::vector<RegionGrid::GroundVoxel>::iterator RegionGrid::groundSlot(CellState& s,
+                                                                      std::uint64_t packed) {
+  return std::lower_bound(s.ground.begin(), s.ground.end(), packed,
+                          [](const GroundVoxel& g, std::uint64_t k) { return g.key < k; });
+}
+
 void RegionGrid::remove(CellState& s, std::uint64_t packed, RegionClassKind kind) {
   auto take = [](std::uint32_t& n) {
     if (n == 0) throw std::logic_error("RegionGrid: removing a voxel its cell does not count");
     --n;
   };
-  switch (kind) {
-    case RegionClassKind::kSeparator:
-      take(s.separators);
-      break;
-    case RegionClassKind::kDoor:
-      take(s.doors);
-      break;
-    case RegionClassKind::kUnknown:
-      take(s.others);
-      break;
-    case RegionClassKind::kOverhead:
-      break;
-    case RegionClassKind::kIndoor:
-    case RegionClassKind::kOutdoor:
-    case RegionClassKind::kRoad: {
-      const auto it =
-          std::lower_bound(s.ground.begin(), s.ground.end(), packed,
-                           [](const GroundVoxel& g, std::uint64_t k) { return g.key < k; });
-      if (it == s.ground.end() || it->key != packed) {
-        throw std::logic_error("RegionGrid: removing a ground voxel its cell does not count");
-      }
-      s.ground.erase(it);
-      break;
+  if (std::uint32_t* n = counterOf(s, kind)) take(*n);
+  if (isGround(kind)) {
+    const auto it = groundSlot(s, packed);
+    if (it == s.ground.end() || it->key != packed) {
+      throw std::logic_error("RegionGrid: removing a ground voxel its cell does not count");
     }
+    s.ground.erase(it);
   }
   take(s.voxels);
 }
 
 void RegionGrid::add(CellState& s, std::uint64_t packed, ClassId c, RegionClassKind kind) {
   ++s.voxels;
-  switch (kind) {
-    case RegionClassKind::kSeparator:
-      ++s.separators;
-      break;
-    case RegionClassKind::kDoor:
-      ++s.doors;
-      break;
-    case RegionClassKind::kUnknown:
-      ++s.others;
-      break;
-    case RegionClassKind::kOverhead:
-      break;
-    case RegionClassKind::kIndoor:
-    case RegionClassKind::kOutdoor:
-    case RegionClassKind::kRoad: {
-      const auto it =
-          std::lower_bound(s.ground.begin(), s.ground.end(), packed,
-                           [](const GroundVoxel& g, std::uint64_t k) { return g.key < k; });
-      if (it != s.ground.end() && it->key == packed) {
-        throw std::logic_error("RegionGrid: adding a ground voxel its cell counts already");
-      }
-      s.ground.insert(it, GroundVoxel{packed, c});
-      break;
+  if (std::uint32_t* n = counterOf(s, kind)) ++*n;
+  if (isGround(kind)) {
+    const auto it = groundSlot(s, packed);
+    if (it != s.ground.end() && it->key == packed) {
+      throw std::logic_error("RegionGrid: adding a ground voxel its cell counts already");
     }
+    s.ground.insert(it, GroundVoxel{packed, c});
   }
 }
 

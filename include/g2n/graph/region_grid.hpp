@@ -89,6 +89,9 @@ class RegionGrid {
     RegionCell cell;
   };
   CellState& cellOf(const VoxelKey& key);
+  static std::uint32_t* counterOf(CellState& s, RegionClassKind kind);
+  static bool isGround(RegionClassKind kind);
+  static std::vector<GroundVoxel>::iterator groundSlot(CellState& s, std::uint64_t packed);
   void remove(CellState& s, std::uint64_t packed, RegionClassKind kind);
   void add(CellState& s, std::uint64_t packed, ClassId c, RegionClassKind kind);
   RegionClassKind kindOf(ClassId c) const;  // throws std::invalid_argument on an unknown class
