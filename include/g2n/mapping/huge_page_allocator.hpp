@@ -46,13 +46,28 @@ inline void prefaultForWrite(void* p, std::size_t bytes) noexcept {
 #endif
 }
 
+// Which pages a buffer is advised to use. New memory is costly to map on this project's VMs, and
+// which page size costs less to map differs between them, by up to 10x either way
+// (docs/BENCHMARKS.md, sessions 11 and 15): some map a fresh 4 KiB page in ~10 us and a 2 MiB
+// huge page in ~0.2 ms; others map 4 KiB pages in ~1.4 us but a fresh huge page in ~6 ms.
+enum class PageSize : std::uint8_t { kSmall, kHuge };
+
+// madvise MADV_HUGEPAGE / MADV_NOHUGEPAGE on the whole pages inside [p, p + bytes). Advice only.
+inline void advisePageSize(void* p, std::size_t bytes, PageSize pages) noexcept {
+#if defined(__linux__) && defined(MADV_HUGEPAGE) && defined(MADV_NOHUGEPAGE)
+  adviseWholePages(p, bytes, pages == PageSize::kHuge ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
+#else
+  (void)p;
+  (void)bytes;
+  (void)pages;
+#endif
+}
+
 // Marks the whole pages inside [p, p + bytes) for transparent huge pages and maps them for
 // writing now: for a large std::vector buffer that is refilled from scratch now and then (its
 // aligned 2 MiB extents then cost one fault each instead of 512). Advice only.
 inline void adviseHugeAndPrefault(void* p, std::size_t bytes) noexcept {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  adviseWholePages(p, bytes, MADV_HUGEPAGE);
-#endif
+  advisePageSize(p, bytes, PageSize::kHuge);
   prefaultForWrite(p, bytes);
 }
 
@@ -97,26 +112,28 @@ struct HugePageAllocator {
 };
 
 // Bump-allocated buffers that are written once in full and then kept (the voxel map's keyframe
-// point logs, megabytes each, one per keyframe), carved out of 2 MiB-aligned chunks marked for
-// transparent huge pages. Why: on this project's VMs every 4 KiB page a process touches for the
-// first time costs ~10 us on top of the kernel's fault (shadow paging), even after
-// MADV_POPULATE_WRITE, so a new 2.4 MB log took ~7 ms to write; in huge pages it takes ~0.3 ms. A
-// range is mapped when it is handed out (prefaultForWrite), not when the chunk is reserved, so
-// no single call pays for a whole chunk. Freed bytes are reclaimed when their chunk holds no live
-// buffer any more (logs are freed rarely: a keyframe removed, or the map destroyed). Not
-// thread-safe (one map, one thread).
-class HugePageArena {
+// point logs, about a megabyte each, one per keyframe), carved out of 2 MiB-aligned chunks advised
+// for the page size given. A range is mapped when it is handed out (prefaultForWrite), not when
+// the chunk is reserved, so no single call pays for a whole chunk; in huge pages the keyframe
+// whose buffer starts a new 2 MiB extent pays for all of it. Freed bytes are reclaimed when their
+// chunk holds no live buffer any more (logs are freed rarely: a keyframe removed, or the map
+// destroyed). Not thread-safe (one map, one thread).
+class PageArena {
  public:
   static constexpr std::size_t kHugePage = std::size_t{2} << 20;
   static constexpr std::size_t kAlign = 64;
 
-  explicit HugePageArena(std::size_t chunk_bytes = std::size_t{32} << 20)
-      : chunk_bytes_(roundUp(std::max(chunk_bytes, kHugePage), kHugePage)) {}
-  ~HugePageArena() {
+  static constexpr std::size_t kDefaultChunkBytes = std::size_t{32} << 20;
+
+  explicit PageArena(std::size_t chunk_bytes = kDefaultChunkBytes, PageSize pages = PageSize::kHuge)
+      : chunk_bytes_(roundUp(std::max(chunk_bytes, kHugePage), kHugePage)), pages_(pages) {}
+  ~PageArena() {
     for (const Chunk& c : chunks_) std::free(c.base);
   }
-  HugePageArena(const HugePageArena&) = delete;
-  HugePageArena& operator=(const HugePageArena&) = delete;
+  PageArena(const PageArena&) = delete;
+  PageArena& operator=(const PageArena&) = delete;
+
+  PageSize pageSize() const { return pages_; }
 
   void* allocate(std::size_t bytes) {
     bytes = roundUp(std::max<std::size_t>(bytes, 1), kAlign);
@@ -169,9 +186,7 @@ class HugePageArena {
     bytes = roundUp(bytes, kHugePage);
     void* p = std::aligned_alloc(kHugePage, bytes);
     if (p == nullptr) throw std::bad_alloc();
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    (void)::madvise(p, bytes, MADV_HUGEPAGE);  // advice only
-#endif
+    advisePageSize(p, bytes, pages_);
     // The chunk being filled stays last; a chunk for one large buffer goes before it.
     const Chunk c{static_cast<char*>(p), bytes, 0, 0};
     if (bytes > chunk_bytes_ && !chunks_.empty()) {
@@ -183,10 +198,11 @@ class HugePageArena {
   }
 
   std::size_t chunk_bytes_;
+  PageSize pages_;
   std::vector<Chunk> chunks_;
 };
 
-// Allocator for buffers in a shared HugePageArena (buffers of kMinArenaBytes or more; smaller
+// Allocator for buffers in a shared PageArena (buffers of kMinArenaBytes or more; smaller
 // ones, and all of them when default-constructed without an arena, come from operator new).
 // Leaves elements default-initialised on resize: the buffers are written once, in full.
 template <typename T>
@@ -197,10 +213,10 @@ struct ArenaAllocator {
   using propagate_on_container_swap = std::true_type;
   static constexpr std::size_t kMinArenaBytes = std::size_t{256} << 10;
 
-  std::shared_ptr<HugePageArena> arena;
+  std::shared_ptr<PageArena> arena;
 
   ArenaAllocator() noexcept = default;
-  explicit ArenaAllocator(std::shared_ptr<HugePageArena> a) noexcept : arena(std::move(a)) {}
+  explicit ArenaAllocator(std::shared_ptr<PageArena> a) noexcept : arena(std::move(a)) {}
   template <typename U>
   ArenaAllocator(const ArenaAllocator<U>& o) noexcept : arena(o.arena) {}  // NOLINT: rebind
 

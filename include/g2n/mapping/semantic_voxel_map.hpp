@@ -456,8 +456,11 @@ class SemanticVoxelMap {
   // Packed key -> bit (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1) set for each neighbour it shares a
   // split_edges_ entry with; absent when it ends none.
   FlatKeyMap<std::uint32_t> split_ends_;
-  // Where the keyframe logs' buffers live (shared with their allocators).
-  std::shared_ptr<HugePageArena> log_arena_ = std::make_shared<HugePageArena>();
+  // Where the keyframe logs' buffers live (shared with their allocators). Every keyframe's log is
+  // new memory, so in 4 KiB pages: each keyframe then maps its own ~1 MB, where in huge pages one
+  // keyframe in two or three mapped a whole 2 MiB extent, 4-7 ms on some VMs (the p95's tail).
+  std::shared_ptr<PageArena> log_arena_ =
+      std::make_shared<PageArena>(PageArena::kDefaultChunkBytes, PageSize::kSmall);
   std::map<KeyframeId, KeyframeLog> keyframes_;
   std::vector<KeyframeId> keyframes_added_;
   std::uint64_t keyframe_edits_ = 0;
