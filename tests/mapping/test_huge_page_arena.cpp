@@ -18,6 +18,7 @@
 namespace g2n {
 namespace {
 
+constexpr std::size_t kKiB = 1024;
 constexpr std::size_t kMiB = std::size_t{1} << 20;
 
 // The kernel's VmFlags of the mapping holding p (/proc/self/smaps), or "" when not found.
@@ -47,7 +48,7 @@ TEST(PageArena, BuffersAreAlignedDisjointAndWritable) {
     EXPECT_EQ(arena.pageSize(), pages);
     std::vector<std::pair<char*, std::size_t>> bufs;
     for (std::size_t i = 0; i < 10; ++i) {
-      const std::size_t bytes = (i + 1) * 300 * 1024 + 7;
+      const std::size_t bytes = (i + 1) * 300 * kKiB + 7;
       auto* p = static_cast<char*>(arena.allocate(bytes));
       ASSERT_EQ(reinterpret_cast<std::uintptr_t>(p) % PageArena::kAlign, 0u);
       std::memset(p, static_cast<int>(i + 1), bytes);
@@ -84,32 +85,32 @@ TEST(PageArena, ChunksCarryThePageSizeAdvice) {
 
 TEST(PageArena, ChunksAreGivenBackWhenTheirBuffersAreFreed) {
   PageArena arena(2 * kMiB);
-  void* a = arena.allocate(1500 * 1024);  // chunk 1
-  void* b = arena.allocate(1500 * 1024);  // does not fit: chunk 2
+  void* a = arena.allocate(1500 * kKiB);  // chunk 1
+  void* b = arena.allocate(1500 * kKiB);  // does not fit: chunk 2
   EXPECT_EQ(arena.reservedBytes(), 4 * kMiB);
-  arena.deallocate(a, 1500 * 1024);  // chunk 1 holds nothing live: freed
+  arena.deallocate(a, 1500 * kKiB);  // chunk 1 holds nothing live: freed
   EXPECT_EQ(arena.reservedBytes(), 2 * kMiB);
-  EXPECT_EQ(arena.liveBytes(), 1500u * 1024);
-  arena.deallocate(b, 1500 * 1024);  // the chunk being filled starts over
+  EXPECT_EQ(arena.liveBytes(), 1500 * kKiB);
+  arena.deallocate(b, 1500 * kKiB);  // the chunk being filled starts over
   EXPECT_EQ(arena.liveBytes(), 0u);
-  void* c = arena.allocate(1500 * 1024);
+  void* c = arena.allocate(1500 * kKiB);
   EXPECT_EQ(c, b);
   EXPECT_EQ(arena.reservedBytes(), 2 * kMiB);
-  arena.deallocate(c, 1500 * 1024);
+  arena.deallocate(c, 1500 * kKiB);
 }
 
 TEST(PageArena, ABufferLargerThanAChunkGetsItsOwn) {
   PageArena arena(2 * kMiB);
-  void* small = arena.allocate(512 * 1024);
+  void* small = arena.allocate(512 * kKiB);
   void* big = arena.allocate(5 * kMiB);
-  void* small2 = arena.allocate(512 * 1024);  // still cut from the first chunk
-  EXPECT_EQ(static_cast<char*>(small2) - static_cast<char*>(small), 512 * 1024);
+  void* small2 = arena.allocate(512 * kKiB);  // still cut from the first chunk
+  EXPECT_EQ(static_cast<char*>(small2) - static_cast<char*>(small), 512 * kKiB);
   EXPECT_EQ(arena.reservedBytes(), 2 * kMiB + 6 * kMiB);
   std::memset(big, 1, 5 * kMiB);
   arena.deallocate(big, 5 * kMiB);
   EXPECT_EQ(arena.reservedBytes(), 2 * kMiB);
-  arena.deallocate(small, 512 * 1024);
-  arena.deallocate(small2, 512 * 1024);
+  arena.deallocate(small, 512 * kKiB);
+  arena.deallocate(small2, 512 * kKiB);
 }
 
 TEST(ArenaAllocator, VectorOnTheArenaMatchesAPlainVector) {
