@@ -48,7 +48,7 @@ inline void prefaultForWrite(void* p, std::size_t bytes) noexcept {
 
 // Which pages a buffer is advised to use. New memory is costly to map on this project's VMs, and
 // which page size costs less to map differs between them, by up to 10x either way
-// (docs/BENCHMARKS.md, sessions 11 and 15): some map a fresh 4 KiB page in ~10 us and a 2 MiB
+// (docs/BENCHMARKS.md, sessions 6 and 15): some map a fresh 4 KiB page in ~10 us and a 2 MiB
 // huge page in ~0.2 ms; others map 4 KiB pages in ~1.4 us but a fresh huge page in ~6 ms.
 enum class PageSize : std::uint8_t { kSmall, kHuge };
 

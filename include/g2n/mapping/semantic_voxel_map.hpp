@@ -303,9 +303,9 @@ class SemanticVoxelMap {
     Isometry3 T_world_sensor = Isometry3::Identity();
     std::vector<StoredSegment> segments;
     // The stored points, in order, delta-coded (src/mapping/point_log.hpp: ~3 bytes a point
-    // instead of 8) with their segment indices as runs. In the map's log arena (huge pages): a
+    // instead of 8) with their segment indices as runs. In the map's log arena (4 KiB pages): a
     // keyframe's log is new memory, written once in full, and on this project's VMs new memory
-    // costs ~1.8 ms a MB to map in - the fewer bytes the cheaper.
+    // costs 0.4-5 ms a MB to map in - the fewer bytes the cheaper.
     std::vector<std::uint8_t, ArenaAllocator<std::uint8_t>> coords;
     std::vector<SegmentRun> runs;
     std::size_t num_points = 0;
