@@ -70,6 +70,10 @@ TEST(PageArena, BuffersAreAlignedDisjointAndWritable) {
 
 TEST(PageArena, ChunksCarryThePageSizeAdvice) {
   if (vmFlagsAt(&kMiB).empty()) GTEST_SKIP() << "no /proc/self/smaps VmFlags here";
+  // Without transparent huge pages in the kernel, madvise refuses both advices.
+  if (!std::ifstream("/sys/kernel/mm/transparent_hugepage/enabled")) {
+    GTEST_SKIP() << "no transparent huge pages in this kernel";
+  }
   // "hg" = MADV_HUGEPAGE, "nh" = MADV_NOHUGEPAGE (proc(5)).
   for (const auto& [pages, want, not_want] : {std::tuple{PageSize::kHuge, " hg ", " nh "},
                                               std::tuple{PageSize::kSmall, " nh ", " hg "}}) {
