@@ -740,7 +740,10 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   std::vector<ObjectId> forced;  // clusters whose segment-split evidence changed
   syncWitnesses(map, delta, &forced);
   const DirtyVoxelSet& dirty = map.dirtyVoxels();
-  if (dirty.empty() && forced.empty()) return result;
+  if (dirty.empty() && forced.empty()) {
+    map.watchClasses(object_class_);
+    return result;
+  }
   const auto mark = static_cast<std::uint32_t>(step_serial_);  // see VoxelState::mark
   const auto& table = map.voxelTable();
   const int tol = config_.tolerance_voxels;
@@ -748,30 +751,41 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
 
   // 1. The dirty voxels as the map has them now. One that takes no part now and belonged to no
   // cluster before cannot change any link (most dirty floor and wall voxels): dropped.
-  resetScratch(dirty_index_, dirty.size());
+  // Only the dirty voxels of object classes now or at the last update can take part or have a
+  // state: when the map keeps that list for our classes (watchClasses(), set below), it replaces
+  // the whole dirty set - mostly floor and wall voxels, each a cache miss to reject. It may
+  // repeat a voxel (skipped through dirty_index_).
+  const bool from_watched = dirty.watchedComplete() && dirty.watchedClasses() == object_class_;
+  const std::vector<VoxelKey>& dirty_keys = dirty.keys();
+  const std::vector<std::uint64_t>& watched_keys = dirty.watchedKeys();
+  const std::size_t num_keys = from_watched ? watched_keys.size() : dirty_keys.size();
+  auto keyAt = [&](std::size_t i) {
+    return from_watched ? watched_keys[i] : PackedVoxelKey::pack(dirty_keys[i]);
+  };
+  resetScratch(dirty_index_, num_keys);
   dirty_.clear();
   // Each dirty record's state (nullptr: none), for step 3: the state table does not change
   // structurally before step 4, so the pointers stay valid and step 3 needs no second probe.
   std::vector<VoxelState*> dirty_state;
-  dirty_state.reserve(dirty.size());
-  const std::vector<VoxelKey>& dirty_keys = dirty.keys();
+  dirty_state.reserve(num_keys);
   // Two-stage prefetch, as the map's applyAggregate: a key's block headers 16 ahead, then (the
   // headers cached by now) its records 8 ahead. Prefetching the headers alone left a cache miss
   // on every dirty voxel's record, a third of this function's time on a 900-keyframe tour.
   constexpr std::size_t kPrefetchHeader = 16;
   constexpr std::size_t kPrefetchRun = 8;
-  for (std::size_t i = 0; i < dirty_keys.size(); ++i) {
-    if (i + kPrefetchHeader < dirty_keys.size()) {
-      const std::uint64_t ahead = PackedVoxelKey::pack(dirty_keys[i + kPrefetchHeader]);
+  for (std::size_t i = 0; i < num_keys; ++i) {
+    if (i + kPrefetchHeader < num_keys) {
+      const std::uint64_t ahead = keyAt(i + kPrefetchHeader);
       table.prefetch(ahead);
       voxel_state_.prefetch(ahead);
     }
-    if (i + kPrefetchRun < dirty_keys.size()) {
-      const std::uint64_t ahead = PackedVoxelKey::pack(dirty_keys[i + kPrefetchRun]);
+    if (i + kPrefetchRun < num_keys) {
+      const std::uint64_t ahead = keyAt(i + kPrefetchRun);
       table.prefetchRun(ahead);
       voxel_state_.prefetchRun(ahead);
     }
-    const std::uint64_t k = PackedVoxelKey::pack(dirty_keys[i]);
+    const std::uint64_t k = keyAt(i);
+    if (from_watched && dirty_index_.find(k) != nullptr) continue;  // listed again
     DirtyRecord r{};
     if (const auto* d = table.find(k)) r.takes_part = makeRecord(map, k, *d, r.rec);
     VoxelState* st = voxel_state_.find(k);
@@ -1035,6 +1049,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
                        result.updated.end());
   std::sort(result.removed.begin(), result.removed.end());
   map.clearDirty();
+  map.watchClasses(object_class_);
   return result;
 }
 

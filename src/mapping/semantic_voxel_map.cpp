@@ -801,15 +801,30 @@ void SemanticVoxelMap::gatherWeights(std::uint64_t packed, const VoxelData& d,
   out.insert(out.end(), o, ov.end());
 }
 
+// (The first mark since the last clear sees the class the voxel had at that clear: listed in
+// watched_keys_ if it was watched. Later changes into a watched class are listed by
+// applyAggregate.)
 void SemanticVoxelMap::markDirty(std::uint64_t packed, VoxelData& d) {
   if (isDirty(d)) return;
   setDirtyFlag(d);
   dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
+  if (!dirty_.watched_classes_.empty() && isWatched(d)) dirty_.watched_keys_.push_back(packed);
 }
 
 void SemanticVoxelMap::markRemoved(std::uint64_t packed, const VoxelData& d) {
-  if (!isDirty(d)) dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
+  if (!isDirty(d)) {
+    dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
+    if (!dirty_.watched_classes_.empty() && isWatched(d)) dirty_.watched_keys_.push_back(packed);
+  }
   dirty_.removed_.insert(packed);
+}
+
+void SemanticVoxelMap::watchClasses(const std::vector<std::uint8_t>& classes) {
+  if (classes == dirty_.watched_classes_) return;
+  dirty_.watched_classes_ = classes;
+  dirty_.watched_keys_.clear();
+  // What the dirty voxels' classes were at the last clear is gone: complete from the next one.
+  dirty_.watched_complete_ = dirty_.keys_.empty() && !classes.empty();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -822,12 +837,15 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
   constexpr std::size_t kPrefetchHeader = 16;
   constexpr std::size_t kPrefetchRun = 8;
   const LocalVoxel* order = local_voxels_.data();
+  // Voxels whose class turns watched here are listed (watchClasses()).
+  const bool watching = !dirty_.watched_classes_.empty();
   for (std::size_t k = 0; k < count; ++k) {
     if (k + kPrefetchHeader < count) voxels_.prefetch(order[k + kPrefetchHeader].key);
     if (k + kPrefetchRun < count) voxels_.prefetchRun(order[k + kPrefetchRun].key);
     const LocalVoxel& lv = order[k];
     if (sign > 0) {
       auto [d, inserted] = voxels_.findOrInsert(lv.key);
+      const bool was_watched = watching && !inserted && isWatched(*d);
       if (inserted) {
         if (!dirty_.removed_.empty() && dirty_.removed_.erase(lv.key) != 0) {
           setDirtyFlag(*d);  // already listed in dirty_.keys_
@@ -855,14 +873,17 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
         }
       }
       ++d->keyframes;
+      if (watching && !was_watched && isWatched(*d)) dirty_.watched_keys_.push_back(lv.key);
     } else {
       VoxelData* d = voxels_.find(lv.key);
       if (d == nullptr) throw std::logic_error("voxel map: de-integrating an absent voxel");
+      const bool was_watched = watching && isWatched(*d);
       markDirty(lv.key, *d);
       for (std::uint32_t c = lv.first; c != kNone; c = local_contribs_[c].next) {
         subtractFromVoxel(lv.key, *d, log.segments[local_contribs_[c].segment].class_id,
                           local_contribs_[c].weight);
       }
+      if (watching && !was_watched && isWatched(*d)) dirty_.watched_keys_.push_back(lv.key);
       if (--d->keyframes == 0) {
         if (d->cls[0] != kNoSlotClass)
           throw std::logic_error("voxel map: weights left at 0 keyframes");
@@ -1291,6 +1312,8 @@ void SemanticVoxelMap::clearDirty() {
   }
   dirty_.keys_.clear();
   dirty_.removed_.clear();
+  dirty_.watched_keys_.clear();
+  dirty_.watched_complete_ = !dirty_.watched_classes_.empty();
 }
 
 void SemanticVoxelMap::clearChangedBlocks() {

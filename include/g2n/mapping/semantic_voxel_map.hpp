@@ -96,11 +96,24 @@ class DirtyVoxelSet {
   std::vector<VoxelKey>::const_iterator end() const { return keys_.end(); }
   const std::vector<VoxelKey>& keys() const { return keys_; }
 
+  // The part of the set a reader of a few classes needs (SemanticVoxelMap::watchClasses()): the
+  // dirty voxels whose fused class was one of the watched classes at the last clearDirty(), or
+  // became one since. Packed keys, in the order they qualified; a voxel that left the watched
+  // classes and came back is listed twice. It may also hold voxels no longer of a watched class.
+  // Complete only when watchedComplete(): the classes were set before this set's first voxel.
+  const std::vector<std::uint64_t>& watchedKeys() const { return watched_keys_; }
+  bool watchedComplete() const { return watched_complete_; }
+  // Per class id, non-zero for a watched class (empty: none).
+  const std::vector<std::uint8_t>& watchedClasses() const { return watched_classes_; }
+
  private:
   friend class SemanticVoxelMap;
   mutable const SemanticVoxelMap* map_ = nullptr;
   std::vector<VoxelKey> keys_;
   std::unordered_set<std::uint64_t> removed_;  // packed keys of dirty voxels no longer present
+  std::vector<std::uint64_t> watched_keys_;
+  std::vector<std::uint8_t> watched_classes_;
+  bool watched_complete_ = false;
 };
 
 class SemanticVoxelMap {
@@ -263,6 +276,13 @@ class SemanticVoxelMap {
   void clearDirty();
   // Marks every occupied voxel dirty (e.g. to force a full incremental pass).
   void markAllDirty();
+  // Keeps dirtyVoxels().watchedKeys() for these classes (per class id, non-zero = watched; ids
+  // past the end are not watched): a reader that only cares about voxels of a few classes - the
+  // object extractor, about object classes - then reads those instead of every dirty floor and
+  // wall voxel (most of a keyframe's dirty set, a cache miss each). The list is complete from the
+  // next clearDirty() on, or at once when nothing is dirty now; the same classes again change
+  // nothing.
+  void watchClasses(const std::vector<std::uint8_t>& classes);
 
   // Everything the map holds: voxel table + overflow + split evidence + keyframe logs.
   std::size_t memoryBytes() const;
@@ -434,6 +454,12 @@ class SemanticVoxelMap {
   void subtractFromVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
   void markDirty(std::uint64_t packed, VoxelData& d);
   void markRemoved(std::uint64_t packed, const VoxelData& d);
+  // The voxel's fused class is watched (watchClasses()).
+  bool isWatched(const VoxelData& d) const {
+    const ClassId c = classOf(0, d);
+    const auto& w = dirty_.watched_classes_;
+    return c >= 0 && static_cast<std::size_t>(c) < w.size() && w[static_cast<std::size_t>(c)] != 0;
+  }
   void gatherWeights(std::uint64_t packed, const VoxelData& d, std::vector<ClassWeight>& out) const;
   // [aggregate unless already aggregated] + apply (+) + record footprint
   void integrateLog(KeyframeLog& log, bool aggregated = false, std::size_t dropped = 0);
