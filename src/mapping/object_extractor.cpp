@@ -807,6 +807,19 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // cut_candidates_ values: bit 0 the new flag, kDirtyEnd a candidate that is dirty itself.
   constexpr std::uint8_t kDirtyEnd = 2;
   resetScratch(cut_candidates_, 64);
+  // With min_split_keyframes >= kStrongSplitKeyframes only strong edges are ever cut, and only
+  // they need a look (a sixth of a long tour's edges). A weak edge of a clean voxel was weak at the
+  // last update too: its count changes only with a keyframe that saw both ends, which makes both
+  // dirty. So it neither cut before nor cuts now, and a clean voxel's flag changes only through a
+  // strong edge to a dirty voxel; dirty voxels have their flags recomputed from scratch anyway.
+  const bool strong_only = config_.min_split_keyframes >= SemanticVoxelMap::kStrongSplitKeyframes;
+  auto forEachEdgeOf = [&](std::uint64_t k, auto&& f) {
+    if (strong_only) {
+      map.forEachStrongSplitEdgeOf(PackedVoxelKey::unpack(k), f);
+    } else {
+      map.forEachSplitEdgeOf(PackedVoxelKey::unpack(k), f);
+    }
+  };
   if (config_.split_instances && map.numSplitEdges() > 0) {
     // The edges met here are kept: they are all the edges of the dirty candidates, which the
     // second walk below then need not look up in the map again (a hash probe per edge).
@@ -817,12 +830,11 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
     std::vector<Edge> dirty_edges;
     for (const DirtyRecord& r : dirty_) {
       const std::size_t before = dirty_edges.size();
-      map.forEachSplitEdgeOf(PackedVoxelKey::unpack(r.rec.key),
-                             [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
-                               cut_candidates_.findOrInsert(PackedVoxelKey::pack(a));
-                               cut_candidates_.findOrInsert(PackedVoxelKey::pack(b));
-                               dirty_edges.push_back(Edge{a, b, count});
-                             });
+      forEachEdgeOf(r.rec.key, [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
+        cut_candidates_.findOrInsert(PackedVoxelKey::pack(a));
+        cut_candidates_.findOrInsert(PackedVoxelKey::pack(b));
+        dirty_edges.push_back(Edge{a, b, count});
+      });
       if (dirty_edges.size() != before) *cut_candidates_.find(r.rec.key) |= kDirtyEnd;
     }
     if (!cut_candidates_.empty()) {
@@ -862,8 +874,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
         if (!(c & kDirtyEnd)) candidates.push_back(k);
       });
       for (const Edge& e : dirty_edges) edge(e.a, e.b, e.count);
-      for (const std::uint64_t k : candidates)
-        map.forEachSplitEdgeOf(PackedVoxelKey::unpack(k), edge);
+      for (const std::uint64_t k : candidates) forEachEdgeOf(k, edge);
     }
   }
   auto newCut = [&](std::uint64_t k, bool is_dirty, std::uint8_t cached) -> std::uint8_t {

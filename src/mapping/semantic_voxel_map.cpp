@@ -945,24 +945,35 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
       const std::uint32_t bit_a = 1u << ((o[0] + 1) * 9 + (o[1] + 1) * 3 + (o[2] + 1));
       const std::uint32_t bit_b = 1u << ((1 - o[0]) * 9 + (1 - o[1]) * 3 + (1 - o[2]));
       if (sign > 0) {
-        if (++*split_edges_.findOrInsert(ea, eb).first == 1) {
-          *split_ends_.findOrInsert(ea).first |= bit_a;
-          *split_ends_.findOrInsert(eb).first |= bit_b;
-        }
+        const std::uint32_t count = ++*split_edges_.findOrInsert(ea, eb).first;
+        if (count == 1) addEnds(split_ends_, ea, bit_a, eb, bit_b);
+        if (count == kStrongSplitKeyframes) addEnds(strong_split_ends_, ea, bit_a, eb, bit_b);
       } else {
         std::uint32_t* count = split_edges_.find(ea, eb);
         if (count == nullptr) throw std::logic_error("voxel map: missing split edge");
+        if (*count == kStrongSplitKeyframes) removeEnds(strong_split_ends_, ea, bit_a, eb, bit_b);
         if (--*count == 0) {
           split_edges_.erase(ea, eb);
-          for (const auto& [end, bit] : {std::pair{ea, bit_a}, std::pair{eb, bit_b}}) {
-            std::uint32_t* directions = split_ends_.find(end);
-            if (directions == nullptr || (*directions & bit) == 0)
-              throw std::logic_error("voxel map: split edge end not indexed");
-            if ((*directions &= ~bit) == 0) split_ends_.erase(end);
-          }
+          removeEnds(split_ends_, ea, bit_a, eb, bit_b);
         }
       }
     }
+  }
+}
+
+void SemanticVoxelMap::addEnds(FlatKeyMap<std::uint32_t>& ends, std::uint64_t ea,
+                               std::uint32_t bit_a, std::uint64_t eb, std::uint32_t bit_b) {
+  *ends.findOrInsert(ea).first |= bit_a;
+  *ends.findOrInsert(eb).first |= bit_b;
+}
+
+void SemanticVoxelMap::removeEnds(FlatKeyMap<std::uint32_t>& ends, std::uint64_t ea,
+                                  std::uint32_t bit_a, std::uint64_t eb, std::uint32_t bit_b) {
+  for (const auto& [end, bit] : {std::pair{ea, bit_a}, std::pair{eb, bit_b}}) {
+    std::uint32_t* directions = ends.find(end);
+    if (directions == nullptr || (*directions & bit) == 0)
+      throw std::logic_error("voxel map: split edge end not indexed");
+    if ((*directions &= ~bit) == 0) ends.erase(end);
   }
 }
 
@@ -1105,6 +1116,7 @@ void SemanticVoxelMap::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T
     overflow_.clear();
     split_edges_.clear();
     split_ends_.clearKeepCapacity();
+    strong_split_ends_.clearKeepCapacity();
     // Every observer entry dies; the integrations below list each footprint again.
     for (auto& [id, log] : keyframes_) {
       ++slot_generation_[log.observer_slot];
@@ -1357,7 +1369,8 @@ std::size_t SemanticVoxelMap::keyframeMemoryBytes() const {
 
 std::size_t SemanticVoxelMap::memoryBytes() const {
   std::size_t bytes = sizeof(*this) + voxelMemoryBytes() + keyframeMemoryBytes();
-  bytes += split_edges_.memoryBytes() + split_ends_.memoryBytes();
+  bytes +=
+      split_edges_.memoryBytes() + split_ends_.memoryBytes() + strong_split_ends_.memoryBytes();
   bytes += dirty_.keys_.capacity() * sizeof(VoxelKey);
   bytes += changed_blocks_.capacity() * sizeof(std::uint64_t);
   bytes += dirty_.removed_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));

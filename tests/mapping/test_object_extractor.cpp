@@ -225,17 +225,20 @@ TEST(ObjectExtractor, RandomDirtySetsIncrementalEqualsFull) {
   const ClassId chair = labels.requireClass("chair");
   const ClassId couch = labels.requireClass("couch");
   const ClassId floor = labels.requireClass("floor-other-merged");
-  for (const bool split : {true, false}) {
+  // (min_split_keyframes 2: cut flags from the strong edges alone while keyframes are only added.)
+  for (const auto& [split, min_split] :
+       {std::pair{true, 1u}, std::pair{true, 2u}, std::pair{false, 1u}}) {
     for (const int tol : {1, 2}) {
-      SCOPED_TRACE("split " + std::to_string(split) + " tolerance " + std::to_string(tol));
-      std::mt19937 rng(1234u + static_cast<unsigned>(tol) + (split ? 100u : 0u));
+      SCOPED_TRACE("split " + std::to_string(split) + " min_split_keyframes " +
+                   std::to_string(min_split) + " tolerance " + std::to_string(tol));
+      std::mt19937 rng(1234u + static_cast<unsigned>(tol) + (split ? 100u : 0u) + 10u * min_split);
       SemanticVoxelMapConfig mcfg;
       SemanticVoxelMap map(mcfg, labels);
       ObjectExtractorConfig cfg;
       cfg.split_instances = split;
       cfg.tolerance_voxels = tol;
       cfg.min_voxels = 4;
-      cfg.min_split_keyframes = 1;
+      cfg.min_split_keyframes = min_split;
       ObjectExtractor ex(cfg, labels);
       // Random blobs: each keyframe paints a few boxes of voxels; two chair "instances" (segments
       // 11 and 12) meet at x = 10 so instance evidence appears.

@@ -145,7 +145,8 @@ TEST(ObserverIndex, RepeatedPoseUpdatesDoNotGrowTheIndex) {
 }
 
 // forEachSplitEdgeOf(v) (the map's index of split-edge ends) lists exactly the pairs of
-// forEachSplitEdge that have v as an end, after random integrate / de-integrate / pose updates of
+// forEachSplitEdge that have v as an end, and forEachStrongSplitEdgeOf(v) those of them with a
+// count of at least kStrongSplitKeyframes, after random integrate / de-integrate / pose updates of
 // two touching same-class instances.
 TEST(SplitEdgeIndex, MatchesAWalkOverEveryEdge) {
   const LabelSpace& labels = LabelSpace::psg();
@@ -161,7 +162,7 @@ TEST(SplitEdgeIndex, MatchesAWalkOverEveryEdge) {
   std::mt19937 rng(11);
   SemanticVoxelMap map(SemanticVoxelMapConfig{}, labels);
   std::map<KeyframeId, Isometry3> pose;
-  std::size_t checked = 0;
+  std::size_t checked = 0, strong = 0;
   for (int step = 0; step < 24; ++step) {
     const auto& f = frames[std::uniform_int_distribution<std::size_t>(0, frames.size() - 1)(rng)];
     const int op = std::uniform_int_distribution<int>(0, 5)(rng);
@@ -197,10 +198,21 @@ TEST(SplitEdgeIndex, MatchesAWalkOverEveryEdge) {
       std::sort(expected.begin(), expected.end());
       std::sort(got.begin(), got.end());
       ASSERT_EQ(got, expected) << "step " << step;
+      std::vector<Edge> expected_strong, got_strong;
+      for (const Edge& e : expected) {
+        if (std::get<2>(e) >= SemanticVoxelMap::kStrongSplitKeyframes) expected_strong.push_back(e);
+      }
+      map.forEachStrongSplitEdgeOf(v, [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t n) {
+        got_strong.emplace_back(a, b, n);
+      });
+      std::sort(got_strong.begin(), got_strong.end());
+      ASSERT_EQ(got_strong, expected_strong) << "step " << step;
+      strong += expected_strong.size();
       ++checked;
     }
   }
   EXPECT_GT(checked, 1000u);
+  EXPECT_GT(strong, 100u);
   EXPECT_GT(map.numSplitEdges(), 0u);
 }
 

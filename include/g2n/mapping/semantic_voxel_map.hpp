@@ -224,20 +224,16 @@ class SemanticVoxelMap {
   // the cost does not grow with the number of pairs in the map.
   template <typename F>
   void forEachSplitEdgeOf(const VoxelKey& v, F&& f) const {
-    if (split_ends_.empty() || !PackedVoxelKey::representable(v)) return;
-    const std::uint64_t p = PackedVoxelKey::pack(v);
-    const std::uint32_t* directions = split_ends_.find(p);
-    if (directions == nullptr) return;
-    for (std::uint32_t m = *directions; m != 0; m &= m - 1) {
-      const int d = std::countr_zero(m);  // (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1)
-      const VoxelKey n{v.x + d / 9 - 1, v.y + (d / 3) % 3 - 1, v.z + d % 3 - 1};
-      const std::uint64_t q = PackedVoxelKey::pack(n);
-      const std::uint64_t a = p < q ? p : q, b = p < q ? q : p;
-      // Present whenever its bit is set (the two tables change together).
-      if (const std::uint32_t* count = split_edges_.find(a, b)) {
-        f(PackedVoxelKey::unpack(a), PackedVoxelKey::unpack(b), *count);
-      }
-    }
+    forEachEdgeOf(split_ends_, v, f);
+  }
+  // Pairs with a count of at least this are "strong" (see forEachStrongSplitEdgeOf).
+  static constexpr std::uint32_t kStrongSplitKeyframes = 2;
+  // forEachSplitEdgeOf, for the pairs whose count is at least kStrongSplitKeyframes. A map seen
+  // for long collects many pairs that one keyframe's boundary noise separated once (five in six
+  // on a 2,000-keyframe tour); a reader that needs two keyframes' evidence skips them.
+  template <typename F>
+  void forEachStrongSplitEdgeOf(const VoxelKey& v, F&& f) const {
+    forEachEdgeOf(strong_split_ends_, v, f);
   }
 
   // For the extractor's segment split (object_split.hpp): the thing segments of keyframe `id`
@@ -482,6 +478,30 @@ class SemanticVoxelMap {
   // Packed key -> bit (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1) set for each neighbour it shares a
   // split_edges_ entry with; absent when it ends none.
   FlatKeyMap<std::uint32_t> split_ends_;
+  // The same for the entries with a count >= kStrongSplitKeyframes.
+  FlatKeyMap<std::uint32_t> strong_split_ends_;
+  template <typename F>
+  void forEachEdgeOf(const FlatKeyMap<std::uint32_t>& ends, const VoxelKey& v, F&& f) const {
+    if (ends.empty() || !PackedVoxelKey::representable(v)) return;
+    const std::uint64_t p = PackedVoxelKey::pack(v);
+    const std::uint32_t* directions = ends.find(p);
+    if (directions == nullptr) return;
+    for (std::uint32_t m = *directions; m != 0; m &= m - 1) {
+      const int d = std::countr_zero(m);  // (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1)
+      const VoxelKey n{v.x + d / 9 - 1, v.y + (d / 3) % 3 - 1, v.z + d % 3 - 1};
+      const std::uint64_t q = PackedVoxelKey::pack(n);
+      const std::uint64_t a = p < q ? p : q, b = p < q ? q : p;
+      // Present whenever its bit is set (the tables change together).
+      if (const std::uint32_t* count = split_edges_.find(a, b)) {
+        f(PackedVoxelKey::unpack(a), PackedVoxelKey::unpack(b), *count);
+      }
+    }
+  }
+  // Sets / clears the bits of edge (ea, eb) in one of the ends tables.
+  static void addEnds(FlatKeyMap<std::uint32_t>& ends, std::uint64_t ea, std::uint32_t bit_a,
+                      std::uint64_t eb, std::uint32_t bit_b);
+  static void removeEnds(FlatKeyMap<std::uint32_t>& ends, std::uint64_t ea, std::uint32_t bit_a,
+                         std::uint64_t eb, std::uint32_t bit_b);
   // Where the keyframe logs' buffers live (shared with their allocators). Every keyframe's log is
   // new memory, so in 4 KiB pages: each keyframe then maps its own ~1 MB, where in huge pages one
   // keyframe in two or three mapped a whole 2 MiB extent, 4-7 ms on some VMs (the p95's tail).
