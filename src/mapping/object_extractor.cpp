@@ -740,7 +740,10 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   std::vector<ObjectId> forced;  // clusters whose segment-split evidence changed
   syncWitnesses(map, delta, &forced);
   const DirtyVoxelSet& dirty = map.dirtyVoxels();
-  if (dirty.empty() && forced.empty()) return result;
+  if (dirty.empty() && forced.empty()) {
+    map.watchClasses(object_class_);
+    return result;
+  }
   const auto mark = static_cast<std::uint32_t>(step_serial_);  // see VoxelState::mark
   const auto& table = map.voxelTable();
   const int tol = config_.tolerance_voxels;
@@ -748,30 +751,41 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
 
   // 1. The dirty voxels as the map has them now. One that takes no part now and belonged to no
   // cluster before cannot change any link (most dirty floor and wall voxels): dropped.
-  resetScratch(dirty_index_, dirty.size());
+  // Only the dirty voxels of object classes now or at the last update can take part or have a
+  // state: when the map keeps that list for our classes (watchClasses(), set below), it replaces
+  // the whole dirty set - mostly floor and wall voxels, each a cache miss to reject. It may
+  // repeat a voxel (skipped through dirty_index_).
+  const bool from_watched = dirty.watchedComplete() && dirty.watchedClasses() == object_class_;
+  const std::vector<VoxelKey>& dirty_keys = dirty.keys();
+  const std::vector<std::uint64_t>& watched_keys = dirty.watchedKeys();
+  const std::size_t num_keys = from_watched ? watched_keys.size() : dirty_keys.size();
+  auto keyAt = [&](std::size_t i) {
+    return from_watched ? watched_keys[i] : PackedVoxelKey::pack(dirty_keys[i]);
+  };
+  resetScratch(dirty_index_, num_keys);
   dirty_.clear();
   // Each dirty record's state (nullptr: none), for step 3: the state table does not change
   // structurally before step 4, so the pointers stay valid and step 3 needs no second probe.
   std::vector<VoxelState*> dirty_state;
-  dirty_state.reserve(dirty.size());
-  const std::vector<VoxelKey>& dirty_keys = dirty.keys();
+  dirty_state.reserve(num_keys);
   // Two-stage prefetch, as the map's applyAggregate: a key's block headers 16 ahead, then (the
   // headers cached by now) its records 8 ahead. Prefetching the headers alone left a cache miss
   // on every dirty voxel's record, a third of this function's time on a 900-keyframe tour.
   constexpr std::size_t kPrefetchHeader = 16;
   constexpr std::size_t kPrefetchRun = 8;
-  for (std::size_t i = 0; i < dirty_keys.size(); ++i) {
-    if (i + kPrefetchHeader < dirty_keys.size()) {
-      const std::uint64_t ahead = PackedVoxelKey::pack(dirty_keys[i + kPrefetchHeader]);
+  for (std::size_t i = 0; i < num_keys; ++i) {
+    if (i + kPrefetchHeader < num_keys) {
+      const std::uint64_t ahead = keyAt(i + kPrefetchHeader);
       table.prefetch(ahead);
       voxel_state_.prefetch(ahead);
     }
-    if (i + kPrefetchRun < dirty_keys.size()) {
-      const std::uint64_t ahead = PackedVoxelKey::pack(dirty_keys[i + kPrefetchRun]);
+    if (i + kPrefetchRun < num_keys) {
+      const std::uint64_t ahead = keyAt(i + kPrefetchRun);
       table.prefetchRun(ahead);
       voxel_state_.prefetchRun(ahead);
     }
-    const std::uint64_t k = PackedVoxelKey::pack(dirty_keys[i]);
+    const std::uint64_t k = keyAt(i);
+    if (from_watched && dirty_index_.find(k) != nullptr) continue;  // listed again
     DirtyRecord r{};
     if (const auto* d = table.find(k)) r.takes_part = makeRecord(map, k, *d, r.rec);
     VoxelState* st = voxel_state_.find(k);
@@ -793,6 +807,19 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   // cut_candidates_ values: bit 0 the new flag, kDirtyEnd a candidate that is dirty itself.
   constexpr std::uint8_t kDirtyEnd = 2;
   resetScratch(cut_candidates_, 64);
+  // With min_split_keyframes >= kStrongSplitKeyframes only strong edges are ever cut, and only
+  // they need a look (a sixth of a long tour's edges). A weak edge of a clean voxel was weak at the
+  // last update too: its count changes only with a keyframe that saw both ends, which makes both
+  // dirty. So it neither cut before nor cuts now, and a clean voxel's flag changes only through a
+  // strong edge to a dirty voxel; dirty voxels have their flags recomputed from scratch anyway.
+  const bool strong_only = config_.min_split_keyframes >= SemanticVoxelMap::kStrongSplitKeyframes;
+  auto forEachEdgeOf = [&](std::uint64_t k, auto&& f) {
+    if (strong_only) {
+      map.forEachStrongSplitEdgeOf(PackedVoxelKey::unpack(k), f);
+    } else {
+      map.forEachSplitEdgeOf(PackedVoxelKey::unpack(k), f);
+    }
+  };
   if (config_.split_instances && map.numSplitEdges() > 0) {
     // The edges met here are kept: they are all the edges of the dirty candidates, which the
     // second walk below then need not look up in the map again (a hash probe per edge).
@@ -803,12 +830,11 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
     std::vector<Edge> dirty_edges;
     for (const DirtyRecord& r : dirty_) {
       const std::size_t before = dirty_edges.size();
-      map.forEachSplitEdgeOf(PackedVoxelKey::unpack(r.rec.key),
-                             [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
-                               cut_candidates_.findOrInsert(PackedVoxelKey::pack(a));
-                               cut_candidates_.findOrInsert(PackedVoxelKey::pack(b));
-                               dirty_edges.push_back(Edge{a, b, count});
-                             });
+      forEachEdgeOf(r.rec.key, [&](const VoxelKey& a, const VoxelKey& b, std::uint32_t count) {
+        cut_candidates_.findOrInsert(PackedVoxelKey::pack(a));
+        cut_candidates_.findOrInsert(PackedVoxelKey::pack(b));
+        dirty_edges.push_back(Edge{a, b, count});
+      });
       if (dirty_edges.size() != before) *cut_candidates_.find(r.rec.key) |= kDirtyEnd;
     }
     if (!cut_candidates_.empty()) {
@@ -848,8 +874,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
         if (!(c & kDirtyEnd)) candidates.push_back(k);
       });
       for (const Edge& e : dirty_edges) edge(e.a, e.b, e.count);
-      for (const std::uint64_t k : candidates)
-        map.forEachSplitEdgeOf(PackedVoxelKey::unpack(k), edge);
+      for (const std::uint64_t k : candidates) forEachEdgeOf(k, edge);
     }
   }
   auto newCut = [&](std::uint64_t k, bool is_dirty, std::uint8_t cached) -> std::uint8_t {
@@ -1035,6 +1060,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
                        result.updated.end());
   std::sort(result.removed.begin(), result.removed.end());
   map.clearDirty();
+  map.watchClasses(object_class_);
   return result;
 }
 

@@ -801,15 +801,30 @@ void SemanticVoxelMap::gatherWeights(std::uint64_t packed, const VoxelData& d,
   out.insert(out.end(), o, ov.end());
 }
 
+// (The first mark since the last clear sees the class the voxel had at that clear: listed in
+// watched_keys_ if it was watched. Later changes into a watched class are listed by
+// applyAggregate.)
 void SemanticVoxelMap::markDirty(std::uint64_t packed, VoxelData& d) {
   if (isDirty(d)) return;
   setDirtyFlag(d);
   dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
+  if (!dirty_.watched_classes_.empty() && isWatched(d)) dirty_.watched_keys_.push_back(packed);
 }
 
 void SemanticVoxelMap::markRemoved(std::uint64_t packed, const VoxelData& d) {
-  if (!isDirty(d)) dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
+  if (!isDirty(d)) {
+    dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
+    if (!dirty_.watched_classes_.empty() && isWatched(d)) dirty_.watched_keys_.push_back(packed);
+  }
   dirty_.removed_.insert(packed);
+}
+
+void SemanticVoxelMap::watchClasses(const std::vector<std::uint8_t>& classes) {
+  if (classes == dirty_.watched_classes_) return;
+  dirty_.watched_classes_ = classes;
+  dirty_.watched_keys_.clear();
+  // What the dirty voxels' classes were at the last clear is gone: complete from the next one.
+  dirty_.watched_complete_ = dirty_.keys_.empty() && !classes.empty();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -822,12 +837,15 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
   constexpr std::size_t kPrefetchHeader = 16;
   constexpr std::size_t kPrefetchRun = 8;
   const LocalVoxel* order = local_voxels_.data();
+  // Voxels whose class turns watched here are listed (watchClasses()).
+  const bool watching = !dirty_.watched_classes_.empty();
   for (std::size_t k = 0; k < count; ++k) {
     if (k + kPrefetchHeader < count) voxels_.prefetch(order[k + kPrefetchHeader].key);
     if (k + kPrefetchRun < count) voxels_.prefetchRun(order[k + kPrefetchRun].key);
     const LocalVoxel& lv = order[k];
     if (sign > 0) {
       auto [d, inserted] = voxels_.findOrInsert(lv.key);
+      const bool was_watched = watching && !inserted && isWatched(*d);
       if (inserted) {
         if (!dirty_.removed_.empty() && dirty_.removed_.erase(lv.key) != 0) {
           setDirtyFlag(*d);  // already listed in dirty_.keys_
@@ -855,14 +873,17 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
         }
       }
       ++d->keyframes;
+      if (watching && !was_watched && isWatched(*d)) dirty_.watched_keys_.push_back(lv.key);
     } else {
       VoxelData* d = voxels_.find(lv.key);
       if (d == nullptr) throw std::logic_error("voxel map: de-integrating an absent voxel");
+      const bool was_watched = watching && isWatched(*d);
       markDirty(lv.key, *d);
       for (std::uint32_t c = lv.first; c != kNone; c = local_contribs_[c].next) {
         subtractFromVoxel(lv.key, *d, log.segments[local_contribs_[c].segment].class_id,
                           local_contribs_[c].weight);
       }
+      if (watching && !was_watched && isWatched(*d)) dirty_.watched_keys_.push_back(lv.key);
       if (--d->keyframes == 0) {
         if (d->cls[0] != kNoSlotClass)
           throw std::logic_error("voxel map: weights left at 0 keyframes");
@@ -924,24 +945,35 @@ void SemanticVoxelMap::applySplitEvidence(const KeyframeLog& log, int sign) {
       const std::uint32_t bit_a = 1u << ((o[0] + 1) * 9 + (o[1] + 1) * 3 + (o[2] + 1));
       const std::uint32_t bit_b = 1u << ((1 - o[0]) * 9 + (1 - o[1]) * 3 + (1 - o[2]));
       if (sign > 0) {
-        if (++*split_edges_.findOrInsert(ea, eb).first == 1) {
-          *split_ends_.findOrInsert(ea).first |= bit_a;
-          *split_ends_.findOrInsert(eb).first |= bit_b;
-        }
+        const std::uint32_t count = ++*split_edges_.findOrInsert(ea, eb).first;
+        if (count == 1) addEnds(split_ends_, ea, bit_a, eb, bit_b);
+        if (count == kStrongSplitKeyframes) addEnds(strong_split_ends_, ea, bit_a, eb, bit_b);
       } else {
         std::uint32_t* count = split_edges_.find(ea, eb);
         if (count == nullptr) throw std::logic_error("voxel map: missing split edge");
+        if (*count == kStrongSplitKeyframes) removeEnds(strong_split_ends_, ea, bit_a, eb, bit_b);
         if (--*count == 0) {
           split_edges_.erase(ea, eb);
-          for (const auto& [end, bit] : {std::pair{ea, bit_a}, std::pair{eb, bit_b}}) {
-            std::uint32_t* directions = split_ends_.find(end);
-            if (directions == nullptr || (*directions & bit) == 0)
-              throw std::logic_error("voxel map: split edge end not indexed");
-            if ((*directions &= ~bit) == 0) split_ends_.erase(end);
-          }
+          removeEnds(split_ends_, ea, bit_a, eb, bit_b);
         }
       }
     }
+  }
+}
+
+void SemanticVoxelMap::addEnds(FlatKeyMap<std::uint32_t>& ends, std::uint64_t ea,
+                               std::uint32_t bit_a, std::uint64_t eb, std::uint32_t bit_b) {
+  *ends.findOrInsert(ea).first |= bit_a;
+  *ends.findOrInsert(eb).first |= bit_b;
+}
+
+void SemanticVoxelMap::removeEnds(FlatKeyMap<std::uint32_t>& ends, std::uint64_t ea,
+                                  std::uint32_t bit_a, std::uint64_t eb, std::uint32_t bit_b) {
+  for (const auto& [end, bit] : {std::pair{ea, bit_a}, std::pair{eb, bit_b}}) {
+    std::uint32_t* directions = ends.find(end);
+    if (directions == nullptr || (*directions & bit) == 0)
+      throw std::logic_error("voxel map: split edge end not indexed");
+    if ((*directions &= ~bit) == 0) ends.erase(end);
   }
 }
 
@@ -1084,6 +1116,7 @@ void SemanticVoxelMap::applyPoseUpdates(const std::map<KeyframeId, Isometry3>& T
     overflow_.clear();
     split_edges_.clear();
     split_ends_.clearKeepCapacity();
+    strong_split_ends_.clearKeepCapacity();
     // Every observer entry dies; the integrations below list each footprint again.
     for (auto& [id, log] : keyframes_) {
       ++slot_generation_[log.observer_slot];
@@ -1291,6 +1324,8 @@ void SemanticVoxelMap::clearDirty() {
   }
   dirty_.keys_.clear();
   dirty_.removed_.clear();
+  dirty_.watched_keys_.clear();
+  dirty_.watched_complete_ = !dirty_.watched_classes_.empty();
 }
 
 void SemanticVoxelMap::clearChangedBlocks() {
@@ -1334,7 +1369,8 @@ std::size_t SemanticVoxelMap::keyframeMemoryBytes() const {
 
 std::size_t SemanticVoxelMap::memoryBytes() const {
   std::size_t bytes = sizeof(*this) + voxelMemoryBytes() + keyframeMemoryBytes();
-  bytes += split_edges_.memoryBytes() + split_ends_.memoryBytes();
+  bytes +=
+      split_edges_.memoryBytes() + split_ends_.memoryBytes() + strong_split_ends_.memoryBytes();
   bytes += dirty_.keys_.capacity() * sizeof(VoxelKey);
   bytes += changed_blocks_.capacity() * sizeof(std::uint64_t);
   bytes += dirty_.removed_.size() * (sizeof(std::uint64_t) + 2 * sizeof(void*));

@@ -96,11 +96,24 @@ class DirtyVoxelSet {
   std::vector<VoxelKey>::const_iterator end() const { return keys_.end(); }
   const std::vector<VoxelKey>& keys() const { return keys_; }
 
+  // The part of the set a reader of a few classes needs (SemanticVoxelMap::watchClasses()): the
+  // dirty voxels whose fused class was one of the watched classes at the last clearDirty(), or
+  // became one since. Packed keys, in the order they qualified; a voxel that left the watched
+  // classes and came back is listed twice. It may also hold voxels no longer of a watched class.
+  // Complete only when watchedComplete(): the classes were set before this set's first voxel.
+  const std::vector<std::uint64_t>& watchedKeys() const { return watched_keys_; }
+  bool watchedComplete() const { return watched_complete_; }
+  // Per class id, non-zero for a watched class (empty: none).
+  const std::vector<std::uint8_t>& watchedClasses() const { return watched_classes_; }
+
  private:
   friend class SemanticVoxelMap;
   mutable const SemanticVoxelMap* map_ = nullptr;
   std::vector<VoxelKey> keys_;
   std::unordered_set<std::uint64_t> removed_;  // packed keys of dirty voxels no longer present
+  std::vector<std::uint64_t> watched_keys_;
+  std::vector<std::uint8_t> watched_classes_;
+  bool watched_complete_ = false;
 };
 
 class SemanticVoxelMap {
@@ -211,20 +224,16 @@ class SemanticVoxelMap {
   // the cost does not grow with the number of pairs in the map.
   template <typename F>
   void forEachSplitEdgeOf(const VoxelKey& v, F&& f) const {
-    if (split_ends_.empty() || !PackedVoxelKey::representable(v)) return;
-    const std::uint64_t p = PackedVoxelKey::pack(v);
-    const std::uint32_t* directions = split_ends_.find(p);
-    if (directions == nullptr) return;
-    for (std::uint32_t m = *directions; m != 0; m &= m - 1) {
-      const int d = std::countr_zero(m);  // (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1)
-      const VoxelKey n{v.x + d / 9 - 1, v.y + (d / 3) % 3 - 1, v.z + d % 3 - 1};
-      const std::uint64_t q = PackedVoxelKey::pack(n);
-      const std::uint64_t a = p < q ? p : q, b = p < q ? q : p;
-      // Present whenever its bit is set (the two tables change together).
-      if (const std::uint32_t* count = split_edges_.find(a, b)) {
-        f(PackedVoxelKey::unpack(a), PackedVoxelKey::unpack(b), *count);
-      }
-    }
+    forEachEdgeOf(split_ends_, v, f);
+  }
+  // Pairs with a count of at least this are "strong" (see forEachStrongSplitEdgeOf).
+  static constexpr std::uint32_t kStrongSplitKeyframes = 2;
+  // forEachSplitEdgeOf, for the pairs whose count is at least kStrongSplitKeyframes. A map seen
+  // for long collects many pairs that one keyframe's boundary noise separated once (five in six
+  // on a 2,000-keyframe tour); a reader that needs two keyframes' evidence skips them.
+  template <typename F>
+  void forEachStrongSplitEdgeOf(const VoxelKey& v, F&& f) const {
+    forEachEdgeOf(strong_split_ends_, v, f);
   }
 
   // For the extractor's segment split (object_split.hpp): the thing segments of keyframe `id`
@@ -263,6 +272,13 @@ class SemanticVoxelMap {
   void clearDirty();
   // Marks every occupied voxel dirty (e.g. to force a full incremental pass).
   void markAllDirty();
+  // Keeps dirtyVoxels().watchedKeys() for these classes (per class id, non-zero = watched; ids
+  // past the end are not watched): a reader that only cares about voxels of a few classes - the
+  // object extractor, about object classes - then reads those instead of every dirty floor and
+  // wall voxel (most of a keyframe's dirty set, a cache miss each). The list is complete from the
+  // next clearDirty() on, or at once when nothing is dirty now; the same classes again change
+  // nothing.
+  void watchClasses(const std::vector<std::uint8_t>& classes);
 
   // Everything the map holds: voxel table + overflow + split evidence + keyframe logs.
   std::size_t memoryBytes() const;
@@ -434,6 +450,12 @@ class SemanticVoxelMap {
   void subtractFromVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
   void markDirty(std::uint64_t packed, VoxelData& d);
   void markRemoved(std::uint64_t packed, const VoxelData& d);
+  // The voxel's fused class is watched (watchClasses()).
+  bool isWatched(const VoxelData& d) const {
+    const ClassId c = classOf(0, d);
+    const auto& w = dirty_.watched_classes_;
+    return c >= 0 && static_cast<std::size_t>(c) < w.size() && w[static_cast<std::size_t>(c)] != 0;
+  }
   void gatherWeights(std::uint64_t packed, const VoxelData& d, std::vector<ClassWeight>& out) const;
   // [aggregate unless already aggregated] + apply (+) + record footprint
   void integrateLog(KeyframeLog& log, bool aggregated = false, std::size_t dropped = 0);
@@ -456,6 +478,30 @@ class SemanticVoxelMap {
   // Packed key -> bit (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1) set for each neighbour it shares a
   // split_edges_ entry with; absent when it ends none.
   FlatKeyMap<std::uint32_t> split_ends_;
+  // The same for the entries with a count >= kStrongSplitKeyframes.
+  FlatKeyMap<std::uint32_t> strong_split_ends_;
+  template <typename F>
+  void forEachEdgeOf(const FlatKeyMap<std::uint32_t>& ends, const VoxelKey& v, F&& f) const {
+    if (ends.empty() || !PackedVoxelKey::representable(v)) return;
+    const std::uint64_t p = PackedVoxelKey::pack(v);
+    const std::uint32_t* directions = ends.find(p);
+    if (directions == nullptr) return;
+    for (std::uint32_t m = *directions; m != 0; m &= m - 1) {
+      const int d = std::countr_zero(m);  // (dx + 1) * 9 + (dy + 1) * 3 + (dz + 1)
+      const VoxelKey n{v.x + d / 9 - 1, v.y + (d / 3) % 3 - 1, v.z + d % 3 - 1};
+      const std::uint64_t q = PackedVoxelKey::pack(n);
+      const std::uint64_t a = p < q ? p : q, b = p < q ? q : p;
+      // Present whenever its bit is set (the tables change together).
+      if (const std::uint32_t* count = split_edges_.find(a, b)) {
+        f(PackedVoxelKey::unpack(a), PackedVoxelKey::unpack(b), *count);
+      }
+    }
+  }
+  // Sets / clears the bits of edge (ea, eb) in one of the ends tables.
+  static void addEnds(FlatKeyMap<std::uint32_t>& ends, std::uint64_t ea, std::uint32_t bit_a,
+                      std::uint64_t eb, std::uint32_t bit_b);
+  static void removeEnds(FlatKeyMap<std::uint32_t>& ends, std::uint64_t ea, std::uint32_t bit_a,
+                         std::uint64_t eb, std::uint32_t bit_b);
   // Where the keyframe logs' buffers live (shared with their allocators). Every keyframe's log is
   // new memory, so in 4 KiB pages: each keyframe then maps its own ~1 MB, where in huge pages one
   // keyframe in two or three mapped a whole 2 MiB extent, 4-7 ms on some VMs (the p95's tail).
