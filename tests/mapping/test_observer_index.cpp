@@ -185,6 +185,7 @@ TEST(SplitEdgeIndex, MatchesAWalkOverEveryEdge) {
       by_end[b].emplace_back(a, b, n);
     });
     std::vector<VoxelKey> probes;
+    probes.reserve(by_end.size());
     for (const auto& [end, edges] : by_end) probes.push_back(end);
     map.forEachVoxel([&](const VoxelKey& k, const VoxelLabel&) {
       if (std::uniform_int_distribution<int>(0, 200)(rng) == 0) probes.push_back(k);

@@ -28,6 +28,12 @@
 // the previous object it overlaps most (each previous id goes to at most one component - the one
 // overlapping it most); others get fresh ids, never reused.
 //
+// What an update reads: not the whole dirty set (mostly floor and wall voxels) but the map's list
+// of dirty voxels whose class is, or was at the last update, an object class
+// (SemanticVoxelMap::watchClasses(), set by update() itself; the first update reads every dirty
+// voxel). Cut flags look only at the split edges backed by kStrongSplitKeyframes keyframes when
+// min_split_keyframes allows (weaker edges are never cut and cannot change a flag).
+//
 // Centroid = observation-weighted mean of voxel centres and confidence = mean posterior
 // probability, both from integer sums (probabilities rounded to 2^-32), so they do not depend
 // on the order in which voxels were added and removed.
