@@ -741,7 +741,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
   syncWitnesses(map, delta, &forced);
   const DirtyVoxelSet& dirty = map.dirtyVoxels();
   if (dirty.empty() && forced.empty()) {
-    map.watchClasses(object_class_);
+    watch(map);
     return result;
   }
   const auto mark = static_cast<std::uint32_t>(step_serial_);  // see VoxelState::mark
@@ -1060,7 +1060,7 @@ ObjectUpdate ObjectExtractor::update(SemanticVoxelMap& map) {
                        result.updated.end());
   std::sort(result.removed.begin(), result.removed.end());
   map.clearDirty();
-  map.watchClasses(object_class_);
+  watch(map);
   return result;
 }
 

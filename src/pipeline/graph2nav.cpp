@@ -122,6 +122,7 @@ Graph2Nav::Graph2Nav(const PipelineConfig& config, const SensorRig& rig,
       map_(config.map, labels),
       extractor_(config.objects, labels),
       index_(std::make_unique<MapObjectIndex>(map_, extractor_)) {
+  extractor_.watch(map_);  // the map is empty: even the first update reads only object voxels
   for (const auto& g : graph_variants)
     builders_.push_back(std::make_unique<GraphBuilder>(g, labels));
   config_.graph = graph_variants.front();

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <map>
 #include <vector>
 
 #include "g2n/mapping/label_projector.hpp"
+#include "g2n/mapping/object_extractor.hpp"
 #include "g2n/pipeline/graph2nav.hpp"
 #include "pipeline/synthetic_scene.hpp"
 
@@ -54,6 +56,51 @@ TEST(PipelineBuffers, ReusedProjectionBufferStillRejectsUnlistedPixels) {
   frame.depth(5, 5) = 2.0f;
   EXPECT_THROW(LabelProjector().fromDepth(camera, frame.depth, frame.psg, labels, reused),
                std::invalid_argument);
+}
+
+// The pipeline's map lists the dirty voxels of the extractor's object classes from its first
+// keyframe on, so no update reads the whole dirty set; the objects are those of a full pass.
+TEST(PipelineBuffers, MapWatchesTheObjectClassesFromTheStart) {
+  const auto scene = test::makeTwoRoomScene();
+  const auto& labels = LabelSpace::psg();
+  PipelineConfig config;
+  config.region_interval = 0;
+  SensorRig rig;
+  rig.camera = scene.intrinsics;
+  Graph2Nav pipeline(config, rig, labels);
+  const DirtyVoxelSet& dirty = pipeline.map().dirtyVoxels();
+  EXPECT_TRUE(dirty.watchedComplete());
+  ASSERT_EQ(dirty.watchedClasses().size(), labels.numClasses());
+  for (std::size_t c = 0; c < labels.numClasses(); ++c) {
+    EXPECT_EQ(dirty.watchedClasses()[c] != 0,
+              pipeline.extractor().isObjectClass(static_cast<ClassId>(c)))
+        << labels.className(static_cast<ClassId>(c));
+  }
+  for (std::size_t k = 0; k < scene.poses.size(); k += 5) {
+    const auto f = test::renderFrame(scene, k, labels);
+    pipeline.addKeyframe(test::makeKeyframe(scene, k, f, scene.poses[k]), f.psg);
+    EXPECT_TRUE(pipeline.map().dirtyVoxels().watchedComplete()) << "keyframe " << k;
+  }
+  ObjectExtractor fresh(config.objects, labels);
+  fresh.rebuild(pipeline.map());
+  // (Ids differ: a fresh pass numbers its objects anew.)
+  auto byVoxels = [](const std::map<ObjectId, Object3D>& objects) {
+    std::vector<const Object3D*> v;
+    v.reserve(objects.size());
+    for (const auto& [id, o] : objects) v.push_back(&o);
+    std::sort(v.begin(), v.end(),
+              [](const Object3D* x, const Object3D* y) { return x->voxels < y->voxels; });
+    return v;
+  };
+  const auto got = byVoxels(pipeline.extractor().objects());
+  const auto want = byVoxels(fresh.objects());
+  ASSERT_GT(want.size(), 3u);
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i]->class_id, want[i]->class_id) << "object " << i;
+    EXPECT_EQ(got[i]->voxels, want[i]->voxels) << "object " << i;
+    EXPECT_EQ(got[i]->centroid, want[i]->centroid) << "object " << i;
+  }
 }
 
 class FusedVoxels : public ::testing::TestWithParam<double> {};

@@ -105,6 +105,11 @@ class ObjectExtractor {
 
   // Re-clusters the map's dirty region and clears it.
   ObjectUpdate update(SemanticVoxelMap& map);
+  // Has the map list the dirty voxels of this extractor's object classes from now on
+  // (SemanticVoxelMap::watchClasses), which update() then reads instead of the whole dirty set.
+  // update() sets it itself for the next call; calling this on the empty map also spares the
+  // first update the whole set.
+  void watch(SemanticVoxelMap& map) const { map.watchClasses(object_class_); }
   // Full re-clustering of the whole map (ids matched against the current objects). Does not
   // touch the map's dirty set.
   ObjectUpdate rebuild(const SemanticVoxelMap& map);
