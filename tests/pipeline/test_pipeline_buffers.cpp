@@ -5,12 +5,12 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <map>
 #include <vector>
 
 #include "g2n/mapping/label_projector.hpp"
 #include "g2n/mapping/object_extractor.hpp"
 #include "g2n/pipeline/graph2nav.hpp"
+#include "mapping/same_objects.hpp"
 #include "pipeline/synthetic_scene.hpp"
 
 namespace g2n {
@@ -83,24 +83,8 @@ TEST(PipelineBuffers, MapWatchesTheObjectClassesFromTheStart) {
   }
   ObjectExtractor fresh(config.objects, labels);
   fresh.rebuild(pipeline.map());
-  // (Ids differ: a fresh pass numbers its objects anew.)
-  auto byVoxels = [](const std::map<ObjectId, Object3D>& objects) {
-    std::vector<const Object3D*> v;
-    v.reserve(objects.size());
-    for (const auto& [id, o] : objects) v.push_back(&o);
-    std::sort(v.begin(), v.end(),
-              [](const Object3D* x, const Object3D* y) { return x->voxels < y->voxels; });
-    return v;
-  };
-  const auto got = byVoxels(pipeline.extractor().objects());
-  const auto want = byVoxels(fresh.objects());
-  ASSERT_GT(want.size(), 3u);
-  ASSERT_EQ(got.size(), want.size());
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    EXPECT_EQ(got[i]->class_id, want[i]->class_id) << "object " << i;
-    EXPECT_EQ(got[i]->voxels, want[i]->voxels) << "object " << i;
-    EXPECT_EQ(got[i]->centroid, want[i]->centroid) << "object " << i;
-  }
+  ASSERT_GT(fresh.objects().size(), 3u);
+  test::expectSameObjects(pipeline.extractor().objects(), fresh.objects());
 }
 
 class FusedVoxels : public ::testing::TestWithParam<double> {};
