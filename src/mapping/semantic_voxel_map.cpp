@@ -805,10 +805,14 @@ void SemanticVoxelMap::gatherWeights(std::uint64_t packed, const VoxelData& d,
 // watched_keys_ if it was watched. Later changes into a watched class are listed by
 // applyAggregate.)
 void SemanticVoxelMap::markDirty(std::uint64_t packed, VoxelData& d) {
+  markDirty(packed, d, !dirty_.watched_classes_.empty() && isWatched(d));
+}
+
+void SemanticVoxelMap::markDirty(std::uint64_t packed, VoxelData& d, bool watched) {
   if (isDirty(d)) return;
   setDirtyFlag(d);
   dirty_.keys_.push_back(PackedVoxelKey::unpack(packed));
-  if (!dirty_.watched_classes_.empty() && isWatched(d)) dirty_.watched_keys_.push_back(packed);
+  if (watched) dirty_.watched_keys_.push_back(packed);
 }
 
 void SemanticVoxelMap::markRemoved(std::uint64_t packed, const VoxelData& d) {
@@ -846,14 +850,10 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
     if (sign > 0) {
       auto [d, inserted] = voxels_.findOrInsert(lv.key);
       const bool was_watched = watching && !inserted && isWatched(*d);
-      if (inserted) {
-        if (!dirty_.removed_.empty() && dirty_.removed_.erase(lv.key) != 0) {
-          setDirtyFlag(*d);  // already listed in dirty_.keys_
-        } else {
-          markDirty(lv.key, *d);
-        }
+      if (inserted && !dirty_.removed_.empty() && dirty_.removed_.erase(lv.key) != 0) {
+        setDirtyFlag(*d);  // already listed in dirty_.keys_
       } else {
-        markDirty(lv.key, *d);
+        markDirty(lv.key, *d, was_watched);
       }
       for (std::uint32_t c = lv.first; c != kNone; c = local_contribs_[c].next) {
         const StoredSegment& seg = log.segments[local_contribs_[c].segment];
@@ -878,7 +878,7 @@ bool SemanticVoxelMap::applyAggregate(const KeyframeLog& log, int sign, std::siz
       VoxelData* d = voxels_.find(lv.key);
       if (d == nullptr) throw std::logic_error("voxel map: de-integrating an absent voxel");
       const bool was_watched = watching && isWatched(*d);
-      markDirty(lv.key, *d);
+      markDirty(lv.key, *d, was_watched);
       for (std::uint32_t c = lv.first; c != kNone; c = local_contribs_[c].next) {
         subtractFromVoxel(lv.key, *d, log.segments[local_contribs_[c].segment].class_id,
                           local_contribs_[c].weight);

@@ -449,6 +449,8 @@ class SemanticVoxelMap {
   bool addToVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
   void subtractFromVoxel(std::uint64_t packed, VoxelData& d, ClassId c, std::uint32_t w);
   void markDirty(std::uint64_t packed, VoxelData& d);
+  // markDirty with isWatched(d) already known (applyAggregate has it from before the change).
+  void markDirty(std::uint64_t packed, VoxelData& d, bool watched);
   void markRemoved(std::uint64_t packed, const VoxelData& d);
   // The voxel's fused class is watched (watchClasses()).
   bool isWatched(const VoxelData& d) const {
