@@ -30,9 +30,10 @@
 //
 // What an update reads: not the whole dirty set (mostly floor and wall voxels) but the map's list
 // of dirty voxels whose class is, or was at the last update, an object class
-// (SemanticVoxelMap::watchClasses(), set by update() itself; the first update reads every dirty
-// voxel). Cut flags look only at the split edges backed by kStrongSplitKeyframes keyframes when
-// min_split_keyframes allows (weaker edges are never cut and cannot change a flag).
+// (SemanticVoxelMap::watchClasses(), set by watch() or by update() itself; an update before any
+// watch() reads every dirty voxel). Cut flags look only at the split edges backed by
+// kStrongSplitKeyframes keyframes when min_split_keyframes allows (weaker edges are never cut and
+// cannot change a flag).
 //
 // Centroid = observation-weighted mean of voxel centres and confidence = mean posterior
 // probability, both from integer sums (probabilities rounded to 2^-32), so they do not depend
